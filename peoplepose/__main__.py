@@ -1,0 +1,5 @@
+"""``python -m peoplepose``."""
+
+from peoplepose.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,124 @@
+"""Command line: a thin argparse front over the package's functions."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from peoplepose.errors import PeopleposeError
+
+Handler = Callable[[argparse.Namespace], int]
+
+
+def _topic_flags(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group("stream selection (overrides discovery)")
+    group.add_argument("--rgb-topic", metavar="T")
+    group.add_argument("--depth-topic", metavar="T")
+    group.add_argument("--info-topic", metavar="T")
+    group.add_argument("--labels-topic", metavar="T")
+
+
+def _overrides(args: argparse.Namespace) -> dict[str, str | None]:
+    return {"rgb_topic": args.rgb_topic, "depth_topic": args.depth_topic,
+            "info_topic": args.info_topic, "labels_topic": args.labels_topic}
+
+
+def cmd_info(args: argparse.Namespace) -> int:
+    """Print the streams of a recording."""
+    from peoplepose.io.info import describe
+
+    print(describe(args.recording, **_overrides(args)))
+    return 0
+
+
+def cmd_import(args: argparse.Namespace) -> int:
+    """Import a folder of frames into an MCAP recording."""
+    from peoplepose.io.importers import import_uc3m
+
+    out = import_uc3m(args.src_dir, args.out, fps=args.fps, camera_info=args.camera_info)
+    print(f"wrote {out}")
+    return 0
+
+
+def cmd_synth(args: argparse.Namespace) -> int:
+    """Write a synthetic recording, or list the scene presets."""
+    from peoplepose.synth import SCENES, write_recording
+
+    if args.list:
+        width = max(len(name) for name in SCENES)
+        for name, scene in SCENES.items():
+            print(f"{name:<{width}}  {scene.description}")
+        return 0
+    if args.out is None:
+        print("ERROR: synth needs OUT.mcap (or --list)", file=sys.stderr)
+        return 2
+    out = write_recording(args.out, scene=args.scene, frames=args.frames, seed=args.seed,
+                          fps=args.fps)
+    print(f"wrote {out}")
+    return 0
+
+
+def cmd_detectors(args: argparse.Namespace) -> int:
+    """List the detectors with their streams and parameters."""
+    from peoplepose.detectors import describe_detectors
+
+    print(describe_detectors())
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every sub-command."""
+    parser = argparse.ArgumentParser(prog="peoplepose", description=__doc__)
+    parser.add_argument("-v", "--verbose", action="store_true", help="log debug messages")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    info = sub.add_parser("info", help="streams found, roles, counts, duration")
+    info.add_argument("recording", type=Path, metavar="REC")
+    _topic_flags(info)
+    info.set_defaults(handler=cmd_info)
+
+    imp = sub.add_parser("import", help="import a folder of frames as an MCAP recording")
+    imp_sub = imp.add_subparsers(dest="format", required=True, metavar="FORMAT")
+    uc3m = imp_sub.add_parser("uc3m", help="<name>_rgb.png, _depth.png + _depth_params.yaml, "
+                                           "_user_mask.png")
+    uc3m.add_argument("src_dir", type=Path, metavar="SRC_DIR")
+    uc3m.add_argument("out", type=Path, metavar="OUT.mcap")
+    uc3m.add_argument("--fps", type=float, default=5.0, help="frame rate of the stamps")
+    uc3m.add_argument("--camera-info", type=Path, metavar="FILE", help="CameraInfo YAML")
+    uc3m.set_defaults(handler=cmd_import)
+
+    synth = sub.add_parser("synth", help="write a synthetic RGB-D recording with ground truth")
+    synth.add_argument("out", type=Path, nargs="?", metavar="OUT.mcap")
+    synth.add_argument("--scene", default="lab", help="scene preset (see --list)")
+    synth.add_argument("--frames", type=int, default=60)
+    synth.add_argument("--seed", type=int, default=0)
+    synth.add_argument("--fps", type=float, default=30.0)
+    synth.add_argument("--list", action="store_true", help="list the scene presets")
+    synth.set_defaults(handler=cmd_synth)
+
+    detectors = sub.add_parser("detectors", help="each detector, its streams and parameters")
+    detectors.set_defaults(handler=cmd_detectors)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``peoplepose`` console script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING,
+                        format="%(levelname)s: %(message)s")
+    handler: Handler = args.handler
+    try:
+        return handler(args)
+    except PeopleposeError as err:
+        print(f"ERROR: {err}", file=sys.stderr)
+        return 1
+    except FileNotFoundError as err:
+        print(f"ERROR: {err.filename}: no such file or directory", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130

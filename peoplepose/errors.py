@@ -1,0 +1,40 @@
+"""The package's exceptions: one root, one leaf per concern."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+class PeopleposeError(Exception):
+    """Root of every error this package raises on purpose."""
+
+
+class RecordingError(PeopleposeError):
+    """A recording cannot be read: missing, truncated, corrupt or not a recording."""
+
+    def __init__(self, path: str | Path, what: str, topic: str | None = None) -> None:
+        self.path = str(path)
+        self.topic = topic
+        self.what = what
+        where = f"{self.path} [{topic}]" if topic else self.path
+        super().__init__(f"{where}: {what}")
+
+
+class StreamError(RecordingError):
+    """A stream the work needs is missing, ambiguous or has an unusable encoding."""
+
+
+class DecodeError(RecordingError):
+    """A message could not be decoded into an image, camera model or people list."""
+
+
+class ParameterError(PeopleposeError, ValueError):
+    """A parameter or configuration value is unknown or out of its allowed range."""
+
+
+class DetectorError(PeopleposeError):
+    """A detector failed on a frame."""
+
+
+class OutputError(PeopleposeError):
+    """An output cannot be written (permissions, disk full, would overwrite an input)."""

@@ -1,0 +1,122 @@
+"""Atomic MCAP output: written under a temporary name, renamed into place when complete."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from pathlib import Path
+from types import TracebackType
+from typing import IO
+
+from mcap.writer import CompressionType, Writer
+
+from peoplepose.errors import OutputError
+from peoplepose.io.msgs import Encoding, schema_name, schema_text
+
+PROFILE = {Encoding.CDR: "ros2", Encoding.ROS1: "ros1"}
+SCHEMA_ENCODING = {Encoding.CDR: "ros2msg", Encoding.ROS1: "ros1msg"}
+
+
+def atomic_replace(tmp: Path, final: Path) -> None:
+    """fsync ``tmp`` and rename it over ``final``."""
+    with tmp.open("rb") as handle:
+        os.fsync(handle.fileno())
+    tmp.replace(final)
+
+
+def temporary_path(final: Path) -> Path:
+    """A fresh temporary file beside ``final`` (same filesystem, so the rename is atomic)."""
+    fd, name = tempfile.mkstemp(prefix=f".{final.name}.", suffix=".tmp", dir=final.parent)
+    os.close(fd)
+    return Path(name)
+
+
+class AtomicMcapWriter:
+    """An MCAP writer for one output file; nothing appears at ``path`` until ``close()``.
+
+    Schemas are registered once per (name, encoding, text) and channels once per topic.
+    Leaving the ``with`` block by an exception removes the temporary file.
+    """
+
+    def __init__(self, path: str | Path, encoding: Encoding = Encoding.CDR,
+                 compression: CompressionType = CompressionType.ZSTD) -> None:
+        self.path = Path(path)
+        self.encoding = encoding
+        if not self.path.parent.is_dir():
+            raise OutputError(f"{self.path}: output folder does not exist")
+        try:
+            self._tmp = temporary_path(self.path)
+            self._handle: IO[bytes] = self._tmp.open("wb")
+        except OSError as err:
+            raise OutputError(f"{self.path}: cannot write: {err.strerror or err}") from err
+        self._writer = Writer(self._handle, compression=compression)
+        self._writer.start(profile=PROFILE[encoding], library="peoplepose")
+        self._schemas: dict[tuple[str, str, bytes], int] = {}
+        self._channels: dict[tuple[str, str, int], int] = {}
+        self._closed = False
+
+    def schema(self, name: str, encoding: str, data: bytes) -> int:
+        """The id of a schema record, registering it on first use."""
+        key = (name, encoding, data)
+        if key not in self._schemas:
+            self._schemas[key] = self._writer.register_schema(name, encoding, data)
+        return self._schemas[key]
+
+    def channel(self, topic: str, message_encoding: str, schema_id: int,
+                metadata: dict[str, str] | None = None) -> int:
+        """The id of a channel, registering it on first use."""
+        key = (topic, message_encoding, schema_id)
+        if key not in self._channels:
+            self._channels[key] = self._writer.register_channel(
+                topic, message_encoding, schema_id, metadata or {})
+        return self._channels[key]
+
+    def typed_channel(self, topic: str, typename: str) -> int:
+        """A channel for a message type known to the package's typestore (``pkg/msg/T``)."""
+        sid = self.schema(schema_name(typename, self.encoding), SCHEMA_ENCODING[self.encoding],
+                          schema_text(typename, self.encoding).encode())
+        return self.channel(topic, self.encoding.value, sid)
+
+    def write(self, channel_id: int, log_time_ns: int, data: bytes,
+              publish_time_ns: int | None = None, sequence: int = 0) -> None:
+        """Append one message."""
+        try:
+            self._writer.add_message(channel_id, log_time_ns, data,
+                                     log_time_ns if publish_time_ns is None else publish_time_ns,
+                                     sequence)
+        except OSError as err:
+            self.abort()
+            raise OutputError(f"{self.path}: write failed: {err.strerror or err}") from err
+
+    def close(self) -> None:
+        """Finish the file and rename it into place."""
+        if self._closed:
+            return
+        try:
+            self._writer.finish()
+            self._handle.close()
+            atomic_replace(self._tmp, self.path)
+        except OSError as err:
+            self.abort()
+            raise OutputError(f"{self.path}: write failed: {err.strerror or err}") from err
+        self._closed = True
+
+    def abort(self) -> None:
+        """Drop the temporary file; ``path`` is left as it was."""
+        if self._closed:
+            return
+        self._closed = True
+        with contextlib.suppress(OSError):
+            self._handle.close()
+        self._tmp.unlink(missing_ok=True)
+
+    def __enter__(self) -> AtomicMcapWriter:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()
