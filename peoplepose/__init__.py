@@ -1,5 +1,7 @@
 """peoplepose: people detection in RGB-D robot recordings."""
 
+from typing import Any
+
 from peoplepose.errors import (
     DecodeError,
     DetectorError,
@@ -14,6 +16,22 @@ from peoplepose.people import PeoplePose, PeoplePoseList
 
 __version__ = "0.1.0"
 
+_LAZY = {
+    "open_recording": "peoplepose.io.recording",
+    "make_detector": "peoplepose.detectors",
+}
+
+
+def __getattr__(name: str) -> Any:
+    """Import the heavy parts (readers, detectors) only when first used."""
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    msg = f"module 'peoplepose' has no attribute {name!r}"
+    raise AttributeError(msg)
+
+
 __all__ = [
     "CameraModel",
     "DecodeError",
@@ -27,4 +45,6 @@ __all__ = [
     "RecordingError",
     "StreamError",
     "__version__",
+    "make_detector",
+    "open_recording",
 ]

@@ -22,8 +22,12 @@ def _topic_flags(parser: argparse.ArgumentParser) -> None:
 
 
 def _overrides(args: argparse.Namespace) -> dict[str, str | None]:
-    return {"rgb_topic": args.rgb_topic, "depth_topic": args.depth_topic,
-            "info_topic": args.info_topic, "labels_topic": args.labels_topic}
+    return {
+        "rgb_topic": args.rgb_topic,
+        "depth_topic": args.depth_topic,
+        "info_topic": args.info_topic,
+        "labels_topic": args.labels_topic,
+    }
 
 
 def cmd_info(args: argparse.Namespace) -> int:
@@ -55,8 +59,9 @@ def cmd_synth(args: argparse.Namespace) -> int:
     if args.out is None:
         print("ERROR: synth needs OUT.mcap (or --list)", file=sys.stderr)
         return 2
-    out = write_recording(args.out, scene=args.scene, frames=args.frames, seed=args.seed,
-                          fps=args.fps)
+    out = write_recording(
+        args.out, scene=args.scene, frames=args.frames, seed=args.seed, fps=args.fps
+    )
     print(f"wrote {out}")
     return 0
 
@@ -82,8 +87,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     imp = sub.add_parser("import", help="import a folder of frames as an MCAP recording")
     imp_sub = imp.add_subparsers(dest="format", required=True, metavar="FORMAT")
-    uc3m = imp_sub.add_parser("uc3m", help="<name>_rgb.png, _depth.png + _depth_params.yaml, "
-                                           "_user_mask.png")
+    uc3m = imp_sub.add_parser(
+        "uc3m", help="<name>_rgb.png, _depth.png + _depth_params.yaml, _user_mask.png"
+    )
     uc3m.add_argument("src_dir", type=Path, metavar="SRC_DIR")
     uc3m.add_argument("out", type=Path, metavar="OUT.mcap")
     uc3m.add_argument("--fps", type=float, default=5.0, help="frame rate of the stamps")
@@ -108,8 +114,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``peoplepose`` console script."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING,
-                        format="%(levelname)s: %(message)s")
+    logging.basicConfig(
+        level=logging.DEBUG if args.verbose else logging.WARNING,
+        format="%(levelname)s: %(message)s",
+    )
     handler: Handler = args.handler
     try:
         return handler(args)

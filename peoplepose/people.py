@@ -38,8 +38,11 @@ class PeoplePose:
         if not 0.0 <= self.confidence <= 1.0 or np.isnan(self.confidence):
             msg = f"confidence must be in 0..1, but got {self.confidence}"
             raise ValueError(msg)
-        shapes = {n: a.shape[:2] for n, a in (("rgb", self.rgb), ("depth", self.depth),
-                                              ("user", self.user)) if a is not None}
+        shapes = {
+            n: a.shape[:2]
+            for n, a in (("rgb", self.rgb), ("depth", self.depth), ("user", self.user))
+            if a is not None
+        }
         if len(set(shapes.values())) > 1:
             msg = f"rgb, depth and user crops must share one size, but got {shapes}"
             raise ValueError(msg)

@@ -39,8 +39,12 @@ class AtomicMcapWriter:
     Leaving the ``with`` block by an exception removes the temporary file.
     """
 
-    def __init__(self, path: str | Path, encoding: Encoding = Encoding.CDR,
-                 compression: CompressionType = CompressionType.ZSTD) -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        encoding: Encoding = Encoding.CDR,
+        compression: CompressionType = CompressionType.ZSTD,
+    ) -> None:
         self.path = Path(path)
         self.encoding = encoding
         if not self.path.parent.is_dir():
@@ -63,28 +67,47 @@ class AtomicMcapWriter:
             self._schemas[key] = self._writer.register_schema(name, encoding, data)
         return self._schemas[key]
 
-    def channel(self, topic: str, message_encoding: str, schema_id: int,
-                metadata: dict[str, str] | None = None) -> int:
+    def channel(
+        self,
+        topic: str,
+        message_encoding: str,
+        schema_id: int,
+        metadata: dict[str, str] | None = None,
+    ) -> int:
         """The id of a channel, registering it on first use."""
         key = (topic, message_encoding, schema_id)
         if key not in self._channels:
             self._channels[key] = self._writer.register_channel(
-                topic, message_encoding, schema_id, metadata or {})
+                topic, message_encoding, schema_id, metadata or {}
+            )
         return self._channels[key]
 
     def typed_channel(self, topic: str, typename: str) -> int:
         """A channel for a message type known to the package's typestore (``pkg/msg/T``)."""
-        sid = self.schema(schema_name(typename, self.encoding), SCHEMA_ENCODING[self.encoding],
-                          schema_text(typename, self.encoding).encode())
+        sid = self.schema(
+            schema_name(typename, self.encoding),
+            SCHEMA_ENCODING[self.encoding],
+            schema_text(typename, self.encoding).encode(),
+        )
         return self.channel(topic, self.encoding.value, sid)
 
-    def write(self, channel_id: int, log_time_ns: int, data: bytes,
-              publish_time_ns: int | None = None, sequence: int = 0) -> None:
+    def write(
+        self,
+        channel_id: int,
+        log_time_ns: int,
+        data: bytes,
+        publish_time_ns: int | None = None,
+        sequence: int = 0,
+    ) -> None:
         """Append one message."""
         try:
-            self._writer.add_message(channel_id, log_time_ns, data,
-                                     log_time_ns if publish_time_ns is None else publish_time_ns,
-                                     sequence)
+            self._writer.add_message(
+                channel_id,
+                log_time_ns,
+                data,
+                log_time_ns if publish_time_ns is None else publish_time_ns,
+                sequence,
+            )
         except OSError as err:
             self.abort()
             raise OutputError(f"{self.path}: write failed: {err.strerror or err}") from err
@@ -114,8 +137,12 @@ class AtomicMcapWriter:
     def __enter__(self) -> AtomicMcapWriter:
         return self
 
-    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
-                 tb: TracebackType | None) -> None:
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
         if exc_type is None:
             self.close()
         else:

@@ -152,8 +152,9 @@ def _image(store: Typestore, array: npt.NDArray[Any] | None, header: Any) -> Any
     image_type = store.types["sensor_msgs/msg/Image"]
     if array is None:
         empty = np.zeros(0, np.uint8)
-        return image_type(header=header, height=0, width=0, encoding="", is_bigendian=0,
-                          step=0, data=empty)
+        return image_type(
+            header=header, height=0, width=0, encoding="", is_bigendian=0, step=0, data=empty
+        )
     if array.ndim == 3:
         encoding, array = "rgb8", np.ascontiguousarray(array, np.uint8)
     elif array.dtype == np.float32:
@@ -161,9 +162,15 @@ def _image(store: Typestore, array: npt.NDArray[Any] | None, header: Any) -> Any
     else:
         encoding, array = "mono8", np.ascontiguousarray(array, np.uint8)
     height, width = array.shape[:2]
-    return image_type(header=header, height=height, width=width, encoding=encoding,
-                      is_bigendian=0, step=array.strides[0],
-                      data=array.reshape(-1).view(np.uint8))
+    return image_type(
+        header=header,
+        height=height,
+        width=width,
+        encoding=encoding,
+        is_bigendian=0,
+        step=array.strides[0],
+        data=array.reshape(-1).view(np.uint8),
+    )
 
 
 def _crop(image: Any) -> npt.NDArray[Any] | None:
@@ -192,21 +199,25 @@ def pose_list_to_msg(people: PeoplePoseList, encoding: Encoding) -> Any:
     poses = []
     for person in people.poses:
         qx, qy, qz, qw = person.orientation
-        poses.append(person_type(
-            header=header,
-            pose=pose_type(position=point_type(*person.position),
-                           orientation=quat_type(x=qx, y=qy, z=qz, w=qw)),
-            confidence=float(person.confidence),
-            std_dev=float(person.std_dev),
-            rgb=_image(store, person.rgb, header),
-            depth=_image(store, person.depth, header),
-            user=_image(store, person.user, header),
-            images_offsetx=int(np.clip(person.offset_x, -32768, 32767)),
-            images_offsety=int(np.clip(person.offset_y, -32768, 32767)),
-            attributes_names=list(person.attributes.keys()),
-            attributes_values=list(person.attributes.values()),
-            person_name=person.person_name,
-        ))
+        poses.append(
+            person_type(
+                header=header,
+                pose=pose_type(
+                    position=point_type(*person.position),
+                    orientation=quat_type(x=qx, y=qy, z=qz, w=qw),
+                ),
+                confidence=float(person.confidence),
+                std_dev=float(person.std_dev),
+                rgb=_image(store, person.rgb, header),
+                depth=_image(store, person.depth, header),
+                user=_image(store, person.user, header),
+                images_offsetx=int(np.clip(person.offset_x, -32768, 32767)),
+                images_offsety=int(np.clip(person.offset_y, -32768, 32767)),
+                attributes_names=list(person.attributes.keys()),
+                attributes_values=list(person.attributes.values()),
+                person_name=person.person_name,
+            )
+        )
     return store.types[PEOPLE_POSE_LIST](header=header, method=people.method, poses=poses)
 
 
@@ -216,21 +227,29 @@ def pose_list_from_msg(message: Any) -> PeoplePoseList:
     for person in message.poses:
         position = person.pose.position
         orientation = person.pose.orientation
-        poses.append(PeoplePose(
-            position=(position.x, position.y, position.z),
-            confidence=float(np.clip(person.confidence, 0.0, 1.0)),
-            std_dev=float(person.std_dev),
-            orientation=(orientation.x, orientation.y, orientation.z, orientation.w),
-            rgb=_crop(person.rgb),
-            depth=_crop(person.depth),
-            user=_crop(person.user),
-            offset_x=int(person.images_offsetx),
-            offset_y=int(person.images_offsety),
-            attributes=dict(zip(person.attributes_names, person.attributes_values, strict=False)),
-            person_name=person.person_name,
-        ))
-    return PeoplePoseList(method=message.method, poses=poses,
-                          stamp_ns=stamp_of(message.header), frame_id=message.header.frame_id)
+        poses.append(
+            PeoplePose(
+                position=(position.x, position.y, position.z),
+                confidence=float(np.clip(person.confidence, 0.0, 1.0)),
+                std_dev=float(person.std_dev),
+                orientation=(orientation.x, orientation.y, orientation.z, orientation.w),
+                rgb=_crop(person.rgb),
+                depth=_crop(person.depth),
+                user=_crop(person.user),
+                offset_x=int(person.images_offsetx),
+                offset_y=int(person.images_offsety),
+                attributes=dict(
+                    zip(person.attributes_names, person.attributes_values, strict=False)
+                ),
+                person_name=person.person_name,
+            )
+        )
+    return PeoplePoseList(
+        method=message.method,
+        poses=poses,
+        stamp_ns=stamp_of(message.header),
+        frame_id=message.header.frame_id,
+    )
 
 
 def serialize_pose_list(people: PeoplePoseList, encoding: Encoding) -> bytes:
