@@ -117,7 +117,7 @@ class AtomicMcapWriter:
         if self._closed:
             return
         try:
-            self._writer.finish()
+            self._writer.finish()  # type: ignore[no-untyped-call]
             self._handle.close()
             atomic_replace(self._tmp, self.path)
         except OSError as err:

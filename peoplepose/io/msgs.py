@@ -7,7 +7,7 @@ MCAP schema comes from the same store, so a file this package writes is self-des
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import StrEnum
 from functools import cache
 from typing import Any
 
@@ -86,7 +86,7 @@ foxglove_msgs/TextAnnotation[] texts
 }
 
 
-class Encoding(str, Enum):
+class Encoding(StrEnum):
     """Wire formats: ROS 2 CDR and ROS 1 serialisation."""
 
     CDR = "cdr"
@@ -138,7 +138,7 @@ def _header(store: Typestore, stamp_ns: int, frame_id: str) -> Any:
         sec=int(stamp_ns // 1_000_000_000), nanosec=int(stamp_ns % 1_000_000_000)
     )
     header_type = store.types["std_msgs/msg/Header"]
-    if "seq" in header_type.__dataclass_fields__:
+    if "seq" in getattr(header_type, "__dataclass_fields__", {}):
         return header_type(seq=0, stamp=stamp, frame_id=frame_id)
     return header_type(stamp=stamp, frame_id=frame_id)
 
