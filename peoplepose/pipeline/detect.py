@@ -1,0 +1,138 @@
+"""Run detectors over the frames of one recording (or one time slice of it).
+
+A slice writes a *part*: a side MCAP with the ``/people/<method>`` lists and their image
+annotations, and the frames and detections table rows. ``assemble`` later merges the parts
+of a recording with its input messages, so one worker or many give the same outputs.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+import traceback
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from peoplepose.detectors import REGISTRY, Detector, make_detector
+from peoplepose.errors import ParameterError, StreamError
+from peoplepose.frame import Frame
+from peoplepose.io.mcapout import AtomicMcapWriter
+from peoplepose.io.msgs import IMAGE_ANNOTATIONS, PEOPLE_POSE_LIST, pose_list_to_msg, serialize
+from peoplepose.io.recording import Recording, open_recording
+from peoplepose.metrics.counts import score_frame
+from peoplepose.metrics.tables import PartWriter, detection_rows, frame_row
+from peoplepose.metrics.truth import frame_truth
+from peoplepose.people import PeoplePoseList
+from peoplepose.pipeline.annotations import annotations_msg
+from peoplepose.pipeline.naming import people_topic
+from peoplepose.pipeline.settings import RunSettings
+
+log = logging.getLogger(__name__)
+Progress = Callable[[int], None]
+
+
+@dataclass
+class SlicePart:
+    """What one slice produced: its part files and how it went."""
+
+    recording: str
+    start_ns: int | None
+    end_ns: int | None
+    frames: int = 0
+    people_mcap: Path | None = None
+    tables: dict[str, Path] = field(default_factory=dict)
+    methods: tuple[str, ...] = ()
+    frame_errors: int = 0
+
+
+def streams_of(recording: Recording) -> frozenset[str]:
+    """The frame streams a recording provides."""
+    return frozenset(role for role in ("rgb", "depth", "labels") if role in recording.roles)
+
+
+def choose_detectors(settings: RunSettings, recording: Recording) -> list[Detector]:
+    """The detectors of the run: the asked ones, or every one whose streams are present."""
+    have = streams_of(recording)
+    if settings.detectors is None:
+        names = [name for name, spec in REGISTRY.items() if spec.requires <= have]
+    else:
+        names = list(settings.detectors)
+        for name in names:
+            missing = REGISTRY[name].requires - have if name in REGISTRY else frozenset()
+            if missing:
+                log.warning("%s: detector %s needs %s, which the recording lacks",
+                            recording.path, name, ", ".join(sorted(missing)))
+    unknown = set(settings.params) - set(REGISTRY)
+    if unknown:
+        msg = f"configuration names unknown detectors {sorted(unknown)}; known: {sorted(REGISTRY)}"
+        raise ParameterError(msg)
+    return [make_detector(name, **dict(settings.params.get(name, {}))) for name in names]
+
+
+def run_detector(detector: Detector, frame: Frame) -> tuple[PeoplePoseList, float, str | None]:
+    """One detector on one frame: its people, its time in ms, and the error if it raised."""
+    started = time.perf_counter()
+    try:
+        people = detector.detect(frame)
+    except Exception as err:  # noqa: BLE001 - a detector failure is recorded for the frame
+        elapsed = (time.perf_counter() - started) * 1000.0
+        where = traceback.extract_tb(err.__traceback__)[-1]
+        error = f"{type(err).__name__}: {err} ({Path(where.filename).name}:{where.lineno})"
+        log.warning("frame %d: detector %s failed: %s", frame.index, detector.name, error)
+        empty = PeoplePoseList(method=detector.name, stamp_ns=frame.stamp_ns,
+                               frame_id=frame.frame_id, available=False)
+        return empty, elapsed, error
+    return people, (time.perf_counter() - started) * 1000.0, None
+
+
+def detect_slice(path: Path, stem: str, settings: RunSettings, part_dir: Path,
+                 start_ns: int | None = None, end_ns: int | None = None,
+                 progress: Progress | None = None) -> SlicePart:
+    """Detect people in the frames of ``path`` whose log time is in [start_ns, end_ns)."""
+    tag = "all" if start_ns is None and end_ns is None else f"{start_ns}-{end_ns}"
+    part = SlicePart(recording=stem, start_ns=start_ns, end_ns=end_ns)
+    with open_recording(path, **settings.topics()) as recording:
+        if "depth" not in recording.roles:
+            raise StreamError(path, "no depth stream")
+        detectors = choose_detectors(settings, recording)
+        part.methods = tuple(d.name for d in detectors)
+        part.people_mcap = part_dir / f"{stem}.{tag}.people.mcap"
+        tables = PartWriter(part_dir, f"{stem}.{tag}")
+        with AtomicMcapWriter(part.people_mcap, recording.encoding) as side, tables:
+            channels = {d.name: (side.typed_channel(people_topic(d.name), PEOPLE_POSE_LIST),
+                                 side.typed_channel(f"{people_topic(d.name)}/annotations",
+                                                    IMAGE_ANNOTATIONS))
+                        for d in detectors}
+            for frame in recording.frames(start_ns, end_ns):
+                truth = frame_truth(frame)
+                for detector in detectors:
+                    people, runtime_ms, error = run_detector(detector, frame)
+                    people_channel, notes_channel = channels[detector.name]
+                    side.write(people_channel, frame.stamp_ns, serialize(
+                        pose_list_to_msg(people, recording.encoding), PEOPLE_POSE_LIST,
+                        recording.encoding))
+                    side.write(notes_channel, frame.stamp_ns, serialize(
+                        annotations_msg(people, frame.camera, recording.encoding),
+                        IMAGE_ANNOTATIONS, recording.encoding))
+                    score = None
+                    if truth is not None and people.available:
+                        score = score_frame(truth.positions, people.positions(), settings.gate_m)
+                    tables.add_detections(detection_rows(stem, frame.index, frame.stamp_ns, people))
+                    tables.add_frame(frame_row(stem, frame.index, frame.stamp_ns, detector.name,
+                                               people, score, runtime_ms,
+                                               None if truth is None else truth.source, error))
+                    part.frame_errors += error is not None
+                part.frames += 1
+                if progress is not None:
+                    progress(1)
+        part.tables = tables.paths
+    return part
+
+
+def detect_recording(path: Path, stem: str, settings: RunSettings, part_dir: Path,
+                     slices: Sequence[tuple[int | None, int | None]] = ((None, None),),
+                     progress: Progress | None = None) -> list[SlicePart]:
+    """Every slice of one recording, one after another."""
+    return [detect_slice(path, stem, settings, part_dir, start, end, progress)
+            for start, end in slices]

@@ -1,0 +1,47 @@
+"""What a run is asked to do: detectors, their parameters, scoring gate and stream choice."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from peoplepose.errors import ParameterError
+
+STREAM_FLAGS = ("rgb_topic", "depth_topic", "info_topic", "labels_topic")
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """Settings of one run, shared by every recording and slice (picklable for workers).
+
+    ``detectors`` None means every registered detector whose streams the recording has.
+    ``params`` maps a detector name to its parameter overrides (from ``--config``).
+    """
+
+    detectors: tuple[str, ...] | None = None
+    params: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    gate_m: float = 0.5
+    rgb_topic: str | None = None
+    depth_topic: str | None = None
+    info_topic: str | None = None
+    labels_topic: str | None = None
+
+    def __post_init__(self) -> None:
+        if math.isnan(self.gate_m) or self.gate_m <= 0:
+            msg = f"gate_m must be > 0 metres (or inf), got {self.gate_m}"
+            raise ParameterError(msg)
+
+    def topics(self) -> dict[str, str | None]:
+        """The stream overrides as keyword arguments of ``open_recording``."""
+        return {name: getattr(self, name) for name in STREAM_FLAGS}
+
+    def fingerprint(self) -> str:
+        """A stable hash of everything that changes the outputs (for resuming runs)."""
+        data = asdict(self)
+        data["params"] = {k: dict(v) for k, v in sorted(self.params.items())}
+        text = json.dumps(data, sort_keys=True, default=str)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
