@@ -38,3 +38,16 @@ class DetectorError(PeopleposeError):
 
 class OutputError(PeopleposeError):
     """An output cannot be written (permissions, disk full, would overwrite an input)."""
+
+
+def describe_failure(err: BaseException, path: str | Path) -> str:
+    """One line for a failure on ``path``: the package's own message, or type, message, place."""
+    if isinstance(err, PeopleposeError | OSError) and str(path) in str(err):
+        return str(err)
+    if isinstance(err, PeopleposeError):
+        return f"{path}: {err}"
+    import traceback
+
+    frames = traceback.extract_tb(err.__traceback__)
+    where = f" ({Path(frames[-1].filename).name}:{frames[-1].lineno})" if frames else ""
+    return f"{path}: {type(err).__name__}: {err}{where}"

@@ -13,6 +13,7 @@ import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from peoplepose.detectors import REGISTRY, Detector, make_detector
 from peoplepose.errors import ParameterError, StreamError
@@ -44,6 +45,29 @@ class SlicePart:
     tables: dict[str, Path] = field(default_factory=dict)
     methods: tuple[str, ...] = ()
     frame_errors: int = 0
+
+    def to_record(self) -> dict[str, Any]:
+        """The part as JSON-ready data for the run manifest."""
+        return {"recording": self.recording, "start_ns": self.start_ns, "end_ns": self.end_ns,
+                "frames": self.frames,
+                "people_mcap": None if self.people_mcap is None else str(self.people_mcap),
+                "tables": {k: str(v) for k, v in self.tables.items()},
+                "methods": list(self.methods), "frame_errors": self.frame_errors}
+
+    @classmethod
+    def from_record(cls, data: dict[str, Any]) -> SlicePart:
+        """A part back from its manifest record."""
+        mcap = data.get("people_mcap")
+        return cls(recording=data["recording"], start_ns=data["start_ns"],
+                   end_ns=data["end_ns"], frames=int(data["frames"]),
+                   people_mcap=None if mcap is None else Path(mcap),
+                   tables={k: Path(v) for k, v in data["tables"].items()},
+                   methods=tuple(data["methods"]), frame_errors=int(data["frame_errors"]))
+
+    def complete(self) -> bool:
+        """Whether every file of the part is still there."""
+        files = [self.people_mcap, *self.tables.values()]
+        return all(f is not None and f.exists() for f in files)
 
 
 def streams_of(recording: Recording) -> frozenset[str]:
