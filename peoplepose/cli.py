@@ -7,8 +7,13 @@ import logging
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from peoplepose.errors import PeopleposeError
+
+if TYPE_CHECKING:
+    from peoplepose.jobs.runner import RunResult
+    from peoplepose.pipeline.settings import RunSettings
 
 Handler = Callable[[argparse.Namespace], int]
 
@@ -19,6 +24,14 @@ def _topic_flags(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--depth-topic", metavar="T")
     group.add_argument("--info-topic", metavar="T")
     group.add_argument("--labels-topic", metavar="T")
+
+
+def _job_flags(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group("parallel work")
+    group.add_argument("--jobs", type=int, default=None, help="parallel workers (default: cores)")
+    group.add_argument("--backend", default="loky", choices=("loky", "dask", "ray", "sequential"))
+    group.add_argument("--scheduler", metavar="ADDR", help="dask/ray cluster, tcp://HOST:PORT")
+    group.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 def _overrides(args: argparse.Namespace) -> dict[str, str | None]:
@@ -74,6 +87,47 @@ def cmd_detectors(args: argparse.Namespace) -> int:
     return 0
 
 
+def _settings(args: argparse.Namespace) -> RunSettings:
+    from peoplepose.detectors import load_config
+    from peoplepose.pipeline.settings import RunSettings
+
+    names = None
+    if args.detectors:
+        names = tuple(n.strip() for n in args.detectors.split(",") if n.strip())
+    params = load_config(args.config) if args.config else {}
+    return RunSettings(detectors=names, params=params, gate_m=args.gate_m, **_overrides(args))
+
+
+def _print_run(result: RunResult) -> int:
+    from peoplepose.metrics.report import format_summary
+
+    print(format_summary(result.summary))
+    if result.report is not None:
+        print(f"report: {result.report}")
+    if result.failures:
+        print(f"{len(result.failures)} recording(s) failed:", file=sys.stderr)
+        for stem, error in sorted(result.failures.items()):
+            print(f"  {stem}: {error}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """Run the detectors over recordings and write MCAP, tables and a report."""
+    from peoplepose.jobs.runner import run
+
+    result = run(args.recordings, args.out, _settings(args), jobs=args.jobs,
+                 backend=args.backend, scheduler=args.scheduler, quiet=args.quiet)
+    return _print_run(result)
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    """Synthesise example recordings, run every detector on them, print the summary."""
+    from peoplepose.demo import demo
+
+    return _print_run(demo(args.out, jobs=args.jobs, quiet=args.quiet))
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every sub-command."""
     parser = argparse.ArgumentParser(prog="peoplepose", description=__doc__)
@@ -104,6 +158,23 @@ def build_parser() -> argparse.ArgumentParser:
     synth.add_argument("--fps", type=float, default=30.0)
     synth.add_argument("--list", action="store_true", help="list the scene presets")
     synth.set_defaults(handler=cmd_synth)
+
+    run = sub.add_parser("run", help="detect people in recordings; MCAP, tables and report")
+    run.add_argument("recordings", type=Path, nargs="+", metavar="REC")
+    run.add_argument("--out", type=Path, required=True, metavar="DIR")
+    run.add_argument("--detectors", metavar="LIST",
+                     help="comma-separated detector names (default: all the streams allow)")
+    run.add_argument("--config", type=Path, metavar="params.toml", help="detector parameters")
+    run.add_argument("--gate-m", type=float, default=0.5, help="scoring gate in metres (inf: none)")
+    _job_flags(run)
+    _topic_flags(run)
+    run.set_defaults(handler=cmd_run)
+
+    demo = sub.add_parser("demo", help="synthetic recordings -> run -> report; needs no input")
+    demo.add_argument("--out", type=Path, default=Path("demo_out"), metavar="DIR")
+    demo.add_argument("--jobs", type=int, default=None, help="parallel workers (default: cores)")
+    demo.add_argument("--quiet", action="store_true", help="no progress bar")
+    demo.set_defaults(handler=cmd_demo)
 
     detectors = sub.add_parser("detectors", help="each detector, its streams and parameters")
     detectors.set_defaults(handler=cmd_detectors)

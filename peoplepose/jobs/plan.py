@@ -76,7 +76,7 @@ def plan_recording(path: Path, stem: str, settings: RunSettings, workers: int,
             depth = recording.roles.get("depth")
             frames = depth.count if depth is not None else 0
             first_ns, last_ns = recording.time_range()
-    except Exception as err:  # noqa: BLE001 - reported per recording, the run goes on
+    except Exception as err:
         return RecordingPlan(path, stem, "", (), error=describe_failure(err, path))
     count = 1
     if workers > 1 and frames >= 2 * slice_frames:

@@ -50,7 +50,7 @@ def run_unit(unit: Unit, settings: RunSettings, part_dir: Path) -> UnitOutcome:
     try:
         part_dir.mkdir(parents=True, exist_ok=True)
         part = detect_slice(unit.path, unit.stem, settings, part_dir, unit.start_ns, unit.end_ns)
-    except Exception as err:  # noqa: BLE001 - isolated per unit
+    except Exception as err:
         return UnitOutcome(unit.key, None, describe_failure(err, unit.path))
     return UnitOutcome(unit.key, part, None)
 
@@ -60,7 +60,7 @@ def assemble_unit(plan: RecordingPlan, settings: RunSettings, parts: list[SliceP
     """Assemble one recording's outputs in a worker."""
     try:
         return plan.stem, assemble(plan.path, plan.stem, settings, parts, out_dir), None
-    except Exception as err:  # noqa: BLE001 - isolated per recording
+    except Exception as err:
         return plan.stem, None, describe_failure(err, plan.path)
 
 

@@ -99,7 +99,7 @@ def run_detector(detector: Detector, frame: Frame) -> tuple[PeoplePoseList, floa
     started = time.perf_counter()
     try:
         people = detector.detect(frame)
-    except Exception as err:  # noqa: BLE001 - a detector failure is recorded for the frame
+    except Exception as err:
         elapsed = (time.perf_counter() - started) * 1000.0
         where = traceback.extract_tb(err.__traceback__)[-1]
         error = f"{type(err).__name__}: {err} ({Path(where.filename).name}:{where.lineno})"
