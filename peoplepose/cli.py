@@ -128,6 +128,17 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return _print_run(demo(args.out, jobs=args.jobs, quiet=args.quiet))
 
 
+def cmd_verify(args: argparse.Namespace) -> int:
+    """Check that a run output holds every input message unchanged."""
+    from peoplepose.pipeline.verify import verify
+
+    problems = verify(args.input, args.output)
+    for problem in problems:
+        print(problem)
+    print(f"{args.output}: {'OK' if not problems else f'{len(problems)} problem(s)'}")
+    return 1 if problems else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every sub-command."""
     parser = argparse.ArgumentParser(prog="peoplepose", description=__doc__)
@@ -175,6 +186,11 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--jobs", type=int, default=None, help="parallel workers (default: cores)")
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
     demo.set_defaults(handler=cmd_demo)
+
+    check = sub.add_parser("verify", help="check that OUT holds every message of IN unchanged")
+    check.add_argument("input", type=Path, metavar="IN")
+    check.add_argument("output", type=Path, metavar="OUT.mcap")
+    check.set_defaults(handler=cmd_verify)
 
     detectors = sub.add_parser("detectors", help="each detector, its streams and parameters")
     detectors.set_defaults(handler=cmd_detectors)
