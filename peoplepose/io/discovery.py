@@ -1,0 +1,99 @@
+"""Which stream plays which role (rgb, depth, info, labels, ground_truth), by type and encoding."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+from peoplepose.errors import StreamError
+from peoplepose.io.images import COLOUR_ENCODINGS, DEPTH_ENCODINGS, LABEL_ENCODINGS
+
+IMAGE = "sensor_msgs/msg/Image"
+COMPRESSED = "sensor_msgs/msg/CompressedImage"
+CAMERA_INFO = "sensor_msgs/msg/CameraInfo"
+PEOPLE = "people_msgs/msg/PeoplePoseList"
+GROUND_TRUTH_TOPIC = "/people/ground_truth"
+ROLES = ("depth", "rgb", "labels", "info", "ground_truth")
+LABEL_WORDS = ("user", "label", "mask")
+
+
+def candidate_role(topic: str, msgtype: str, encoding: str | None) -> str | None:
+    """The role a stream could play, from its type, image encoding and topic name."""
+    enc = (encoding or "").lower()
+    if msgtype == CAMERA_INFO:
+        return "info"
+    if msgtype == PEOPLE:
+        return "ground_truth" if topic == GROUND_TRUTH_TOPIC else None
+    if msgtype == IMAGE:
+        if enc in LABEL_ENCODINGS and any(w in topic.lower() for w in LABEL_WORDS):
+            return "labels"
+        if enc in DEPTH_ENCODINGS:
+            return "depth"
+        return "rgb" if enc in COLOUR_ENCODINGS | {"8uc4", "rgba8", "bgra8"} else None
+    if msgtype == COMPRESSED:
+        if "compresseddepth" in enc:
+            return "depth"
+        return "rgb" if any(f in enc for f in ("jpeg", "jpg", "png")) else None
+    return None
+
+
+def _score(role: str, topic: str, msgtype: str, encoding: str | None, depth: str | None) -> tuple[int, ...]:
+    name = topic.lower()
+    words = {"depth": ("depth",), "rgb": ("rgb", "color", "colour", "image")}.get(role, ())
+    named = sum(w in name for w in words)
+    raw = int(msgtype == IMAGE)
+    colour = int((encoding or "").lower() not in ("mono8", "8uc1"))
+    near = 0
+    if role == "info" and depth is not None:
+        near = len(_common_prefix(topic, depth))
+    return (near, named, raw, colour)
+
+
+def _common_prefix(a: str, b: str) -> str:
+    parts = []
+    for x, y in zip(a.split("/"), b.split("/"), strict=False):
+        if x != y:
+            break
+        parts.append(x)
+    return "/".join(parts)
+
+
+def choose_roles(
+    path: str | Path,
+    streams: Mapping[str, tuple[str, str | None, int]],
+    overrides: Mapping[str, str | None],
+) -> dict[str, str]:
+    """Role -> topic. ``streams`` maps topic -> (msgtype, encoding, count); overrides win."""
+    chosen: dict[str, str] = {}
+    for role, topic in overrides.items():
+        if topic is None:
+            continue
+        if topic not in streams:
+            known = ", ".join(sorted(streams)) or "none"
+            raise StreamError(path, f"no topic {topic!r} for {role} (topics: {known})", topic)
+        msgtype, encoding, _ = streams[topic]
+        found = candidate_role(topic, msgtype, encoding)
+        fits = found == role or (role in ("labels", "rgb", "depth") and found is not None
+                                 and msgtype in (IMAGE, COMPRESSED))
+        if role == "info":
+            fits = msgtype == CAMERA_INFO
+        if not fits:
+            msg = f"cannot use {msgtype} ({encoding or 'no encoding'}) as the {role} stream"
+            raise StreamError(path, msg, topic)
+        chosen[role] = topic
+    taken = set(chosen.values())
+    for role in ROLES:
+        if role in chosen:
+            continue
+        options = [
+            t for t, (mt, enc, count) in streams.items()
+            if t not in taken and count > 0 and candidate_role(t, mt, enc) == role
+        ]
+        if options:
+            best = max(
+                sorted(options),
+                key=lambda t: _score(role, t, streams[t][0], streams[t][1], chosen.get("depth")),
+            )
+            chosen[role] = best
+            taken.add(best)
+    return chosen

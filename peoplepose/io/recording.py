@@ -1,0 +1,347 @@
+"""Open any recording, find its RGB-D streams, and stream synchronised Frames from it.
+
+One frame per depth message. The rgb, labels, CameraInfo and ground-truth messages are
+paired to it by nearest header stamp within the sync tolerance, chosen among the messages
+logged within a fixed margin of the depth message, so a time slice read with that margin
+pairs exactly as a full read does.
+"""
+
+from __future__ import annotations
+
+import logging
+import struct
+from collections import deque
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import numpy as np
+import zstandard
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+from rosbags.typesys.store import Typestore
+
+from peoplepose.errors import DecodeError, RecordingError, StreamError
+from peoplepose.frame import CameraModel, Frame
+from peoplepose.io.discovery import CAMERA_INFO, COMPRESSED, IMAGE, choose_roles
+from peoplepose.io.images import decode_image
+from peoplepose.io.msgs import Encoding, pose_list_from_msg, stamp_of, typestore
+from peoplepose.io.raw import RawMessage, StreamInfo
+from peoplepose.io.sources import Channel, Source, open_source
+from peoplepose.people import PeoplePoseList
+
+__all__ = ["RawMessage", "Recording", "StreamInfo", "open_recording"]
+
+log = logging.getLogger(__name__)
+
+ZSTD_MAGIC = b"\x28\xb5\x2f\xfd"
+SYNC_MARGIN_NS = 250_000_000
+DEFAULT_TOLERANCE_NS = 50_000_000
+MAX_MESSAGE_BYTES = 512 * 2**20
+_SECONDARY = ("rgb", "labels", "info", "ground_truth")
+
+
+def _unpack(data: bytes, path: Path, topic: str) -> bytes:
+    """Undo rosbag2's message-level zstd compression, when the payload has it."""
+    if data[:4] != ZSTD_MAGIC:
+        return data
+    try:
+        return zstandard.ZstdDecompressor().decompress(data, max_output_size=MAX_MESSAGE_BYTES)
+    except zstandard.ZstdError as err:
+        raise DecodeError(path, f"zstd payload cannot be decompressed: {err}", topic) from err
+
+
+def _header_stamp(data: bytes, encoding: Encoding, path: Path, topic: str) -> int:
+    """The header stamp of a message whose first field is std_msgs/Header, without decoding."""
+    if len(data) < 12:
+        raise DecodeError(path, f"message of {len(data)} bytes is too short for a header", topic)
+    order = ">" if encoding is Encoding.CDR and data[1] == 0 else "<"
+    sec, nsec = struct.unpack_from(f"{order}iI", data, 4)
+    return sec * 1_000_000_000 + nsec
+
+
+@dataclass
+class _Candidate:
+    stamp: int
+    log_time: int
+    data: bytes
+
+
+@dataclass
+class _Pending:
+    candidate: _Candidate
+    index: int
+    best: dict[str, tuple[int, _Candidate]] = field(default_factory=dict)
+
+    def offer(self, role: str, other: _Candidate, tolerance: int) -> None:
+        gap = abs(other.stamp - self.candidate.stamp)
+        if gap > tolerance:
+            return
+        current = self.best.get(role)
+        if current is None or gap < current[0]:
+            self.best[role] = (gap, other)
+
+
+def _file_typestore(channels: list[Channel], encoding: Encoding) -> Typestore | None:
+    """A typestore with the types of these channels registered from their embedded schemas."""
+    store = get_typestore(Stores.ROS1_NOETIC if encoding is Encoding.ROS1 else Stores.ROS2_HUMBLE)
+    try:
+        for channel in channels:
+            if channel.schema_data and channel.schema_encoding in ("ros1msg", "ros2msg"):
+                store.register(get_types_from_msg(channel.schema_data.decode(), channel.msgtype))
+    except Exception:  # noqa: BLE001 - any schema rosbags cannot take falls back to defaults
+        return None
+    return store
+
+
+class Recording:
+    """An open recording: its streams, the role chosen for each, Frames and raw messages."""
+
+    def __init__(
+        self,
+        source: Source,
+        overrides: dict[str, str | None],
+        sync_tolerance_ns: int | None = None,
+    ) -> None:
+        self.path = source.path
+        self._source = source
+        channels = source.channels
+        if not any(len(c.times) for c in channels.values()):
+            raise RecordingError(self.path, "empty recording: it holds no messages")
+        self.encoding = self._encoding(channels)
+        self._decoders: dict[str, Callable[[bytes], Any]] = {}
+        self._store = _file_typestore(
+            [c for c in channels.values() if c.msgtype in (IMAGE, COMPRESSED, CAMERA_INFO)],
+            self.encoding,
+        )
+        image_encodings = {t: self._first_encoding(c) for t, c in channels.items()}
+        table = {t: (c.msgtype, image_encodings[t], len(c.times)) for t, c in channels.items()}
+        chosen = choose_roles(self.path, table, overrides)
+        role_of = {topic: role for role, topic in chosen.items()}
+        self.streams = [
+            StreamInfo(
+                topic=t,
+                msgtype=c.msgtype,
+                role=role_of.get(t),
+                encoding=image_encodings[t],
+                count=len(c.times),
+                first_ns=int(c.times[0]) if len(c.times) else 0,
+                last_ns=int(c.times[-1]) if len(c.times) else 0,
+            )
+            for t, c in sorted(channels.items())
+        ]
+        by_topic = {s.topic: s for s in self.streams}
+        self.roles: dict[str, StreamInfo] = {role: by_topic[t] for role, t in chosen.items()}
+        self.tolerance_ns = sync_tolerance_ns if sync_tolerance_ns is not None else self._tolerance()
+        self._first_camera: CameraModel | None = None
+        if "depth" in self.roles and "info" not in self.roles:
+            log.warning("%s: no CameraInfo stream, using the Kinect defaults", self.path)
+
+    def _encoding(self, channels: dict[str, Channel]) -> Encoding:
+        found = {c.message_encoding for c in channels.values() if len(c.times)}
+        for enc in (Encoding.CDR, Encoding.ROS1):
+            if enc.value in found:
+                return enc
+        raise RecordingError(self.path, f"unknown message encoding {sorted(found)[0]!r}")
+
+    def _decoder(self, topic: str) -> Callable[[bytes], Any]:
+        if topic not in self._decoders:
+            channel = self._source.channels[topic]
+            store = self._store
+            if store is None or channel.msgtype not in store.types:
+                store = typestore(self.encoding)
+            if channel.msgtype not in store.types:
+                msg = f"no definition for message type {channel.msgtype!r}"
+                raise DecodeError(self.path, msg, topic)
+            if self.encoding is Encoding.ROS1:
+                decode = store.deserialize_ros1
+            else:
+                decode = store.deserialize_cdr
+            msgtype = channel.msgtype
+            self._decoders[topic] = lambda data: decode(data, msgtype)
+        return self._decoders[topic]
+
+    def decode(self, topic: str, data: bytes) -> Any:
+        """Deserialise one stored payload of ``topic`` (message-level zstd undone)."""
+        payload = _unpack(data, self.path, topic)
+        try:
+            return self._decoder(topic)(payload)
+        except (DecodeError, RecordingError):
+            raise
+        except Exception as err:  # noqa: BLE001 - rosbags raises many kinds on corrupt data
+            msg = f"message cannot be decoded ({type(err).__name__}: {err})"
+            raise DecodeError(self.path, msg, topic) from err
+
+    def _first_encoding(self, channel: Channel) -> str | None:
+        if channel.msgtype not in (IMAGE, COMPRESSED) or channel.message_encoding not in (
+            Encoding.CDR.value,
+            Encoding.ROS1.value,
+        ):
+            return None
+        first = next(self._source.read([channel.topic], None, None), None)
+        if first is None:
+            return None
+        message = self.decode(channel.topic, first.data)
+        return str(message.format if channel.msgtype == COMPRESSED else message.encoding)
+
+    def _tolerance(self) -> int:
+        depth = self.roles.get("depth")
+        if depth is None:
+            return DEFAULT_TOLERANCE_NS
+        times = self._source.channels[depth.topic].times
+        if len(times) < 2:
+            return DEFAULT_TOLERANCE_NS
+        return max(1, int(np.median(np.diff(times)) // 2))
+
+    def time_range(self) -> tuple[int, int]:
+        """First and last log time of the recording, ns."""
+        used = [s for s in self.streams if s.count]
+        return min(s.first_ns for s in used), max(s.last_ns for s in used)
+
+    def messages(self, start_ns: int | None = None, end_ns: int | None = None) -> Iterator[RawMessage]:
+        """Every message with log time in [start_ns, end_ns), in log-time order, as stored."""
+        return self._source.read(None, start_ns, end_ns)
+
+    def frames(self, start_ns: int | None = None, end_ns: int | None = None) -> Iterator[Frame]:
+        """Synchronised Frames whose depth message log time is in [start_ns, end_ns)."""
+        depth = self.roles.get("depth")
+        if depth is None:
+            topics = ", ".join(s.topic for s in self.streams) or "none"
+            raise StreamError(self.path, f"no depth stream (topics: {topics})")
+        return self._frames(depth.topic, start_ns, end_ns)
+
+    def _frames(self, depth_topic: str, start: int | None, end: int | None) -> Iterator[Frame]:
+        margin = self.tolerance_ns + SYNC_MARGIN_NS
+        role_of = {s.topic: role for role, s in self.roles.items()}
+        index = 0
+        if start is not None:
+            times = self._source.channels[depth_topic].times
+            index = int(np.searchsorted(times, start, side="left"))
+        read_start = None if start is None else start - margin
+        read_end = None if end is None else end + margin
+        pending: deque[_Pending] = deque()
+        recent: dict[str, deque[_Candidate]] = {r: deque() for r in _SECONDARY}
+        for raw in self._source.read(list(role_of), read_start, read_end):
+            now = raw.log_time_ns
+            while pending and pending[0].candidate.log_time + margin < now:
+                yield self._finish(pending.popleft())
+            role = role_of[raw.topic]
+            in_range = (start is None or now >= start) and (end is None or now < end)
+            if role == "depth" and not in_range:
+                continue
+            data = _unpack(raw.data, self.path, raw.topic)
+            item = _Candidate(_header_stamp(data, self.encoding, self.path, raw.topic), now, data)
+            if role == "depth":
+                entry = _Pending(item, index)
+                index += 1
+                for other, queue in recent.items():
+                    for cand in queue:
+                        if cand.log_time >= now - margin:
+                            entry.offer(other, cand, self.tolerance_ns)
+                pending.append(entry)
+                continue
+            for entry in pending:
+                entry.offer(role, item, self.tolerance_ns)
+            queue = recent[role]
+            queue.append(item)
+            while queue and queue[0].log_time < now - margin:
+                queue.popleft()
+        while pending:
+            yield self._finish(pending.popleft())
+
+    def _finish(self, entry: _Pending) -> Frame:
+        depth_topic = self.roles["depth"].topic
+        message = self.decode(depth_topic, entry.candidate.data)
+        depth = decode_image(message, depth_topic, self.path, role="depth")
+        arrays: dict[str, Any] = {}
+        for role in ("rgb", "labels"):
+            if role in entry.best:
+                topic = self.roles[role].topic
+                decoded = self.decode(topic, entry.best[role][1].data)
+                arrays[role] = decode_image(decoded, topic, self.path, role=role)
+                if arrays[role].shape[:2] != depth.shape:
+                    msg = f"{role} image is {arrays[role].shape[:2]}, depth {depth.shape}"
+                    raise DecodeError(self.path, msg, topic)
+        camera = self._camera(entry, depth.shape)
+        truth: PeoplePoseList | None = None
+        if "ground_truth" in entry.best:
+            topic = self.roles["ground_truth"].topic
+            truth = pose_list_from_msg(self.decode(topic, entry.best["ground_truth"][1].data))
+        return Frame(
+            rgb=arrays.get("rgb"),
+            depth=depth,
+            camera=camera,
+            labels=arrays.get("labels"),
+            stamp_ns=entry.candidate.stamp,
+            frame_id=str(message.header.frame_id),
+            index=entry.index,
+            ground_truth=truth,
+        )
+
+    def _camera(self, entry: _Pending, shape: tuple[int, ...]) -> CameraModel:
+        height, width = int(shape[0]), int(shape[1])
+        info = self.roles.get("info")
+        if info is None:
+            return CameraModel.kinect_default(width, height)
+        if "info" in entry.best:
+            camera = self._camera_model(entry.best["info"][1].data, shape)
+        else:
+            camera = self._first_camera_model(shape)
+        if (camera.height, camera.width) != (height, width):
+            msg = f"CameraInfo is {camera.width}x{camera.height} but depth is {width}x{height}"
+            raise DecodeError(self.path, msg, info.topic)
+        return camera
+
+    def _first_camera_model(self, shape: tuple[int, ...]) -> CameraModel:
+        if self._first_camera is None:
+            topic = self.roles["info"].topic
+            first = next(self._source.read([topic], None, None))
+            self._first_camera = self._camera_model(first.data, shape)
+        return self._first_camera
+
+    def _camera_model(self, data: bytes, shape: tuple[int, ...]) -> CameraModel:
+        topic = self.roles["info"].topic
+        msg = self.decode(topic, data)
+        k = np.asarray(msg.K if hasattr(msg, "K") else msg.k, dtype=np.float64)
+        width = int(msg.width) or int(shape[1])
+        height = int(msg.height) or int(shape[0])
+        if k.shape != (9,) or k[0] <= 0 or k[4] <= 0:
+            log.warning("%s [%s]: CameraInfo has no intrinsics, using Kinect defaults",
+                        self.path, topic)
+            return CameraModel.kinect_default(width, height)
+        return CameraModel(float(k[0]), float(k[4]), float(k[2]), float(k[5]), width, height)
+
+    def close(self) -> None:
+        """Release the files."""
+        self._source.close()
+
+    def __enter__(self) -> Recording:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+
+def open_recording(
+    path: str | Path,
+    *,
+    rgb_topic: str | None = None,
+    depth_topic: str | None = None,
+    info_topic: str | None = None,
+    labels_topic: str | None = None,
+    sync_tolerance_ns: int | None = None,
+) -> Recording:
+    """Open an ``.mcap`` file, a ROS 1 ``.bag`` or a ROS 2 bag folder."""
+    source = open_source(Path(path))
+    overrides = {"rgb": rgb_topic, "depth": depth_topic, "info": info_topic, "labels": labels_topic}
+    try:
+        return Recording(source, overrides, sync_tolerance_ns)
+    except BaseException:
+        source.close()
+        raise

@@ -1,0 +1,364 @@
+"""Raw access to each recording format: topics, per-topic log times, and stored messages.
+
+A source knows nothing of images or roles; ``open_source`` picks the format from the
+file's own bytes (MCAP magic, ``#ROSBAG V2.0``, a folder with ``metadata.yaml``).
+"""
+
+from __future__ import annotations
+
+import heapq
+import struct
+from collections.abc import Callable, Collection, Iterator, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import IO, Any, Protocol
+
+import numpy as np
+import numpy.typing as npt
+from mcap.exceptions import McapError
+from mcap.reader import SeekingReader
+from rosbags.rosbag1 import Reader as Rosbag1Reader
+from rosbags.rosbag1 import ReaderError as Rosbag1ReaderError
+from rosbags.rosbag2 import Reader as Rosbag2Reader
+from rosbags.rosbag2 import ReaderError as Rosbag2ReaderError
+from rosbags.typesys.msg import denormalize_msgtype, normalize_msgtype
+
+from peoplepose.errors import RecordingError
+from peoplepose.io.msgs import Encoding, typestore
+from peoplepose.io.raw import RawMessage
+
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+ROSBAG1_MAGIC = b"#ROSBAG V2.0\n"
+_FOREIGN_ERRORS = (McapError, Rosbag1ReaderError, Rosbag2ReaderError, struct.error, EOFError)
+
+
+@dataclass(frozen=True)
+class Channel:
+    """One topic as stored: its type, wire format, schema and the log time of each message."""
+
+    topic: str
+    msgtype: str
+    message_encoding: str
+    schema_name: str
+    schema_encoding: str
+    schema_data: bytes
+    times: npt.NDArray[np.int64]
+
+
+class Source(Protocol):
+    """What every recording format offers."""
+
+    path: Path
+    channels: dict[str, Channel]
+
+    def read(
+        self, topics: Collection[str] | None, start_ns: int | None, end_ns: int | None
+    ) -> Iterator[RawMessage]:
+        """Messages of ``topics`` (all when None) with log time in [start, end), in order."""
+        ...
+
+    def close(self) -> None:
+        """Release the files."""
+        ...
+
+
+def normalise_type(name: str) -> str:
+    """``pkg/Type`` or ``pkg/msg/Type`` to ``pkg/msg/Type``."""
+    return normalize_msgtype(name) if name.count("/") == 1 else name
+
+
+def _times(values: Collection[int] | npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
+    return np.sort(np.asarray(list(values) if not isinstance(values, np.ndarray) else values,
+                              dtype=np.int64))
+
+
+def _wrap(path: Path, err: Exception) -> RecordingError:
+    return RecordingError(path, f"corrupt or truncated recording ({type(err).__name__}: {err})")
+
+
+class McapSource:
+    """An indexed MCAP file, read by seeking through its chunk and message indexes."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self._file: IO[bytes] = path.open("rb")
+        try:
+            self._open()
+        except RecordingError:
+            self._file.close()
+            raise
+        except (*_FOREIGN_ERRORS, ValueError, OSError) as err:
+            self._file.close()
+            raise _wrap(path, err) from err
+
+    def _open(self) -> None:
+        self._file.seek(-len(MCAP_MAGIC), 2)
+        if self._file.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
+            raise RecordingError(self.path, "truncated MCAP: the file does not end in the MCAP magic")
+        self._file.seek(0)
+        self._reader = SeekingReader(self._file)
+        summary = self._reader.get_summary()
+        if summary is None:
+            raise RecordingError(self.path, "MCAP has no summary section (re-index it)")
+        self._summary = summary
+        times = self._message_times()
+        self.channels = {}
+        for cid, channel in summary.channels.items():
+            schema = summary.schemas.get(channel.schema_id)
+            name = schema.name if schema else ""
+            self.channels[channel.topic] = Channel(
+                topic=channel.topic,
+                msgtype=normalise_type(name) if name else "",
+                message_encoding=channel.message_encoding,
+                schema_name=name,
+                schema_encoding=schema.encoding if schema else "",
+                schema_data=bytes(schema.data) if schema else b"",
+                times=_times(times.get(cid, [])),
+            )
+
+    def _message_times(self) -> dict[int, list[int] | npt.NDArray[np.int64]]:
+        """Log times per channel id from the message index records, no chunk decompressed."""
+        chunks = self._summary.chunk_indexes
+        if not chunks or any(not c.message_index_offsets for c in chunks if c.uncompressed_size):
+            found: dict[int, list[int]] = {}
+            for _, channel, message in self._reader.iter_messages(log_time_order=False):
+                found.setdefault(channel.id, []).append(message.log_time)
+            return dict(found)
+        parts: dict[int, list[npt.NDArray[np.int64]]] = {}
+        for chunk in chunks:
+            if not chunk.message_index_offsets:
+                continue
+            begin = min(chunk.message_index_offsets.values())
+            self._file.seek(begin)
+            block = self._file.read(chunk.message_index_length)
+            pos = 0
+            while pos + 15 <= len(block) and block[pos] == 0x07:
+                (length,) = struct.unpack_from("<Q", block, pos + 1)
+                cid, nbytes = struct.unpack_from("<HI", block, pos + 9)
+                pairs = np.frombuffer(block, "<u8", count=nbytes // 8, offset=pos + 15)
+                parts.setdefault(cid, []).append(pairs[0::2].astype(np.int64))
+                pos += 9 + length
+        return {cid: np.concatenate(arrays) for cid, arrays in parts.items()}
+
+    def read(
+        self, topics: Collection[str] | None, start_ns: int | None, end_ns: int | None
+    ) -> Iterator[RawMessage]:
+        """Messages in log-time order, payloads exactly as stored."""
+        wanted = None if topics is None else list(topics)
+        info = {t: c for t, c in self.channels.items()}
+        try:
+            for _, channel, message in self._reader.iter_messages(
+                topics=wanted, starting_at=start_ns, ending_before=end_ns, log_time_order=True
+            ):
+                c = info[channel.topic]
+                yield RawMessage(
+                    channel.topic,
+                    message.log_time,
+                    message.publish_time,
+                    message.data,
+                    c.message_encoding,
+                    c.schema_name,
+                    c.schema_encoding,
+                    c.schema_data,
+                )
+        except (*_FOREIGN_ERRORS, ValueError) as err:
+            raise _wrap(self.path, err) from err
+
+    def close(self) -> None:
+        """Close the file."""
+        self._file.close()
+
+
+class _BagSource:
+    """Shared part of the rosbags-backed sources."""
+
+    path: Path
+    channels: dict[str, Channel]
+    _reader: Any
+    _conns: dict[str, list[Any]]
+
+    def read(
+        self, topics: Collection[str] | None, start_ns: int | None, end_ns: int | None
+    ) -> Iterator[RawMessage]:
+        """Messages in log-time order, payloads as rosbags returns them."""
+        names = self._conns.keys() if topics is None else topics
+        conns = [c for t in names for c in self._conns.get(t, [])]
+        if not conns:
+            return
+        try:
+            for conn, timestamp, data in self._reader.messages(conns, start_ns, end_ns):
+                c = self.channels[conn.topic]
+                yield RawMessage(
+                    conn.topic,
+                    timestamp,
+                    timestamp,
+                    bytes(data),
+                    c.message_encoding,
+                    c.schema_name,
+                    c.schema_encoding,
+                    c.schema_data,
+                )
+        except (*_FOREIGN_ERRORS, ValueError, KeyError) as err:
+            raise _wrap(self.path, err) from err
+
+    def close(self) -> None:
+        """Close the bag."""
+        self._reader.close()
+
+
+class Rosbag1Source(_BagSource):
+    """A ROS 1 bag (v2.0), any chunk compression rosbags reads (none, bz2, lz4)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self._reader = Rosbag1Reader(path)
+        try:
+            self._reader.open()
+        except (*_FOREIGN_ERRORS, ValueError, KeyError) as err:
+            raise _wrap(path, err) from err
+        self._conns = {}
+        for conn in self._reader.connections:
+            self._conns.setdefault(conn.topic, []).append(conn)
+        self.channels = {}
+        for topic, conns in self._conns.items():
+            first = conns[0]
+            times = [entry.time for c in conns for entry in self._reader.indexes[c.id]]
+            self.channels[topic] = Channel(
+                topic=topic,
+                msgtype=first.msgtype,
+                message_encoding=Encoding.ROS1.value,
+                schema_name=denormalize_msgtype(first.msgtype),
+                schema_encoding="ros1msg",
+                schema_data=first.msgdef.data.encode(),
+                times=_times(times),
+            )
+
+
+class Rosbag2Source(_BagSource):
+    """A ROS 2 bag folder (sqlite3 or mcap storage), read file by file, payloads as stored.
+
+    Each storage file is read on its own (not through rosbags' merged view, whose topic
+    matching fails when the QoS in metadata.yaml and in the file differ), so message-level
+    zstd payloads stay compressed, as in an MCAP written by rosbag2.
+    """
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        try:
+            self._reader = Rosbag2Reader(path)
+            self._reader.open()
+        except (*_FOREIGN_ERRORS, ValueError, KeyError) as err:
+            raise RecordingError(path, f"unsupported ROS 2 bag: {err}") from err
+        try:
+            self._setup()
+        except RecordingError:
+            self._reader.close()
+            raise
+        except (*_FOREIGN_ERRORS, ValueError, KeyError) as err:
+            self._reader.close()
+            raise _wrap(path, err) from err
+
+    def _setup(self) -> None:
+        storage = self._reader.storage
+        self._storages: list[Any] = list(getattr(storage, "storages", [storage]))
+        self._conns = {}
+        for conn in [*self._reader.connections, *(c for s in self._storages for c in s.connections)]:
+            fmt = conn.ext.serialization_format
+            if fmt != Encoding.CDR.value:
+                msg = f"unknown message encoding {fmt!r} (expected 'cdr')"
+                raise RecordingError(self.path, msg, conn.topic)
+            self._conns.setdefault(conn.topic, []).append(conn)
+        found: dict[str, list[int]] = {t: [] for t in self._conns}
+        for raw in self.read(None, None, None):
+            found[raw.topic].append(raw.log_time_ns)
+        self.channels = {
+            topic: Channel(
+                topic=topic,
+                msgtype=conns[0].msgtype,
+                message_encoding=Encoding.CDR.value,
+                schema_name=conns[0].msgtype,
+                schema_encoding="ros2msg",
+                schema_data=_ros2_msgdef(conns),
+                times=_times(found[topic]),
+            )
+            for topic, conns in self._conns.items()
+        }
+
+    def _storage_messages(
+        self, storage: Any, topics: Collection[str] | None, start: int | None, end: int | None
+    ) -> Iterator[tuple[int, str, bytes]]:
+        conns = [c for c in storage.connections if topics is None or c.topic in topics]
+        if conns:
+            for conn, timestamp, data in storage.messages(conns, start, end):
+                yield timestamp, conn.topic, bytes(data)
+
+    def read(
+        self, topics: Collection[str] | None, start_ns: int | None, end_ns: int | None
+    ) -> Iterator[RawMessage]:
+        """Messages in log-time order across the bag's files, payloads as stored."""
+        wanted = None if topics is None else set(topics)
+        streams = [self._storage_messages(s, wanted, start_ns, end_ns) for s in self._storages]
+        channels = getattr(self, "channels", None)
+        try:
+            for timestamp, topic, data in heapq.merge(*streams, key=lambda item: item[0]):
+                if channels is None:
+                    yield RawMessage(topic, timestamp, timestamp, data, "cdr", "", "", b"")
+                    continue
+                c = channels[topic]
+                yield RawMessage(
+                    topic,
+                    timestamp,
+                    timestamp,
+                    data,
+                    c.message_encoding,
+                    c.schema_name,
+                    c.schema_encoding,
+                    c.schema_data,
+                )
+        except (*_FOREIGN_ERRORS, ValueError, KeyError) as err:
+            raise _wrap(self.path, err) from err
+
+
+def _ros2_msgdef(conns: list[Any]) -> bytes:
+    """The definition stored in the bag, else the default typestore's."""
+    for conn in conns:
+        if conn.msgdef.data:
+            return str(conn.msgdef.data).encode()
+    store = typestore(Encoding.CDR)
+    if conns[0].msgtype in store.types:
+        return store.generate_msgdef(conns[0].msgtype, ros_version=2)[0].encode()
+    return b""
+
+
+FORMATS: Mapping[str, Callable[[Path], Source]] = {
+    "mcap": McapSource,
+    "rosbag1": Rosbag1Source,
+    "rosbag2": Rosbag2Source,
+}
+
+
+def sniff(path: Path) -> str:
+    """The format of a recording from its own bytes: 'mcap', 'rosbag1' or 'rosbag2'."""
+    if path.is_dir():
+        if (path / "metadata.yaml").is_file():
+            return "rosbag2"
+        raise RecordingError(path, "folder is no ROS 2 bag (no metadata.yaml)")
+    with path.open("rb") as handle:
+        head = handle.read(16)
+    if head.startswith(MCAP_MAGIC):
+        return "mcap"
+    if head.startswith(ROSBAG1_MAGIC):
+        return "rosbag1"
+    if not head:
+        raise RecordingError(path, "empty file, not a recording")
+    raise RecordingError(path, "not a recording (neither MCAP nor ROS 1 bag v2.0)")
+
+
+def open_source(path: Path) -> Source:
+    """Open a recording of any supported format."""
+    if not path.exists():
+        raise FileNotFoundError(2, "no such file or directory", str(path))
+    try:
+        return FORMATS[sniff(path)](path)
+    except OSError as err:
+        raise RecordingError(path, f"cannot read: {err.strerror or err}") from err
