@@ -1,0 +1,33 @@
+"""Shared fixtures: the real test data beside the repository, and recordings made from it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from peoplepose.io.importers import import_uc3m
+
+SHARED_DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
+
+
+@pytest.fixture(scope="session")
+def shared_data() -> Path:
+    """../shared/data (real third-party recordings and frames); skips when it is missing."""
+    if not SHARED_DATA.is_dir():
+        pytest.skip("../shared/data is not there")
+    return SHARED_DATA.resolve()
+
+
+@pytest.fixture(scope="session")
+def uc3m_depth_mcap(shared_data: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """../shared/data/uc3m/depth imported once per session as an MCAP recording."""
+    out = tmp_path_factory.mktemp("uc3m") / "uc3m_depth.mcap"
+    return import_uc3m(shared_data / "uc3m" / "depth", out)
+
+
+@pytest.fixture(scope="session")
+def uc3m_height_mcap(shared_data: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """../shared/data/uc3m/height imported once per session as an MCAP recording."""
+    out = tmp_path_factory.mktemp("uc3m") / "uc3m_height.mcap"
+    return import_uc3m(shared_data / "uc3m" / "height", out)
