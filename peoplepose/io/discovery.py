@@ -37,7 +37,9 @@ def candidate_role(topic: str, msgtype: str, encoding: str | None) -> str | None
     return None
 
 
-def _score(role: str, topic: str, msgtype: str, encoding: str | None, depth: str | None) -> tuple[int, ...]:
+def _score(
+    role: str, topic: str, msgtype: str, encoding: str | None, depth: str | None
+) -> tuple[int, ...]:
     name = topic.lower()
     words = {"depth": ("depth",), "rgb": ("rgb", "color", "colour", "image")}.get(role, ())
     named = sum(w in name for w in words)
@@ -73,8 +75,11 @@ def choose_roles(
             raise StreamError(path, f"no topic {topic!r} for {role} (topics: {known})", topic)
         msgtype, encoding, _ = streams[topic]
         found = candidate_role(topic, msgtype, encoding)
-        fits = found == role or (role in ("labels", "rgb", "depth") and found is not None
-                                 and msgtype in (IMAGE, COMPRESSED))
+        fits = found == role or (
+            role in ("labels", "rgb", "depth")
+            and found is not None
+            and msgtype in (IMAGE, COMPRESSED)
+        )
         if role == "info":
             fits = msgtype == CAMERA_INFO
         if not fits:
@@ -86,7 +91,8 @@ def choose_roles(
         if role in chosen:
             continue
         options = [
-            t for t, (mt, enc, count) in streams.items()
+            t
+            for t, (mt, enc, count) in streams.items()
             if t not in taken and count > 0 and candidate_role(t, mt, enc) == role
         ]
         if options:

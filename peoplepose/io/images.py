@@ -69,7 +69,9 @@ def raw_pixels(msg: Any, topic: str, path: str | Path) -> npt.NDArray[Any]:
         raise _fail(path, topic, f"step {step} is shorter than a {width}-pixel {encoding} row")
     if len(data) < height * step:
         raise _fail(
-            path, topic, f"image data has {len(data)} bytes, {height}x{step} = {height * step} claimed"
+            path,
+            topic,
+            f"image data has {len(data)} bytes, {height}x{step} = {height * step} claimed",
         )
     buf = np.frombuffer(data, np.uint8, count=height * step)
     rows = buf.reshape(height, step)[:, :row_bytes]

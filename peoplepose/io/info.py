@@ -35,18 +35,20 @@ def describe(
         for s in rec.streams:
             span = (s.last_ns - s.first_ns) / 1e9
             rate = f"{(s.count - 1) / span:.2f}" if s.count > 1 and span > 0 else "-"
-            rows.append(
-                (s.topic, s.msgtype, s.encoding or "-", str(s.count), rate, s.role or "-")
-            )
+            rows.append((s.topic, s.msgtype, s.encoding or "-", str(s.count), rate, s.role or "-"))
         widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
         for row in rows:
-            lines.append("  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)).rstrip())
+            lines.append(
+                "  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)).rstrip()
+            )
         lines.append("")
         if "depth" in rec.roles:
             missing = [r for r in ("rgb", "labels", "info") if r not in rec.roles]
             note = f" (no {', '.join(missing)})" if missing else ""
             tol = rec.tolerance_ns / 1e6
-            lines.append(f"frames     {rec.roles['depth'].count}{note}, sync tolerance {tol:.1f} ms")
+            lines.append(
+                f"frames     {rec.roles['depth'].count}{note}, sync tolerance {tol:.1f} ms"
+            )
             if "info" not in rec.roles:
                 lines.append("camera     no CameraInfo: Kinect defaults (525, 525, 319.5, 239.5)")
         else:

@@ -26,7 +26,7 @@ from peoplepose.errors import DecodeError, RecordingError, StreamError
 from peoplepose.frame import CameraModel, Frame
 from peoplepose.io.discovery import CAMERA_INFO, COMPRESSED, IMAGE, choose_roles
 from peoplepose.io.images import decode_image
-from peoplepose.io.msgs import Encoding, pose_list_from_msg, stamp_of, typestore
+from peoplepose.io.msgs import Encoding, pose_list_from_msg, typestore
 from peoplepose.io.raw import RawMessage, StreamInfo
 from peoplepose.io.sources import Channel, Source, open_source
 from peoplepose.people import PeoplePoseList
@@ -58,7 +58,7 @@ def _header_stamp(data: bytes, encoding: Encoding, path: Path, topic: str) -> in
         raise DecodeError(path, f"message of {len(data)} bytes is too short for a header", topic)
     order = ">" if encoding is Encoding.CDR and data[1] == 0 else "<"
     sec, nsec = struct.unpack_from(f"{order}iI", data, 4)
-    return sec * 1_000_000_000 + nsec
+    return int(sec) * 1_000_000_000 + int(nsec)
 
 
 @dataclass
@@ -90,7 +90,7 @@ def _file_typestore(channels: list[Channel], encoding: Encoding) -> Typestore | 
         for channel in channels:
             if channel.schema_data and channel.schema_encoding in ("ros1msg", "ros2msg"):
                 store.register(get_types_from_msg(channel.schema_data.decode(), channel.msgtype))
-    except Exception:  # noqa: BLE001 - any schema rosbags cannot take falls back to defaults
+    except Exception:
         return None
     return store
 
@@ -133,7 +133,9 @@ class Recording:
         ]
         by_topic = {s.topic: s for s in self.streams}
         self.roles: dict[str, StreamInfo] = {role: by_topic[t] for role, t in chosen.items()}
-        self.tolerance_ns = sync_tolerance_ns if sync_tolerance_ns is not None else self._tolerance()
+        self.tolerance_ns = (
+            sync_tolerance_ns if sync_tolerance_ns is not None else self._tolerance()
+        )
         self._first_camera: CameraModel | None = None
         if "depth" in self.roles and "info" not in self.roles:
             log.warning("%s: no CameraInfo stream, using the Kinect defaults", self.path)
@@ -169,7 +171,7 @@ class Recording:
             return self._decoder(topic)(payload)
         except (DecodeError, RecordingError):
             raise
-        except Exception as err:  # noqa: BLE001 - rosbags raises many kinds on corrupt data
+        except Exception as err:
             msg = f"message cannot be decoded ({type(err).__name__}: {err})"
             raise DecodeError(self.path, msg, topic) from err
 
@@ -199,7 +201,9 @@ class Recording:
         used = [s for s in self.streams if s.count]
         return min(s.first_ns for s in used), max(s.last_ns for s in used)
 
-    def messages(self, start_ns: int | None = None, end_ns: int | None = None) -> Iterator[RawMessage]:
+    def messages(
+        self, start_ns: int | None = None, end_ns: int | None = None
+    ) -> Iterator[RawMessage]:
         """Every message with log time in [start_ns, end_ns), in log-time order, as stored."""
         return self._source.read(None, start_ns, end_ns)
 
@@ -307,8 +311,9 @@ class Recording:
         width = int(msg.width) or int(shape[1])
         height = int(msg.height) or int(shape[0])
         if k.shape != (9,) or k[0] <= 0 or k[4] <= 0:
-            log.warning("%s [%s]: CameraInfo has no intrinsics, using Kinect defaults",
-                        self.path, topic)
+            log.warning(
+                "%s [%s]: CameraInfo has no intrinsics, using Kinect defaults", self.path, topic
+            )
             return CameraModel.kinect_default(width, height)
         return CameraModel(float(k[0]), float(k[4]), float(k[2]), float(k[5]), width, height)
 

@@ -68,8 +68,9 @@ def normalise_type(name: str) -> str:
 
 
 def _times(values: Collection[int] | npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
-    return np.sort(np.asarray(list(values) if not isinstance(values, np.ndarray) else values,
-                              dtype=np.int64))
+    return np.sort(
+        np.asarray(list(values) if not isinstance(values, np.ndarray) else values, dtype=np.int64)
+    )
 
 
 def _wrap(path: Path, err: Exception) -> RecordingError:
@@ -94,7 +95,9 @@ class McapSource:
     def _open(self) -> None:
         self._file.seek(-len(MCAP_MAGIC), 2)
         if self._file.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
-            raise RecordingError(self.path, "truncated MCAP: the file does not end in the MCAP magic")
+            raise RecordingError(
+                self.path, "truncated MCAP: the file does not end in the MCAP magic"
+            )
         self._file.seek(0)
         self._reader = SeekingReader(self._file)
         summary = self._reader.get_summary()
@@ -145,7 +148,7 @@ class McapSource:
     ) -> Iterator[RawMessage]:
         """Messages in log-time order, payloads exactly as stored."""
         wanted = None if topics is None else list(topics)
-        info = {t: c for t, c in self.channels.items()}
+        info = self.channels
         try:
             for _, channel, message in self._reader.iter_messages(
                 topics=wanted, starting_at=start_ns, ending_before=end_ns, log_time_order=True
@@ -262,7 +265,10 @@ class Rosbag2Source(_BagSource):
         storage = self._reader.storage
         self._storages: list[Any] = list(getattr(storage, "storages", [storage]))
         self._conns = {}
-        for conn in [*self._reader.connections, *(c for s in self._storages for c in s.connections)]:
+        for conn in [
+            *self._reader.connections,
+            *(c for s in self._storages for c in s.connections),
+        ]:
             fmt = conn.ext.serialization_format
             if fmt != Encoding.CDR.value:
                 msg = f"unknown message encoding {fmt!r} (expected 'cdr')"

@@ -43,12 +43,22 @@ def messages(encoding: Encoding, variant: str, info_size: tuple[int, int] = SIZE
         else:
             pixels = RGB[i][:, :, ::-1] if variant == "bgr8" else RGB[i]
             rgb = t["sensor_msgs/msg/Image"](
-                header=header, height=h, width=w, encoding=variant, is_bigendian=0, step=w * 3,
+                header=header,
+                height=h,
+                width=w,
+                encoding=variant,
+                is_bigendian=0,
+                step=w * 3,
                 data=np.ascontiguousarray(pixels).reshape(-1),
             )
             rgb_type = "sensor_msgs/msg/Image"
         depth = t["sensor_msgs/msg/Image"](
-            header=header, height=h, width=w, encoding="16UC1", is_bigendian=0, step=w * 2,
+            header=header,
+            height=h,
+            width=w,
+            encoding="16UC1",
+            is_bigendian=0,
+            step=w * 2,
             data=MM[i].reshape(-1).view(np.uint8),
         )
         k = np.array([50.0, 0, 15.5, 0, 50.0, 11.5, 0, 0, 1])
@@ -59,8 +69,14 @@ def messages(encoding: Encoding, variant: str, info_size: tuple[int, int] = SIZE
             x_offset=0, y_offset=0, height=0, width=0, do_rectify=False
         )
         info = t["sensor_msgs/msg/CameraInfo"](
-            header=header, height=info_size[0], width=info_size[1], distortion_model="plumb_bob",
-            binning_x=0, binning_y=0, roi=roi, **fields,
+            header=header,
+            height=info_size[0],
+            width=info_size[1],
+            distortion_model="plumb_bob",
+            binning_x=0,
+            binning_y=0,
+            roi=roi,
+            **fields,
         )
         log = stamp + 3_000_000
         out += [
@@ -101,7 +117,8 @@ def test_generated_bags_read_back(tmp_path: Path, kind: str, variant: str) -> No
     with open_recording(path) as rec:
         assert rec.encoding is (Encoding.ROS1 if kind == "ros1" else Encoding.CDR)
         assert {r: s.topic for r, s in rec.roles.items()} == {
-            "rgb": "/cam/rgb/image", "depth": "/cam/depth/image_raw",
+            "rgb": "/cam/rgb/image",
+            "depth": "/cam/depth/image_raw",
             "info": "/cam/depth/camera_info",
         }
         frames = list(rec.frames())
@@ -124,7 +141,10 @@ def test_generated_bags_read_back(tmp_path: Path, kind: str, variant: str) -> No
 
 def test_camera_info_size_disagreeing_with_images(tmp_path: Path) -> None:
     path = write_bag(tmp_path / "bad.bag", "ros1", "rgb8", info_size=(480, 640))
-    with open_recording(path) as rec, pytest.raises(
-        DecodeError, match=r"bad\.bag \[/cam/depth/camera_info\]: CameraInfo is 640x480"
+    with (
+        open_recording(path) as rec,
+        pytest.raises(
+            DecodeError, match=r"bad\.bag \[/cam/depth/camera_info\]: CameraInfo is 640x480"
+        ),
     ):
         next(rec.frames())

@@ -14,9 +14,16 @@ from peoplepose.io.importers import read_camera_info
 from peoplepose.io.recording import open_recording
 
 RECORDINGS = [
-    "mcap/amber_soccer_goal_12.mcap", "mcap/rosbag2_talker.mcap", "rosbag2/talker_db3",
-    "rosbag2/wrong_rmw_mcap", "ros1/example.bag", "ros1/example-lz4.bag", "ros1/example-bz2.bag",
-    "ros1/example-unsorted-chunks.bag", "ros1/no-messages.bag", "ros1/uc3m_ar_markers.bag",
+    "mcap/amber_soccer_goal_12.mcap",
+    "mcap/rosbag2_talker.mcap",
+    "rosbag2/talker_db3",
+    "rosbag2/wrong_rmw_mcap",
+    "ros1/example.bag",
+    "ros1/example-lz4.bag",
+    "ros1/example-bz2.bag",
+    "ros1/example-unsorted-chunks.bag",
+    "ros1/no-messages.bag",
+    "ros1/uc3m_ar_markers.bag",
 ]
 FAILING = {"rosbag2/wrong_rmw_mcap": "wrong_format", "ros1/no-messages.bag": "empty recording"}
 
@@ -74,7 +81,13 @@ def test_truncated_file_via_subprocess(uc3m_depth_mcap: Path, tmp_path: Path) ->
     cut.write_bytes(uc3m_depth_mcap.read_bytes()[:5000])
     run = subprocess.run(
         [sys.executable, "-m", "peoplepose", "info", str(cut)],
-        capture_output=True, text=True, check=False, timeout=120,
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=120,
     )
     assert run.returncode == 1
-    assert run.stderr.strip() == f"ERROR: {cut}: truncated MCAP: the file does not end in the MCAP magic"
+    assert (
+        run.stderr.strip()
+        == f"ERROR: {cut}: truncated MCAP: the file does not end in the MCAP magic"
+    )

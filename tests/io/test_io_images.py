@@ -22,8 +22,12 @@ def image(array: np.ndarray, encoding: str, *, pad: int = 0, big: bool = False) 
     padded = np.zeros((rows.shape[0], rows.shape[1] + pad), np.uint8)
     padded[:, : rows.shape[1]] = rows
     return SimpleNamespace(
-        height=array.shape[0], width=array.shape[1], encoding=encoding,
-        is_bigendian=int(big), step=padded.shape[1], data=padded.reshape(-1),
+        height=array.shape[0],
+        width=array.shape[1],
+        encoding=encoding,
+        is_bigendian=int(big),
+        step=padded.shape[1],
+        data=padded.reshape(-1),
     )
 
 
@@ -77,7 +81,9 @@ def compressed(data: bytes, fmt: str) -> SimpleNamespace:
 def test_compressed_png_and_jpeg_colour() -> None:
     rgb = RNG.integers(0, 256, (8, 8, 3), dtype=np.uint8)
     png = cv2.imencode(".png", rgb[:, :, ::-1])[1].tobytes()
-    assert np.array_equal(decode_image(compressed(png, "rgb8; png compressed bgr8"), "/t", "f"), rgb)
+    assert np.array_equal(
+        decode_image(compressed(png, "rgb8; png compressed bgr8"), "/t", "f"), rgb
+    )
     flat = np.full((16, 16, 3), (200, 50, 10), np.uint8)
     jpeg = cv2.imencode(".jpg", flat[:, :, ::-1], [cv2.IMWRITE_JPEG_QUALITY, 100])[1].tobytes()
     out = decode_image(compressed(jpeg, "jpeg"), "/t", "f")

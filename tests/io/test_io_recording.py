@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import logging
 import shutil
 from pathlib import Path
@@ -15,7 +16,9 @@ from peoplepose.io.recording import open_recording
 from peoplepose.io.uc3m import read_frames
 
 
-def test_uc3m_import_reads_back_to_the_same_pixels(shared_data: Path, uc3m_depth_mcap: Path) -> None:
+def test_uc3m_import_reads_back_to_the_same_pixels(
+    shared_data: Path, uc3m_depth_mcap: Path
+) -> None:
     source = list(read_frames(shared_data / "uc3m" / "depth"))
     with open_recording(uc3m_depth_mcap) as rec:
         frames = list(rec.frames())
@@ -37,6 +40,7 @@ def test_depth_within_the_8bit_step_of_the_stored_png(
     shared_data: Path, uc3m_height_mcap: Path
 ) -> None:
     import cv2
+
     from peoplepose.io.uc3m import depth_params
 
     folder = shared_data / "uc3m" / "height"
@@ -71,9 +75,7 @@ def test_slices_equal_a_full_read(uc3m_depth_mcap: Path) -> None:
         full = list(rec.frames())
         stamps = [f.stamp_ns for f in full]
         cuts = [None, stamps[4], stamps[9], None]
-        parts = [
-            f for a, b in zip(cuts, cuts[1:], strict=False) for f in rec.frames(a, b)
-        ]
+        parts = [f for a, b in itertools.pairwise(cuts) for f in rec.frames(a, b)]
         messages = list(rec.messages())
         sliced = [*rec.messages(None, stamps[5]), *rec.messages(stamps[5], None)]
     assert [f.index for f in parts] == [f.index for f in full]
@@ -110,8 +112,15 @@ def test_amber_zstd_messages_decode_to_real_images(shared_data: Path) -> None:
 
 @pytest.mark.parametrize(
     "name",
-    ["mcap/rosbag2_talker.mcap", "rosbag2/talker_db3", "ros1/example.bag", "ros1/example-lz4.bag",
-     "ros1/example-bz2.bag", "ros1/example-unsorted-chunks.bag", "ros1/uc3m_ar_markers.bag"],
+    [
+        "mcap/rosbag2_talker.mcap",
+        "rosbag2/talker_db3",
+        "ros1/example.bag",
+        "ros1/example-lz4.bag",
+        "ros1/example-bz2.bag",
+        "ros1/example-unsorted-chunks.bag",
+        "ros1/uc3m_ar_markers.bag",
+    ],
 )
 def test_real_files_without_images_have_no_depth_stream(shared_data: Path, name: str) -> None:
     path = shared_data / "recordings" / name
@@ -152,7 +161,7 @@ def test_not_a_recording_and_missing_path(shared_data: Path, tmp_path: Path) -> 
     (tmp_path / "empty.mcap").write_bytes(b"")
     with pytest.raises(RecordingError, match="empty file"):
         open_recording(tmp_path / "empty.mcap")
-    with pytest.raises(RecordingError, match="no metadata.yaml"):
+    with pytest.raises(RecordingError, match=r"no metadata\.yaml"):
         open_recording(tmp_path)
     with pytest.raises(FileNotFoundError):
         open_recording(tmp_path / "missing.mcap")

@@ -36,7 +36,9 @@ def people() -> PeoplePoseList:
 def assert_same(a: PeoplePoseList, b: PeoplePoseList) -> None:
     assert a.method == b.method and a.stamp_ns == b.stamp_ns and a.frame_id == b.frame_id
     for p, q in zip(a.poses, b.poses, strict=True):
-        assert p.position == pytest.approx(q.position) and p.confidence == pytest.approx(q.confidence)
+        assert p.position == pytest.approx(q.position) and p.confidence == pytest.approx(
+            q.confidence
+        )
         assert (p.offset_x, p.offset_y, p.attributes) == (q.offset_x, q.offset_y, q.attributes)
         for crop in ("rgb", "depth", "user"):
             x, y = getattr(p, crop), getattr(q, crop)
@@ -57,7 +59,7 @@ def test_people_round_trip(tmp_path: Path, encoding: Encoding) -> None:
     with OutputRecording(out, encoding) as writer:
         writer.write_people(original, 1_500)
     with out.open("rb") as handle:
-        (_, channel, message), = make_reader(handle).iter_messages()
+        ((_, channel, message),) = make_reader(handle).iter_messages()
     assert channel.topic == "/people/table_top_x"
     assert_same(deserialize_pose_list(message.data, encoding), original)
     factory = Ros2Decoders() if encoding is Encoding.CDR else Ros1Decoders()
@@ -79,8 +81,13 @@ def test_nothing_is_left_after_an_error(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize(
     "name",
-    ["mcap/amber_soccer_goal_12.mcap", "mcap/rosbag2_talker.mcap", "ros1/example-bz2.bag",
-     "ros1/uc3m_ar_markers.bag", "rosbag2/talker_db3"],
+    [
+        "mcap/amber_soccer_goal_12.mcap",
+        "mcap/rosbag2_talker.mcap",
+        "ros1/example-bz2.bag",
+        "ros1/uc3m_ar_markers.bag",
+        "rosbag2/talker_db3",
+    ],
 )
 def test_copies_real_messages_byte_for_byte(shared_data: Path, tmp_path: Path, name: str) -> None:
     out = tmp_path / "copy.mcap"
@@ -97,8 +104,15 @@ def test_copies_real_messages_byte_for_byte(shared_data: Path, tmp_path: Path, n
             if c.topic != "/people/face"
         ]
     want = [
-        (m.topic, m.log_time_ns, m.publish_time_ns, m.data, m.message_encoding, m.schema_name,
-         m.schema_data)
+        (
+            m.topic,
+            m.log_time_ns,
+            m.publish_time_ns,
+            m.data,
+            m.message_encoding,
+            m.schema_name,
+            m.schema_data,
+        )
         for m in inputs
     ]
     assert sorted(got, key=lambda r: r[1]) == sorted(want, key=lambda r: r[1])
