@@ -1,0 +1,425 @@
+"""Scene presets: a room, its furniture and distractors, the people in it and the camera pose.
+
+Each preset builds a ``Layout`` deterministically from a seed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+from zlib import crc32
+
+import numpy as np
+
+from peoplepose.errors import ParameterError
+from peoplepose.synth.bodies import Activity, Colour, PersonSpec, chair
+from peoplepose.synth.materials import HAIR_COLOURS, SKIN_TONES, Material
+from peoplepose.synth.meshes import (
+    F64,
+    Mesh,
+    Soup,
+    Surface,
+    box,
+    cylinder,
+    ellipsoid,
+)
+
+Pieces = list[tuple[Mesh, Surface]]
+CEILING_M = 2.8
+SHIRTS = (
+    (0.75, 0.15, 0.15),
+    (0.15, 0.35, 0.7),
+    (0.2, 0.55, 0.25),
+    (0.85, 0.7, 0.2),
+    (0.3, 0.3, 0.32),
+    (0.6, 0.3, 0.6),
+    (0.9, 0.9, 0.88),
+    (0.1, 0.1, 0.12),
+    (0.9, 0.45, 0.2),
+)
+TROUSERS = ((0.15, 0.2, 0.35), (0.1, 0.1, 0.1), (0.35, 0.3, 0.25), (0.25, 0.3, 0.45))
+
+
+@dataclass(frozen=True)
+class CameraPose:
+    """The camera's height above the floor (m) and its pitch (radians, up positive)."""
+
+    height_m: float
+    pitch_rad: float
+
+    def world_to_camera(self) -> tuple[F64, F64]:
+        """(R, t) with ``p_camera = R @ p_world + t``, camera optical axes x right, y down."""
+        p = self.pitch_rad
+        axes = np.array(
+            [[1.0, 0.0, 0.0], [0.0, np.sin(p), -np.cos(p)], [0.0, np.cos(p), np.sin(p)]]
+        )
+        centre = np.array([0.0, 0.0, self.height_m])
+        return axes, -axes @ centre
+
+
+CAMERAS: Mapping[str, CameraPose] = MappingProxyType(
+    {
+        "level": CameraPose(1.2, 0.0),
+        "low_up": CameraPose(0.3, np.radians(15.0)),
+        "high_down": CameraPose(1.6, np.radians(-15.0)),
+    }
+)
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Everything that does not change during a recording, plus the people's specs."""
+
+    static: Soup
+    people: tuple[PersonSpec, ...]
+    camera: CameraPose
+
+
+@dataclass(frozen=True)
+class ScenePreset:
+    """A named scene: a one-line description and a builder of layouts from a random generator."""
+
+    name: str
+    description: str
+    camera: str
+    build: Callable[[np.random.Generator, CameraPose], Layout]
+
+    def layout(self, seed: int) -> Layout:
+        """The scene's layout for one seed (deterministic)."""
+        rng = np.random.default_rng([seed, crc32(self.name.encode())])
+        return self.build(rng, CAMERAS[self.camera])
+
+
+def _plain(colour: Colour, material: Material = Material.PLAIN) -> Surface:
+    return Surface(0, material, colour)
+
+
+def room(rng: np.random.Generator, width: float, depth: float) -> Pieces:
+    """Floor, ceiling and four walls; the camera stands near the front wall at the origin."""
+    wall = _plain(tuple(rng.uniform(0.78, 0.92, 3)), Material.WALL)
+    floor = _plain(tuple(rng.uniform(0.5, 0.7) * np.array([1.0, 0.85, 0.7])), Material.TILES)
+    hw = width / 2.0
+    return [
+        (box((width, depth + 1.0, 0.1), (0.0, depth / 2.0, -0.05)), floor),
+        (box((width, depth + 1.0, 0.1), (0.0, depth / 2.0, CEILING_M + 0.05)), wall),
+        (box((width, 0.1, CEILING_M), (0.0, depth + 0.05, CEILING_M / 2)), wall),
+        (box((width, 0.1, CEILING_M), (0.0, -0.55, CEILING_M / 2)), wall),
+        (box((0.1, depth + 1.0, CEILING_M), (-hw - 0.05, depth / 2.0, CEILING_M / 2)), wall),
+        (box((0.1, depth + 1.0, CEILING_M), (hw + 0.05, depth / 2.0, CEILING_M / 2)), wall),
+        (box((width, 0.02, 0.1), (0.0, depth - 0.01, 0.05)), _plain((0.3, 0.3, 0.3))),
+    ]
+
+
+def cupboard(x: float, y: float, width: float, height: float) -> Pieces:
+    """A tall two-door cupboard (human-sized, a classic false positive)."""
+    body = _plain((0.82, 0.82, 0.8))
+    return [
+        (box((width, 0.55, height), (x, y, height / 2)), body),
+        (box((0.01, 0.01, height - 0.1), (x, y - 0.28, height / 2)), _plain((0.2, 0.2, 0.2))),
+        (box((0.1, 0.03, 0.02), (x, y - 0.29, height * 0.55)), _plain((0.2, 0.25, 0.4))),
+    ]
+
+
+def door(x: float, wall_y: float) -> Pieces:
+    """A wooden door with a frame and a handle on the back wall."""
+    return [
+        (box((1.02, 0.06, 2.12), (x, wall_y - 0.03, 1.06)), _plain((0.85, 0.85, 0.82))),
+        (
+            box((0.9, 0.06, 2.05), (x, wall_y - 0.06, 1.025)),
+            _plain((0.72, 0.5, 0.32), Material.WOOD),
+        ),
+        (box((0.12, 0.05, 0.03), (x + 0.32, wall_y - 0.1, 1.0)), _plain((0.6, 0.6, 0.6))),
+    ]
+
+
+def coat_rack(x: float, y: float, rng: np.random.Generator) -> Pieces:
+    """A coat stand with a coat hanging on it."""
+    metal = _plain((0.2, 0.18, 0.16))
+    coat = Surface(0, Material.FABRIC, tuple(rng.uniform(0.1, 0.5, 3)))
+    hang = ellipsoid((0.2, 0.12, 0.45), 12).transformed(
+        np.eye(3), np.array([x + 0.05, y - 0.1, 1.25])
+    )
+    return [
+        (cylinder(0.25, 0.03, (x, y, 0.015)), metal),
+        (cylinder(0.025, 1.8, (x, y, 0.9)), metal),
+        (ellipsoid((0.05, 0.05, 0.05), 8).transformed(np.eye(3), np.array([x, y, 1.82])), metal),
+        (hang, coat),
+    ]
+
+
+def plant(x: float, y: float, height: float) -> Pieces:
+    """A tall potted plant."""
+    leaves = _plain((0.2, 0.45, 0.18), Material.FOLIAGE)
+    pieces: Pieces = [
+        (cylinder(0.2, 0.38, (x, y, 0.19)), _plain((0.55, 0.3, 0.2))),
+        (
+            cylinder(0.025, height - 0.5, (x, y, (height - 0.5) / 2 + 0.38)),
+            _plain((0.35, 0.25, 0.15)),
+        ),
+    ]
+    for k, (dx, dy, dz, r) in enumerate(
+        (
+            (0.0, 0.0, 0.0, 0.32),
+            (0.18, -0.05, -0.3, 0.25),
+            (-0.16, 0.05, -0.25, 0.26),
+            (0.0, -0.1, 0.3, 0.22),
+        )
+    ):
+        centre = np.array([x + dx, y + dy, height - 0.35 + dz])
+        shape = ellipsoid((r, r * 0.9, r * 1.2), 10 + k)
+        pieces.append((shape.transformed(np.eye(3), centre), leaves))
+    return pieces
+
+
+def table(x: float, y: float, width: float, depth: float, height: float) -> Pieces:
+    """A table: top and four legs."""
+    wood = _plain((0.6, 0.42, 0.28), Material.WOOD)
+    pieces: Pieces = [(box((width, depth, 0.04), (x, y, height - 0.02)), wood)]
+    for sx in (-1, 1):
+        for sy in (-1, 1):
+            leg = box(
+                (0.05, 0.05, height - 0.04),
+                (x + sx * (width / 2 - 0.05), y + sy * (depth / 2 - 0.05), (height - 0.04) / 2),
+            )
+            pieces.append((leg, wood))
+    return pieces
+
+
+def desk_with_screen(x: float, y: float) -> Pieces:
+    """A desk with a monitor whose glossy black screen gives no depth."""
+    return [
+        *table(x, y, 1.4, 0.7, 0.74),
+        (
+            box((0.6, 0.05, 0.38), (x, y + 0.1, 0.74 + 0.3)),
+            _plain((0.05, 0.05, 0.06), Material.SCREEN),
+        ),
+        (box((0.08, 0.08, 0.12), (x, y + 0.15, 0.8)), _plain((0.15, 0.15, 0.15))),
+    ]
+
+
+def sofa(x: float, y: float, width: float, colour: Colour) -> Pieces:
+    """A sofa against a wall."""
+    cloth = Surface(0, Material.FABRIC, colour)
+    return [
+        (box((width, 0.85, 0.42), (x, y, 0.21)), cloth),
+        (box((width, 0.2, 0.45), (x, y + 0.33, 0.62)), cloth),
+        (box((0.2, 0.85, 0.2), (x - width / 2 + 0.1, y, 0.52)), cloth),
+        (box((0.2, 0.85, 0.2), (x + width / 2 - 0.1, y, 0.52)), cloth),
+    ]
+
+
+def television(x: float, wall_y: float) -> Pieces:
+    """A wall-mounted television (no depth on the screen)."""
+    return [
+        (
+            box((1.1, 0.06, 0.65), (x, wall_y - 0.04, 1.35)),
+            _plain((0.03, 0.03, 0.04), Material.SCREEN),
+        )
+    ]
+
+
+def _person(
+    rng: np.random.Generator,
+    pid: int,
+    activity: Activity,
+    a: tuple[float, float],
+    b: tuple[float, float] | None = None,
+) -> PersonSpec:
+    child = rng.random() < 0.2
+    height = float(rng.uniform(1.1, 1.45) if child else rng.uniform(1.55, 2.0))
+    return PersonSpec(
+        pid=pid,
+        height=height,
+        girth=float(rng.uniform(0.85, 1.2)),
+        skin=SKIN_TONES[int(rng.integers(len(SKIN_TONES)))],
+        hair=HAIR_COLOURS[int(rng.integers(len(HAIR_COLOURS)))],
+        shirt=SHIRTS[int(rng.integers(len(SHIRTS)))],
+        trousers=TROUSERS[int(rng.integers(len(TROUSERS)))],
+        striped=bool(rng.random() < 0.3),
+        activity=activity,
+        a=a,
+        b=a if b is None else b,
+        speed=float(rng.uniform(0.7, 1.3)),
+        start=float(rng.uniform(0.0, 5.0)),
+    )
+
+
+def _walker(
+    rng: np.random.Generator, pid: int, depth_range: tuple[float, float], half_width: float
+) -> PersonSpec:
+    y = float(rng.uniform(*depth_range))
+    reach = min(0.6 * y + 0.4, half_width - 0.5)
+    if rng.random() < 0.35:
+        x = float(rng.uniform(-0.3, 0.3) * reach)
+        far = float(min(depth_range[1] + 1.0, 6.0))
+        return _person(rng, pid, Activity.WALK, (x, max(depth_range[0], 1.6)), (x * 0.5, far))
+    return _person(rng, pid, Activity.WALK, (-reach, y), (reach, y + float(rng.uniform(-0.8, 0.8))))
+
+
+def _people_soup(pieces: Pieces, rng: np.random.Generator, people: list[PersonSpec]) -> Pieces:
+    """Chairs under the sitting people."""
+    for spec in people:
+        if spec.activity is Activity.SIT:
+            x, y, yaw, _ = spec.place(0.0)
+            seat = min(0.45, 0.26 * spec.height)
+            pieces += chair(x, y, yaw, seat, tuple(rng.uniform(0.2, 0.6, 3)))
+    return pieces
+
+
+def _layout(
+    pieces: Pieces, people: list[PersonSpec], camera: CameraPose, rng: np.random.Generator
+) -> Layout:
+    return Layout(Soup.of(_people_soup(pieces, rng, people)), tuple(people), camera)
+
+
+def build_lab(rng: np.random.Generator, camera: CameraPose) -> Layout:
+    """An uncluttered lab with people walking."""
+    width, depth = float(rng.uniform(6.0, 8.0)), float(rng.uniform(7.0, 9.5))
+    pieces = room(rng, width, depth)
+    pieces += cupboard(-width / 2 + 0.35, float(rng.uniform(3.0, 5.0)), 1.0, 1.95)
+    pieces += desk_with_screen(width / 2 - 0.8, float(rng.uniform(3.0, 5.5)))
+    pieces += door(float(rng.uniform(-1.0, 1.5)), depth)
+    n = int(rng.integers(1, 4))
+    people = [_walker(rng, k + 1, (2.0, 5.0), width / 2) for k in range(n)]
+    return _layout(pieces, people, camera, rng)
+
+
+def _living(rng: np.random.Generator) -> tuple[Pieces, float, float]:
+    width, depth = float(rng.uniform(5.0, 6.5)), float(rng.uniform(5.5, 7.0))
+    pieces = room(rng, width, depth)
+    pieces += sofa(float(rng.uniform(-1.0, 1.0)), depth - 0.5, 2.0, tuple(rng.uniform(0.2, 0.6, 3)))
+    pieces += television(float(rng.uniform(-1.5, 1.5)), depth)
+    pieces += table(float(rng.uniform(-0.8, 0.8)), depth - 1.7, 1.1, 0.6, 0.45)
+    pieces += coat_rack(-width / 2 + 0.5, float(rng.uniform(2.0, 3.5)), rng)
+    pieces += plant(width / 2 - 0.5, float(rng.uniform(2.5, 4.0)), float(rng.uniform(1.5, 1.9)))
+    pieces += cupboard(-width / 2 + 0.35, float(rng.uniform(4.0, depth - 1.0)), 0.9, 1.9)
+    pieces += door(width / 2 - 1.0, depth)
+    return pieces, width, depth
+
+
+def build_living_room(rng: np.random.Generator, camera: CameraPose) -> Layout:
+    """Clutter and human-sized distractors; someone sits, someone stands, someone walks."""
+    pieces, width, _ = _living(rng)
+    people = [
+        _person(
+            rng, 1, Activity.SIT, (float(rng.uniform(-1.2, -0.3)), float(rng.uniform(2.5, 3.5)))
+        ),
+        _person(
+            rng, 2, Activity.STAND, (float(rng.uniform(0.4, 1.2)), float(rng.uniform(2.2, 3.8)))
+        ),
+    ]
+    if rng.random() < 0.6:
+        people.append(_walker(rng, 3, (2.0, 4.0), width / 2))
+    return _layout(pieces, people, camera, rng)
+
+
+def build_low_robot(rng: np.random.Generator, camera: CameraPose) -> Layout:
+    """A camera 0.3 m above the floor looking up at people nearby."""
+    width, depth = float(rng.uniform(6.0, 8.0)), float(rng.uniform(6.0, 8.0))
+    pieces = room(rng, width, depth) + cupboard(width / 2 - 0.4, 3.5, 1.0, 1.95)
+    people = [_walker(rng, 1, (1.8, 3.5), width / 2)]
+    people += [
+        _person(
+            rng, 2, Activity.STAND, (float(rng.uniform(-1.0, 1.0)), float(rng.uniform(2.0, 4.0)))
+        )
+    ]
+    if rng.random() < 0.5:
+        people.append(_walker(rng, 3, (2.5, 4.5), width / 2))
+    return _layout(pieces, people, camera, rng)
+
+
+def build_crowd(rng: np.random.Generator, camera: CameraPose) -> Layout:
+    """Four to six people crossing at different depths, occluding each other."""
+    width, depth = float(rng.uniform(7.0, 9.0)), float(rng.uniform(7.5, 9.5))
+    pieces = room(rng, width, depth) + door(float(rng.uniform(-2.0, 2.0)), depth)
+    pieces += plant(-width / 2 + 0.6, 4.0, 1.7)
+    n = int(rng.integers(4, 7))
+    people = [_walker(rng, k + 1, (1.8 + 0.7 * k, 2.4 + 0.7 * k), width / 2) for k in range(n - 2)]
+    people.append(
+        _person(
+            rng,
+            n - 1,
+            Activity.STAND,
+            (float(rng.uniform(-0.8, 0.8)), float(rng.uniform(3.0, 4.5))),
+        )
+    )
+    people.append(
+        _person(
+            rng, n, Activity.AWAY, (float(rng.uniform(-1.5, 1.5)), float(rng.uniform(2.5, 5.0)))
+        )
+    )
+    return _layout(pieces, people, camera, rng)
+
+
+def build_empty(rng: np.random.Generator, camera: CameraPose) -> Layout:
+    """A furnished room with distractors and nobody in it."""
+    pieces, _, _ = _living(rng)
+    pieces += chair(0.3, 2.5, float(np.pi), 0.45, (0.3, 0.3, 0.35))
+    return _layout(pieces, [], camera, rng)
+
+
+def build_partial(rng: np.random.Generator, camera: CameraPose) -> Layout:
+    """People close to the camera, cut by the frame edges."""
+    width, depth = float(rng.uniform(5.0, 7.0)), float(rng.uniform(5.0, 7.0))
+    pieces = room(rng, width, depth) + cupboard(-width / 2 + 0.35, 3.0, 1.0, 1.95)
+    y1 = float(rng.uniform(0.9, 1.4))
+    side = 1.0 if rng.random() < 0.5 else -1.0
+    people = [
+        _person(rng, 1, Activity.STAND, (side * float(rng.uniform(0.45, 0.7)) * y1, y1)),
+        _person(rng, 2, Activity.WALK, (-1.2, 1.6), (1.2, float(rng.uniform(1.3, 1.9)))),
+    ]
+    return _layout(pieces, people, camera, rng)
+
+
+SCENES: Mapping[str, ScenePreset] = MappingProxyType(
+    {
+        p.name: p
+        for p in (
+            ScenePreset(
+                "lab", "uncluttered lab, camera 1.2 m level, 1-3 people walking", "level", build_lab
+            ),
+            ScenePreset(
+                "living_room",
+                "clutter and distractors, camera 1.6 m tilted down; sitting, standing, walking",
+                "high_down",
+                build_living_room,
+            ),
+            ScenePreset(
+                "low_robot",
+                "camera 0.3 m above the floor looking up at 2-3 people",
+                "low_up",
+                build_low_robot,
+            ),
+            ScenePreset(
+                "crowd",
+                "4-6 people crossing at different depths, occluding each other",
+                "level",
+                build_crowd,
+            ),
+            ScenePreset(
+                "empty",
+                "furnished room with coat rack, plant, cupboard, door; nobody",
+                "level",
+                build_empty,
+            ),
+            ScenePreset(
+                "partial",
+                "people close to the camera, cut by the frame edges",
+                "level",
+                build_partial,
+            ),
+        )
+    }
+)
+
+
+def preset(name: str) -> ScenePreset:
+    """The preset called ``name``; ParameterError naming the allowed ones otherwise."""
+    if name not in SCENES:
+        msg = f"scene must be one of {', '.join(SCENES)}, but got {name!r}"
+        raise ParameterError(msg)
+    return SCENES[name]
+
+
+__all__ = ["CAMERAS", "SCENES", "CameraPose", "Layout", "ScenePreset", "preset"]
