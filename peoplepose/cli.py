@@ -194,7 +194,19 @@ def build_parser() -> argparse.ArgumentParser:
 
     detectors = sub.add_parser("detectors", help="each detector, its streams and parameters")
     detectors.set_defaults(handler=cmd_detectors)
+
+    report = sub.add_parser("report", help="rebuild DIR/report.md and figures from the tables")
+    report.add_argument("out_dir", type=Path, metavar="DIR")
+    report.set_defaults(handler=cmd_report)
     return parser
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    """Rebuild the report of a run directory from its tables."""
+    from peoplepose.metrics.report import write_report
+
+    print(f"report: {write_report(args.out_dir)}")
+    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:

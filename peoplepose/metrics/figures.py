@@ -7,9 +7,11 @@ from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
+from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
-from matplotlib.patches import Rectangle
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch, Rectangle
 
 from peoplepose.metrics.snapshots import Snapshot
 from peoplepose.people import PeoplePoseList
@@ -50,16 +52,12 @@ def accuracy_chart(
     axes = figure.add_subplot()
     where = np.arange(len(methods))
     width = 0.38
-    for shift, values, label, hatch in (
-        (-width / 2, accuracy, "accuracy", ""),
-        (width / 2, hit_rate, "hit rate", "//"),
-    ):
+    for shift, values, hatch in ((-width / 2, accuracy, ""), (width / 2, hit_rate, "//")):
         heights = [np.nan if v is None else 100.0 * v for v in values]
         bars = axes.bar(
             where + shift,
             np.nan_to_num(heights),
             width,
-            label=label,
             color=[colour(m) for m in methods],
             alpha=1.0 if not hatch else 0.55,
             hatch=hatch,
@@ -79,13 +77,18 @@ def accuracy_chart(
             color="black",
             linewidths=2,
             zorder=3,
-            label="paper's accuracy (Table 2)",
         )
     axes.set_xticks(where, list(methods))
     axes.set_ylim(0, 112)
     axes.set_ylabel("%")
     axes.set_title(title)
-    axes.legend(loc="upper right", fontsize=8, ncols=3, frameon=False)
+    handles: list[Artist] = [
+        Patch(facecolor="#bbbbbb", edgecolor="black", label="accuracy"),
+        Patch(facecolor="#dddddd", edgecolor="black", hatch="//", label="hit rate"),
+    ]
+    if paper:
+        handles.append(Line2D([], [], color="black", linewidth=2, label="paper's accuracy"))
+    axes.legend(handles=handles, loc="upper right", fontsize=8, ncols=3, frameon=False)
     axes.grid(axis="y", alpha=0.3)
     return _save(figure, path)
 
@@ -145,7 +148,9 @@ def frames_figure(
             axes = grid[r][c]
             people = snapshot.people.get(method, PeoplePoseList(method))
             if snapshot.rgb is not None:
-                axes.imshow(tint(snapshot.rgb, people, colour(method)))
+                height, width = snapshot.rgb.shape[:2]
+                shown = tint(snapshot.rgb, people, colour(method))[::2, ::2]
+                axes.imshow(shown, extent=(0, width, height, 0), interpolation="bilinear")
             _draw_people(axes, people, colour(method))
             axes.set_xticks([])
             axes.set_yticks([])

@@ -134,9 +134,9 @@ def narrative(method: str, overall: Row, per_recording: Sequence[Row]) -> str:
         parts[-1] += f", mean 3-D error {overall['mean_error_m']:.2f} m"
     text = "; ".join(parts) + "."
     scored = [r for r in per_recording if r["frames_scored"] > 0 and r["accuracy"] is not None]
-    if len(scored) > 1:
-        best = max(scored, key=lambda r: r["accuracy"])
-        worst = min(scored, key=lambda r: r["accuracy"])
+    best = max(scored, key=lambda r: r["accuracy"], default=None)
+    worst = min(scored, key=lambda r: r["accuracy"], default=None)
+    if best is not None and worst is not None and best["accuracy"] > worst["accuracy"]:
         text += (
             f" It worked best on `{best['recording']}` ({_share(best['accuracy'])}) and "
             f"worst on `{worst['recording']}` ({_share(worst['accuracy'])})."
@@ -162,7 +162,7 @@ def narrative(method: str, overall: Row, per_recording: Sequence[Row]) -> str:
         text += " It is cautious: what it reports is mostly right, but it misses most people."
     elif recall >= 0.8 and precision < 0.5:
         text += " It is eager: it finds most people but reports many that are not there."
-    failures = [r for r in per_recording if r["error"]]
+    failures = [r for r in per_recording if r["error"] and r["status"] != "failed"]
     for row in failures[:2]:
         text += f" `{row['recording']}`: {row['status']}, {row['error']}."
     return text
@@ -269,6 +269,7 @@ def write_report(out_dir: Path) -> Path:
     )
     recordings = sorted({r["recording"] for r in rows if r["recording"] != ALL})
     methods = [r["method"] for r in overall]
+    failed = sorted({r["recording"] for r in rows if r["status"] == "failed"} - {ALL})
     gates = {r["gate_m"] for r in rows if r["gate_m"] is not None}
     gate_m = gates.pop() if len(gates) == 1 else DEFAULT_GATE_M
     sources = sorted({r["truth_source"] for r in overall if r["truth_source"]})
@@ -283,6 +284,8 @@ def write_report(out_dir: Path) -> Path:
         "Accuracy = (TP + TN) / (TP + TN + FP + FN), hit rate = TP / (TP + FN), as in Ramey et "
         "al. (2017); a frame with no people and no detections is one TN; frames a detector could "
         "not run on are not counted.",
+        "",
+        f"Failed recordings: {', '.join(failed)}." if failed else "All recordings ran.",
         "",
         "## All recordings",
         "",

@@ -53,7 +53,7 @@ def _messages(
         reader = make_reader(stream)
         for stamp in sorted(stamps):
             start, end = max(stamp - WINDOW_NS, 0), stamp + WINDOW_NS + 1
-            yield from reader.iter_messages(topics=topics, start_time=start, end_time=end)
+            yield from reader.iter_messages(topics=topics, starting_at=start, ending_before=end)
 
 
 def read_snapshots(path: Path, stamps: Collection[int], methods: Collection[str]) -> list[Snapshot]:
