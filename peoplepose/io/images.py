@@ -98,7 +98,7 @@ def _colour(pixels: npt.NDArray[Any], encoding: str) -> npt.NDArray[np.uint8]:
         return np.repeat(pixels[:, :, None], 3, axis=2)
     if encoding in ("bgr8", "bgra8"):
         return np.ascontiguousarray(pixels[:, :, 2::-1])
-    return np.ascontiguousarray(pixels[:, :, :3])
+    return np.array(pixels[:, :, :3], order="C")
 
 
 def _png_size(data: bytes, topic: str, path: str | Path) -> None:
