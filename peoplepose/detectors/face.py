@@ -1,0 +1,129 @@
+"""face: Viola-Jones frontal faces in the colour image, checked with depth."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.params import Params, param
+from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
+from peoplepose.errors import DetectorError
+from peoplepose.frame import Frame
+from peoplepose.people import PeoplePose, PeoplePoseList
+
+
+@dataclass(frozen=True)
+class FaceParams(Params):
+    """Parameters of the face detector (paper values as defaults)."""
+
+    cascade: str = param("haarcascade_frontalface_default.xml", "Haar cascade file in cv2.data")
+    image_width_px: int = param(
+        640, "width the image is scaled to before the cascade (paper: 320)", 32, 4096
+    )
+    scale_factor: float = param(1.2, "cascade scale step", 1.01, 3.0)
+    min_neighbors: int = param(2, "cascade neighbours a face needs", 0, 50)
+    equalize: bool = param(False, "equalise the grey histogram before the cascade")
+    min_face_px: int = param(0, "smallest face side in the scaled image (0: the cascade's)", 0)
+    position: str = param(
+        "face",
+        "reported position: the face, or the median of its flood-filled mask",
+        choices=("face", "mask"),
+    )
+    max_depth_extent_m: float = param(0.30, "reject faces whose samples are deeper than this", 0)
+    max_height_extent_m: float = param(0.40, "reject faces whose samples are taller than this", 0)
+    min_depth_frac: float = param(0.3, "fraction of central samples that need depth", 0.0, 1.0)
+    canny_low: float = param(30.0, "depth-Canny lower threshold (8-bit scaled depth)", 0, 1000)
+    canny_high: float = param(90.0, "depth-Canny upper threshold", 0.0, 1000.0)
+
+
+@cache
+def load_cascade(name: str) -> cv2.CascadeClassifier:
+    """The Haar cascade shipped in the OpenCV wheel (loaded once per name)."""
+    folder = cv2.data.haarcascades  # type: ignore[attr-defined]
+    path = Path(folder) / name
+    cascade = cv2.CascadeClassifier(str(path))
+    if cascade.empty():
+        msg = f"{path}: not a loadable Haar cascade"
+        raise DetectorError(msg)
+    return cascade
+
+
+class FaceDetector:
+    """Haar faces on a downscaled grey image, kept when their depth samples look like a face."""
+
+    name = "face"
+    requires = frozenset({"rgb", "depth"})
+
+    def __init__(self, params: FaceParams | None = None) -> None:
+        self.params = params or FaceParams()
+        self._cascade = load_cascade(self.params.cascade)
+
+    def detect(self, frame: Frame) -> PeoplePoseList:
+        """The faces of the frame that pass the 3-D size check."""
+        if missing_stream(frame, self.requires):
+            return unavailable(self.name, frame)
+        assert frame.rgb is not None
+        p = self.params
+        out = PeoplePoseList(self.name, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
+        h, w = frame.shape
+        scale = p.image_width_px / w
+        grey = cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2GRAY)
+        small = cv2.resize(
+            grey, (p.image_width_px, max(1, round(h * scale))), interpolation=cv2.INTER_AREA
+        )
+        if p.equalize:
+            small = cv2.equalizeHist(small)
+        boxes, _, weights = self._cascade.detectMultiScale3(
+            small,
+            p.scale_factor,
+            p.min_neighbors,
+            minSize=(p.min_face_px, p.min_face_px),
+            outputRejectLevels=True,
+        )
+        for (bx, by, bw, bh), weight in zip(boxes, np.ravel(weights), strict=True):
+            x0, y0 = int(bx / scale), int(by / scale)
+            fw, fh = int(bw / scale), int(bh / scale)
+            pose = self._check(frame, x0, y0, fw, fh, float(weight))
+            if pose is not None:
+                out.poses.append(pose)
+        return out
+
+    def _check(
+        self, frame: Frame, x0: int, y0: int, fw: int, fh: int, weight: float
+    ) -> PeoplePose | None:
+        p = self.params
+        grid_x, grid_y = np.meshgrid(
+            np.arange(x0 + fw // 4, x0 + 3 * fw // 4, 2),
+            np.arange(y0 + fh // 4, y0 + 3 * fh // 4, 2),
+        )
+        samples = geo.pixels_to_points(frame, grid_x.ravel(), grid_y.ravel())
+        good = np.isfinite(samples[:, 2])
+        if good.sum() < max(3, p.min_depth_frac * len(samples)):
+            return None
+        pts = samples[good]
+        extent = pts.max(axis=0) - pts.min(axis=0)
+        if extent[2] > p.max_depth_extent_m or extent[1] > p.max_height_extent_m:
+            return None
+        seed = (x0 + fw // 2, y0 + fh // 2)
+        centre = geo.pixels_to_points(frame, [seed[0]], [seed[1]])[0]
+        position = centre if np.isfinite(centre[2]) else np.median(pts, axis=0)
+        mask = geo.flood_fill(frame, seed, p.canny_low, p.canny_high)
+        if mask is None:
+            mask = np.zeros(frame.shape, np.bool_)
+            mask[y0 : y0 + fh, x0 : x0 + fw] = True
+        elif p.position == "mask":
+            ys, xs = np.nonzero(mask)
+            body = geo.pixels_to_points(frame, xs[::4], ys[::4])
+            position = np.nanmedian(body, axis=0)
+        attributes = {
+            "face_box": f"{x0},{y0},{fw},{fh}",
+            "face_depth_m": fmt(float(extent[2])),
+            "face_height_m": fmt(float(extent[1])),
+        }
+        confidence = 1.0 / (1.0 + np.exp(-weight))
+        return pose_from_mask(frame, mask, position, float(confidence), attributes)

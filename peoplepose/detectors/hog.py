@@ -1,0 +1,125 @@
+"""hog: Dalal-Triggs HOG people in the colour image, checked with depth."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+
+import cv2
+import numpy as np
+
+from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.humans import dims_text, human_box
+from peoplepose.detectors.params import Params, param
+from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
+from peoplepose.frame import Frame
+from peoplepose.people import PeoplePose, PeoplePoseList
+
+MAX_CLUSTER_POINTS = 1500
+
+
+@dataclass(frozen=True)
+class HogParams(Params):
+    """Parameters of the HOG detector (paper values as defaults; resize chosen on real data)."""
+
+    resize: float = param(
+        0.8, "factor the image is resized by before HOG (original: 0.4)", 0.1, 2.0
+    )
+    scale: float = param(1.05, "HOG pyramid scale step", 1.01, 2.0)
+    win_stride_px: int = param(8, "HOG window stride in the resized image", 1, 64)
+    hit_threshold: float = param(0.0, "SVM score a window needs", -10.0, 10.0)
+    cluster_m: float = param(0.10, "Euclidean clustering distance of the box's points", 0.01, 1.0)
+    human_size: bool = param(True, "require the biggest cluster to have human dimensions")
+    min_width_m: float = param(0.2, "human-size check: narrowest cluster", 0.0, 5.0)
+    max_width_m: float = param(1.5, "human-size check: widest cluster", 0.0, 5.0)
+    min_height_m: float = param(0.5, "human-size check: shortest cluster (vertical extent)", 0, 5)
+    max_height_m: float = param(2.3, "human-size check: tallest cluster", 0.0, 5.0)
+    min_thickness_m: float = param(0.0, "human-size check: thinnest cluster", 0.0, 5.0)
+    max_thickness_m: float = param(1.2, "human-size check: thickest cluster", 0.0, 5.0)
+
+
+@cache
+def people_hog() -> cv2.HOGDescriptor:
+    """OpenCV's default 64x128 people HOG with its linear SVM (built once)."""
+    hog = cv2.HOGDescriptor()
+    svm = cv2.HOGDescriptor_getDefaultPeopleDetector()  # type: ignore[attr-defined]
+    hog.setSVMDetector(svm)
+    return hog
+
+
+class HogDetector:
+    """HOG windows on a resized image; the biggest 3-D cluster in each window is the person."""
+
+    name = "hog"
+    requires = frozenset({"rgb", "depth"})
+
+    def __init__(self, params: HogParams | None = None) -> None:
+        self.params = params or HogParams()
+        self._hog = people_hog()
+
+    def detect(self, frame: Frame) -> PeoplePoseList:
+        """The HOG detections whose depth holds a human-sized cluster."""
+        if missing_stream(frame, self.requires):
+            return unavailable(self.name, frame)
+        assert frame.rgb is not None
+        p = self.params
+        out = PeoplePoseList(self.name, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
+        h, w = frame.shape
+        size = (max(64, round(w * p.resize)), max(128, round(h * p.resize)))
+        small = cv2.resize(frame.rgb, size, interpolation=cv2.INTER_AREA)
+        stride = (p.win_stride_px, p.win_stride_px)
+        boxes, weights = self._hog.detectMultiScale(
+            small, hitThreshold=p.hit_threshold, winStride=stride, scale=p.scale
+        )
+        sx, sy = w / size[0], h / size[1]
+        for (bx, by, bw, bh), weight in zip(boxes, np.ravel(weights), strict=True):
+            x0, y0 = max(0, int(bx * sx)), max(0, int(by * sy))
+            x1, y1 = min(w, int((bx + bw) * sx)), min(h, int((by + bh) * sy))
+            pose = self._person(frame, x0, y0, x1, y1, float(weight))
+            if pose is not None:
+                out.poses.append(pose)
+        return out
+
+    def _person(
+        self, frame: Frame, x0: int, y0: int, x1: int, y1: int, weight: float
+    ) -> PeoplePose | None:
+        p = self.params
+        box_px = (x1 - x0) * (y1 - y0)
+        step = max(1, int(np.ceil(np.sqrt(box_px / (4 * MAX_CLUSTER_POINTS)))))
+        xs, ys = np.meshgrid(np.arange(x0, x1, step), np.arange(y0, y1, step))
+        pts = geo.pixels_to_points(frame, xs.ravel(), ys.ravel())
+        valid = np.isfinite(pts[:, 2])
+        if valid.sum() < 10:
+            return None
+        plane = geo.ground_plane(frame)
+        floor = plane or geo.GroundPlane.camera_axes(1.0)
+        if plane is not None:
+            valid &= floor.heights(np.nan_to_num(pts)) > 0.05
+        idx = np.flatnonzero(valid)
+        if len(idx) < 10:
+            return None
+        clusters = geo.euclidean_clusters(pts[idx], p.cluster_m)
+        biggest = idx[clusters == np.bincount(clusters).argmax()]
+        cpts = pts[biggest]
+        dims, top = geo.box_dims(cpts, floor)
+        if p.human_size and not human_box(p).fits(float(dims[0]), float(dims[1]), float(dims[2])):
+            return None
+        small = np.zeros(xs.shape, np.uint8)
+        small.flat[biggest] = 1
+        grown = cv2.resize(
+            small, (xs.shape[1] * step, xs.shape[0] * step), interpolation=cv2.INTER_NEAREST
+        )
+        crop = np.asarray(grown)[: y1 - y0, : x1 - x0] > 0
+        crop &= np.isfinite(geo.depth_of(frame)[y0:y1, x0:x1])
+        attributes = {"hog_box": f"{x0},{y0},{x1 - x0},{y1 - y0}"} | dims_text(dims)
+        if plane is not None:
+            attributes["height_m"] = fmt(top)
+        confidence = 1.0 / (1.0 + np.exp(-weight))
+        return pose_from_mask(
+            frame,
+            crop,
+            cpts.mean(axis=0),
+            float(confidence),
+            attributes,
+            (x0, y0, x1 - x0, y1 - y0),
+        )

@@ -1,0 +1,63 @@
+"""Building PeoplePose results from a full-image mask: crops, offsets and attributes."""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from peoplepose.frame import Frame
+from peoplepose.people import PeoplePose, PeoplePoseList
+
+
+def unavailable(name: str, frame: Frame) -> PeoplePoseList:
+    """The result of a detector that could not run on the frame (a stream it needs is missing)."""
+    return PeoplePoseList(
+        method=name, available=False, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id
+    )
+
+
+def missing_stream(frame: Frame, requires: frozenset[str]) -> bool:
+    """True when one of the streams in ``requires`` is None in the frame."""
+    return any(getattr(frame, stream) is None for stream in requires)
+
+
+def pose_from_mask(
+    frame: Frame,
+    mask: npt.NDArray[np.bool_],
+    position: npt.ArrayLike,
+    confidence: float,
+    attributes: dict[str, str] | None = None,
+    bbox: tuple[int, int, int, int] | None = None,
+) -> PeoplePose:
+    """A PeoplePose with the user mask, rgb and depth cropped to the mask's bounding box.
+
+    ``mask`` is full-image (HxW bool) or, with ``bbox = (x, y, w, h)``, already the crop.
+    """
+    if bbox is None:
+        ys, xs = np.nonzero(mask)
+        if len(ys) == 0:
+            x0 = y0 = 0
+            crop = np.zeros((0, 0), np.bool_)
+        else:
+            x0, y0 = int(xs.min()), int(ys.min())
+            crop = mask[y0 : int(ys.max()) + 1, x0 : int(xs.max()) + 1]
+    else:
+        x0, y0, w, h = bbox
+        crop = mask if mask.shape == (h, w) else mask[y0 : y0 + h, x0 : x0 + w]
+    h, w = crop.shape
+    pos = np.asarray(position, np.float64)
+    return PeoplePose(
+        position=(float(pos[0]), float(pos[1]), float(pos[2])),
+        confidence=float(np.clip(confidence, 0.0, 1.0)),
+        rgb=None if frame.rgb is None else frame.rgb[y0 : y0 + h, x0 : x0 + w].copy(),
+        depth=None if frame.depth is None else frame.depth[y0 : y0 + h, x0 : x0 + w].copy(),
+        user=np.where(crop, np.uint8(255), np.uint8(0)),
+        offset_x=x0,
+        offset_y=y0,
+        attributes=dict(attributes or {}),
+    )
+
+
+def fmt(value: float) -> str:
+    """A float attribute value as text, centimetre precision."""
+    return f"{value:.2f}"

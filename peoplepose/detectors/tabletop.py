@@ -1,0 +1,101 @@
+"""tabletop: every blob standing on the ground plane is a person (Ramey et al. 2017)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.humans import dims_text, human_box
+from peoplepose.detectors.params import Params, param
+from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
+from peoplepose.frame import Frame
+from peoplepose.people import PeoplePoseList
+
+REFERENCE_PIXELS = 640 * 480
+
+
+@dataclass(frozen=True)
+class TabletopParams(Params):
+    """Parameters of the tabletop detector (paper values as defaults)."""
+
+    min_depth_m: float = param(0.5, "nearest depth kept (clamp)", lo=0.0, hi=20.0)
+    max_depth_m: float = param(
+        5.0, "farthest depth kept (clamp; just short of the walls)", 0.0, 20.0
+    )
+    plane_distance_m: float = param(0.05, "RANSAC inlier distance of the ground plane", 0.005, 0.5)
+    floor_margin_m: float = param(
+        0.05, "pixels closer than this to the floor are dropped", 0.0, 1.0
+    )
+    ground_lower_frac: float = param(
+        0.5, "the ground plane is fitted below this image row", 0, 0.95
+    )
+    ground_step_px: int = param(4, "pixel step of the points the ground plane is fitted on", 1, 32)
+    fallback_camera_height_m: float = param(1.0, "floor below the camera when none is seen", 0, 5)
+    canny_low: float = param(30.0, "depth-Canny lower threshold (8-bit scaled depth)", 0, 1000)
+    canny_high: float = param(90.0, "depth-Canny upper threshold", 0.0, 1000.0)
+    min_blob_px: int = param(3000, "smallest blob at 640x480, scaled with the resolution", 1)
+    human_size: bool = param(False, "also require the blob's 3-D box to have human dimensions")
+    min_width_m: float = param(0.2, "human-size check: narrowest box", 0.0, 5.0)
+    max_width_m: float = param(1.5, "human-size check: widest box", 0.0, 5.0)
+    min_height_m: float = param(1.0, "human-size check: lowest top above the floor", 0.0, 5.0)
+    max_height_m: float = param(2.2, "human-size check: highest top above the floor", 0.0, 5.0)
+    min_thickness_m: float = param(0.0, "human-size check: thinnest box (front to back)", 0, 5)
+    max_thickness_m: float = param(1.0, "human-size check: thickest box", 0.0, 5.0)
+
+
+class TabletopDetector:
+    """Depth clamp, ground-plane removal, depth-Canny cuts, big connected components."""
+
+    name = "tabletop"
+    requires = frozenset({"depth"})
+
+    def __init__(self, params: TabletopParams | None = None) -> None:
+        self.params = params or TabletopParams()
+
+    def floor(self, frame: Frame) -> geo.GroundPlane:
+        """The frame's ground plane, or the camera-axes fallback."""
+        p = self.params
+        plane = geo.ground_plane(frame, p.plane_distance_m, p.ground_lower_frac, p.ground_step_px)
+        return plane or geo.GroundPlane.camera_axes(p.fallback_camera_height_m)
+
+    def detect(self, frame: Frame) -> PeoplePoseList:
+        """The blobs of the frame that stand off the floor, inside the depth clamp."""
+        if missing_stream(frame, self.requires):
+            return unavailable(self.name, frame)
+        p = self.params
+        out = PeoplePoseList(self.name, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
+        depth = geo.depth_of(frame)
+        plane = self.floor(frame)
+        heights = plane.height_image(frame)
+        with np.errstate(invalid="ignore"):
+            keep = (depth >= p.min_depth_m) & (depth <= p.max_depth_m)
+            keep &= np.abs(heights) > p.floor_margin_m
+        keep &= geo.depth_canny(frame, p.canny_low, p.canny_high) > 0
+        scale = depth.size / REFERENCE_PIXELS
+        labels, kept, stats = geo.components(keep, max(1, round(p.min_blob_px * scale)))
+        check = human_box(p)
+        for label in kept:
+            x, y, w, h = (int(v) for v in stats[label, :4])
+            crop = labels[y : y + h, x : x + w] == label
+            ys, xs = np.nonzero(crop)
+            centre = (w - 1) / 2, (h - 1) / 2
+            nearest = int(np.argmin((xs - centre[0]) ** 2 + (ys - centre[1]) ** 2))
+            position = geo.pixels_to_points(
+                frame, xs[nearest : nearest + 1] + x, ys[nearest : nearest + 1] + y
+            )[0]
+            step = max(1, int(np.sqrt(len(xs) / 2000)))
+            pts = geo.pixels_to_points(frame, xs[::step] + x, ys[::step] + y)
+            dims, top = geo.box_dims(pts, plane)
+            human = check.fits(float(dims[0]), top, float(dims[2]))
+            if p.human_size and not human:
+                continue
+            attributes = {"height_m": fmt(top), "floor_found": str(plane.found).lower()}
+            attributes |= dims_text(dims)
+            out.poses.append(
+                pose_from_mask(
+                    frame, crop, position, 1.0 if human else 0.5, attributes, (x, y, w, h)
+                )
+            )
+        return out
