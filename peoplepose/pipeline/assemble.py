@@ -19,6 +19,7 @@ from peoplepose.pipeline.detect import SlicePart
 from peoplepose.pipeline.settings import RunSettings
 
 INPUT_FIRST, PEOPLE_AFTER = 0, 1
+TABLE_KINDS = ("detections", "frames", "truth")
 
 
 @dataclass(frozen=True)
@@ -88,9 +89,9 @@ def concat_tables(parts: Sequence[SlicePart], kind: str, out: Path) -> Path:
 
 def assemble(path: Path, stem: str, settings: RunSettings, parts: Sequence[SlicePart],
              out_dir: Path) -> RecordingOutputs:
-    """Write DIR/<stem>.mcap, DIR/detections/<stem>.parquet and DIR/frames/<stem>.parquet."""
+    """Write DIR/<stem>.mcap and DIR/{detections,frames,truth}/<stem>.parquet."""
     tables = {}
-    for kind in ("detections", "frames"):
+    for kind in TABLE_KINDS:
         (out_dir / kind).mkdir(parents=True, exist_ok=True)
         tables[kind] = concat_tables(parts, kind, out_dir / kind / f"{stem}.parquet")
     mcap = write_output_mcap(path, out_dir / f"{stem}.mcap", settings, parts)

@@ -22,7 +22,7 @@ from peoplepose.io.mcapout import AtomicMcapWriter
 from peoplepose.io.msgs import IMAGE_ANNOTATIONS, PEOPLE_POSE_LIST, pose_list_to_msg, serialize
 from peoplepose.io.recording import Recording, open_recording
 from peoplepose.metrics.counts import score_frame
-from peoplepose.metrics.tables import PartWriter, detection_rows, frame_row
+from peoplepose.metrics.tables import TableWriter, detection_rows, frame_row, truth_rows
 from peoplepose.metrics.truth import frame_truth
 from peoplepose.people import PeoplePoseList
 from peoplepose.pipeline.annotations import annotations_msg
@@ -122,7 +122,7 @@ def detect_slice(path: Path, stem: str, settings: RunSettings, part_dir: Path,
         detectors = choose_detectors(settings, recording)
         part.methods = tuple(d.name for d in detectors)
         part.people_mcap = part_dir / f"{stem}.{tag}.people.mcap"
-        tables = PartWriter(part_dir, f"{stem}.{tag}")
+        tables = TableWriter(part_dir, f"{stem}.{tag}")
         with AtomicMcapWriter(part.people_mcap, recording.encoding) as side, tables:
             channels = {d.name: (side.typed_channel(people_topic(d.name), PEOPLE_POSE_LIST),
                                  side.typed_channel(f"{people_topic(d.name)}/annotations",
@@ -130,6 +130,8 @@ def detect_slice(path: Path, stem: str, settings: RunSettings, part_dir: Path,
                         for d in detectors}
             for frame in recording.frames(start_ns, end_ns):
                 truth = frame_truth(frame)
+                if truth is not None:
+                    tables.add_truth(truth_rows(stem, frame.index, frame.stamp_ns, truth))
                 for detector in detectors:
                     people, runtime_ms, error = run_detector(detector, frame)
                     people_channel, notes_channel = channels[detector.name]
@@ -143,9 +145,10 @@ def detect_slice(path: Path, stem: str, settings: RunSettings, part_dir: Path,
                     if truth is not None and people.available:
                         score = score_frame(truth.positions, people.positions(), settings.gate_m)
                     tables.add_detections(detection_rows(stem, frame.index, frame.stamp_ns, people))
-                    tables.add_frame(frame_row(stem, frame.index, frame.stamp_ns, detector.name,
-                                               people, score, runtime_ms,
-                                               None if truth is None else truth.source, error))
+                    tables.add_frame(frame_row(
+                        stem, frame.index, frame.stamp_ns, detector.name, people, score,
+                        runtime_ms, None if truth is None else truth.source, error,
+                        n_truth=None if truth is None else len(truth.positions)))
                     part.frame_errors += error is not None
                 part.frames += 1
                 if progress is not None:
