@@ -1,0 +1,78 @@
+"""Each base detector's domain, judged from the frame: floor in view, distance, whole body."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.fusion_params import FusionParams
+from peoplepose.frame import Frame
+from peoplepose.people import PeoplePose
+
+F64 = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class FrameDomain:
+    """What the frame tells about the detectors' domains: the floor, the image, the clamp."""
+
+    floor_found: bool
+    floor_frac: float
+    width: int
+    height: int
+    clamp_m: float
+    down: F64
+
+    @classmethod
+    def of(cls, frame: Frame, clamp_m: float) -> FrameDomain:
+        """The frame's domain facts; the floor is the cached ground plane the detectors share.
+
+        ``clamp_m`` is tabletop's farthest depth: its blobs near it are cut by the clamp.
+        """
+        plane = geo.ground_plane(frame) if frame.depth is not None else None
+        frac = plane.inlier_fraction if plane else 0.0
+        down = -np.asarray(plane.normal) if plane else np.array([0.0, 1.0, 0.0])
+        cam = frame.camera
+        return cls(plane is not None, frac, cam.width, cam.height, clamp_m, down)
+
+    def floor_weight(self, p: FusionParams) -> float:
+        """1 when enough floor is visible for tabletop and ppm, else ``off_floor_weight``."""
+        return (
+            1.0 if self.floor_found and self.floor_frac >= p.min_floor_frac else p.off_floor_weight
+        )
+
+    def whole_body(self, box: tuple[int, int, int, int], p: FusionParams) -> bool:
+        """True when a body box (x, y, w, h) does not touch the top or bottom of the image."""
+        _, y, _, h = box
+        return h > 0 and y > p.border_px and y + h < self.height - p.border_px
+
+
+def domain_weight(source: str, pose: PeoplePose, domain: FrameDomain, p: FusionParams) -> float:
+    """How much ``source`` is in its domain for this detection, 0..1."""
+    z = pose.position[2]
+    if source == "tabletop":
+        clamped = z > domain.clamp_m - p.clamp_margin_m
+        return 0.0 if clamped else domain.floor_weight(p)
+    if source == "ppm":
+        return domain.floor_weight(p)
+    if source == "face":
+        return 1.0 if z <= p.face_max_depth_m else 0.0
+    if source == "hog":
+        return 1.0 if domain.whole_body(pose.bbox, p) else 0.5
+    return 1.0
+
+
+def silence_weight(
+    source: str, box: tuple[int, int, int, int], z: float, domain: FrameDomain, p: FusionParams
+) -> float:
+    """How much ``source``'s silence on a person at depth ``z`` with body ``box`` counts, 0..1."""
+    if source in ("tabletop", "ppm"):
+        return domain.floor_weight(p) if domain.floor_found else 0.0
+    if source == "hog":
+        return 1.0 if domain.whole_body(box, p) else 0.0
+    if source == "face":
+        return 1.0 if z <= p.face_max_depth_m else 0.0
+    return 1.0

@@ -1,0 +1,92 @@
+"""Grouping the base detectors' detections of one frame and merging each group."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from peoplepose.metrics.matching import match
+from peoplepose.people import PeoplePose
+
+F64 = npt.NDArray[np.float64]
+SINGLE_SOURCE_STD_M = 0.1
+
+
+@dataclass(frozen=True)
+class Hit:
+    """One base detection: its source, pose, weight (reliability x domain x confidence) and
+    the body centre it stands for (a face is above it), metres."""
+
+    source: str
+    pose: PeoplePose
+    weight: float
+    position: F64
+
+
+@dataclass
+class Group:
+    """Detections of one person by several sources."""
+
+    hits: list[Hit] = field(default_factory=list)
+
+    @property
+    def sources(self) -> tuple[str, ...]:
+        """The sources that saw this person."""
+        return tuple(h.source for h in self.hits)
+
+    def position(self) -> F64:
+        """Reliability-weighted mean position."""
+        pts = np.array([h.position for h in self.hits])
+        w = np.array([h.weight for h in self.hits]) + 1e-6
+        fused: F64 = (w[:, None] * pts).sum(0) / w.sum()
+        return fused
+
+    def spread_m(self) -> float:
+        """Weighted RMS distance of the sources to the fused position (nominal for one)."""
+        if len(self.hits) == 1:
+            return SINGLE_SOURCE_STD_M
+        pts = np.array([h.position for h in self.hits])
+        w = np.array([h.weight for h in self.hits]) + 1e-6
+        sq = ((pts - self.position()) ** 2).sum(1)
+        return float(np.sqrt((w * sq).sum() / w.sum()))
+
+    def support(self) -> float:
+        """Noisy-OR of the sources' weights: the chance at least one is right."""
+        return 1.0 - float(np.prod([1.0 - min(h.weight, 1.0) for h in self.hits]))
+
+    def best(self) -> Hit:
+        """The hit with the highest weight among those with a mask, else the highest."""
+        masked = [h for h in self.hits if h.pose.user is not None and h.pose.mask_pixels > 0]
+        return max(masked or self.hits, key=lambda h: h.weight)
+
+
+def suppress(hits: list[Hit], gate_m: float) -> list[Hit]:
+    """One source's hits without duplicates: of hits closer than ``gate_m``, the heaviest."""
+    kept: list[Hit] = []
+    for hit in sorted(hits, key=lambda h: -h.weight):
+        if all(np.linalg.norm(hit.position - k.position) > gate_m for k in kept):
+            kept.append(hit)
+    return kept
+
+
+def group_hits(hits_by_source: list[list[Hit]], gate_m: float) -> list[Group]:
+    """Groups of detections: each source's hits join the nearest groups by gated Hungarian."""
+    groups: list[Group] = []
+    for source_hits in hits_by_source:
+        hits = suppress(source_hits, gate_m)
+        if not hits:
+            continue
+        positions = np.array([h.position for h in hits])
+        assigned: dict[int, int] = {}
+        if groups:
+            centres = np.array([g.position() for g in groups])
+            result = match(centres, positions, gate_m)
+            assigned = {int(d): int(g) for g, d in result.pairs}
+        for row, hit in enumerate(hits):
+            if row in assigned:
+                groups[assigned[row]].hits.append(hit)
+            else:
+                groups.append(Group([hit]))
+    return groups

@@ -1,0 +1,77 @@
+"""Parameters of the fusion detector: source reliabilities, domains, cascade and tracking."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from peoplepose.detectors.params import Params, param
+from peoplepose.errors import ParameterError
+
+SOURCE_NAMES = ("tabletop", "ppm", "hog", "face", "multimask")
+
+
+@dataclass(frozen=True)
+class FusionParams(Params):
+    """Parameters of the fusion detector (defaults estimated on the real uc3m frames)."""
+
+    sources: str = param("tabletop,ppm,hog,face", "base detectors fused (comma-separated)")
+    use_multimask: bool = param(False, "also fuse the multimask wrapper when labels are present")
+    rel_tabletop: float = param(0.45, "precision of a tabletop detection in its domain", 0, 1)
+    rel_ppm: float = param(0.75, "precision of a ppm detection in its domain", 0.0, 1.0)
+    rel_hog: float = param(0.7, "precision of a hog detection in its domain", 0.0, 1.0)
+    rel_face: float = param(0.8, "precision of a face detection in its domain", 0.0, 1.0)
+    rel_multimask: float = param(0.95, "precision of a multimask detection", 0.0, 1.0)
+    veto_tabletop: float = param(0.0, "weight of tabletop's silence on a group (its recall)", 0, 1)
+    veto_ppm: float = param(0.2, "weight of ppm's silence on a group", 0.0, 1.0)
+    veto_hog: float = param(0.0, "weight of hog's silence where the whole body is in view", 0, 1)
+    veto_face: float = param(0.0, "weight of face's silence where a face would be in range", 0, 1)
+    veto_multimask: float = param(0.0, "weight of multimask's silence on a group", 0.0, 1.0)
+    min_floor_frac: float = param(
+        0.05, "floor fraction of the lower image the depth ones need", 0, 1
+    )
+    off_floor_weight: float = param(0.4, "weight of tabletop and ppm when no floor is found", 0, 1)
+    clamp_margin_m: float = param(
+        0.25, "tabletop blobs this close to its depth clamp are cut", 0, 2
+    )
+    face_max_depth_m: float = param(3.5, "face is in its domain up to this distance", 0.0, 20.0)
+    face_to_body_m: float = param(0.6, "a face is this far above its body's centre", 0.0, 2.0)
+    border_px: int = param(3, "a body box this close to the image edge is not whole", 0, 100)
+    group_gate_m: float = param(0.5, "sources' detections closer than this are one person", 0, 5)
+    min_confidence: float = param(0.5, "fused confidence a person needs to be reported", 0, 1)
+    roi_margin_frac: float = param(0.2, "proposal box margin for hog and face, of its size", 0, 2)
+    full_frame_every_n: int = param(10, "hog and face also run on the whole frame every n-th", 0)
+    roi_min_support: float = param(0.3, "depth support a proposal needs for hog and face", 0, 1)
+    roi_hog_height_px: int = param(160, "proposal boxes are scaled to this height for hog", 64)
+    roi_face_px: int = param(30, "head regions are scaled so a face there is this wide", 20, 200)
+    track_gate_m: float = param(0.6, "a person moves less than this between frames", 0.0, 5.0)
+    confirm_hits: int = param(3, "hits that confirm a track", 1, 100)
+    timeout_s: float = param(1.0, "a track unseen this long is dropped", 0.0, 60.0)
+    track_decay_frac: float = param(0.8, "a coasting track's confidence factor per frame", 0, 1)
+    coast_depth_m: float = param(0.35, "depth at a coasting track must be this close to it", 0, 5)
+    nominal_dt_s: float = param(1 / 30, "frame interval when the stamps do not advance", 0.001, 10)
+
+    def __post_init__(self) -> None:
+        """Check the fields and that every source is a known detector."""
+        super().__post_init__()
+        self.source_list()
+
+    def source_list(self) -> tuple[str, ...]:
+        """The fused base detectors, in cascade order (depth ones first)."""
+        names = [n.strip() for n in self.sources.split(",") if n.strip()]
+        unknown = sorted(set(names) - set(SOURCE_NAMES))
+        if unknown:
+            msg = f"sources: unknown detector(s) {unknown}, valid: {', '.join(SOURCE_NAMES)}"
+            raise ParameterError(msg)
+        if self.use_multimask and "multimask" not in names:
+            names.append("multimask")
+        return tuple(n for n in SOURCE_NAMES if n in names)
+
+    def reliability(self, source: str) -> float:
+        """Precision of ``source`` in its domain."""
+        value: float = getattr(self, f"rel_{source}")
+        return value
+
+    def veto(self, source: str) -> float:
+        """Weight of ``source``'s silence on a group it could have seen."""
+        value: float = getattr(self, f"veto_{source}")
+        return value

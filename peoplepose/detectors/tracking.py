@@ -1,0 +1,133 @@
+"""Multi-person tracking: constant-velocity Kalman filters, gated Hungarian association."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from peoplepose.metrics.matching import match
+
+F64 = npt.NDArray[np.float64]
+
+H = np.hstack([np.eye(3), np.zeros((3, 3))])
+
+
+@dataclass(frozen=True)
+class TrackerConfig:
+    """How tracks move, start and end."""
+
+    gate_m: float = 0.6
+    confirm_hits: int = 3
+    timeout_s: float = 1.0
+    accel_sigma: float = 2.0
+    measure_sigma_m: float = 0.08
+    max_speed: float = 3.0
+
+
+@dataclass
+class Track:
+    """One person followed over frames: Kalman state (x, y, z, vx, vy, vz) and covariance."""
+
+    track_id: int
+    state: F64
+    cov: F64
+    hits: int = 1
+    misses: int = 0
+    unseen_s: float = 0.0
+    confirmed: bool = False
+    score: float = 0.0
+
+    @property
+    def position(self) -> F64:
+        """The estimated position, metres."""
+        return self.state[:3]
+
+    def predict(self, dt: float, accel_sigma: float) -> None:
+        """Advance the state by ``dt`` seconds at constant velocity."""
+        f = np.eye(6)
+        f[:3, 3:] = dt * np.eye(3)
+        g = np.vstack([0.5 * dt**2 * np.eye(3), dt * np.eye(3)])
+        self.state = f @ self.state
+        self.cov = f @ self.cov @ f.T + accel_sigma**2 * (g @ g.T)
+
+    def correct(self, z: F64, sigma_m: float, max_speed: float) -> None:
+        """Fuse a measured position with standard deviation ``sigma_m``."""
+        s = H @ self.cov @ H.T + sigma_m**2 * np.eye(3)
+        gain = self.cov @ H.T @ np.linalg.inv(s)
+        self.state = self.state + gain @ (z - H @ self.state)
+        self.cov = (np.eye(6) - gain @ H) @ self.cov
+        speed = float(np.linalg.norm(self.state[3:]))
+        if speed > max_speed:
+            self.state[3:] *= max_speed / speed
+
+
+@dataclass
+class Tracker:
+    """Tracks of one recording; ``step`` takes one frame's measured positions."""
+
+    config: TrackerConfig = field(default_factory=TrackerConfig)
+    tracks: list[Track] = field(default_factory=list)
+    next_id: int = 1
+
+    def reset(self) -> None:
+        """Forget every track (a new recording starts); ids restart at 1."""
+        self.tracks.clear()
+        self.next_id = 1
+
+    def predict(self, dt: float) -> None:
+        """Advance every track by ``dt`` seconds."""
+        for track in self.tracks:
+            track.predict(dt, self.config.accel_sigma)
+            track.unseen_s += dt
+
+    def associate(self, positions: F64) -> dict[int, int]:
+        """Measurement row -> index in ``tracks``, gated Hungarian on predicted positions."""
+        if not self.tracks or len(positions) == 0:
+            return {}
+        predicted = np.array([t.position for t in self.tracks])
+        result = match(predicted, positions, self.config.gate_m)
+        return {int(m): int(t) for t, m in result.pairs}
+
+    def update(self, positions: F64, sigmas: F64, assigned: dict[int, int]) -> list[Track]:
+        """Correct assigned tracks, start tracks for the rest; the track of each measurement."""
+        c = self.config
+        out: list[Track] = []
+        for row, z in enumerate(positions):
+            index = assigned.get(row)
+            if index is None:
+                track = self._start(z, float(sigmas[row]))
+            else:
+                track = self.tracks[index]
+                track.correct(z, max(float(sigmas[row]), c.measure_sigma_m), c.max_speed)
+                track.hits += 1
+                track.misses = 0
+                track.unseen_s = 0.0
+                track.confirmed |= track.hits >= c.confirm_hits
+            out.append(track)
+        return out
+
+    def miss(self, track: Track, alive: bool) -> None:
+        """Count a frame in which ``track`` was not measured; ``alive`` False ends it."""
+        track.misses += 1
+        if not alive:
+            track.unseen_s = np.inf
+
+    def prune(self) -> None:
+        """Drop tentative tracks that missed a frame and tracks unseen longer than the timeout."""
+        self.tracks = [
+            t
+            for t in self.tracks
+            if (t.confirmed or t.misses == 0) and t.unseen_s <= self.config.timeout_s
+        ]
+
+    def _start(self, z: F64, sigma_m: float) -> Track:
+        c = self.config
+        var_p = max(sigma_m, c.measure_sigma_m) ** 2
+        cov = np.diag([var_p] * 3 + [1.0] * 3)
+        track = Track(self.next_id, np.r_[z, np.zeros(3)], cov)
+        track.confirmed = c.confirm_hits <= 1
+        self.next_id += 1
+        self.tracks.append(track)
+        return track
