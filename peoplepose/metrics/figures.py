@@ -34,9 +34,9 @@ def colour(method: str) -> str:
     return PALETTE.get(method, OTHER_COLOURS[sum(map(ord, method)) % len(OTHER_COLOURS)])
 
 
-def _save(figure: Figure, path: Path) -> Path:
+def _save(figure: Figure, path: Path, dpi: int = 110) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=110)
+    figure.savefig(path, dpi=dpi)
     return path
 
 
@@ -158,17 +158,18 @@ def frames_figure(
             axes.set_title(f"{method}: {caption}", fontsize=8, color=colour(method))
             if c == 0:
                 axes.set_ylabel(captions.get((snapshot.stamp_ns, ""), ""), fontsize=8)
-    return _save(figure, path)
+    return _save(figure, path, dpi=85)
 
 
 def birdseye_figure(
     truth: npt.NDArray[np.float64],
-    detections: Mapping[str, tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]],
+    detections: Mapping[str, tuple[npt.NDArray[np.float64], npt.NDArray[np.int8]]],
     path: Path,
     title: str,
 ) -> Path:
     """Top view (x right, z forward) per method: truth, and detections paired or not.
 
+    Each detection's state is 1 (paired), 0 (unpaired, FP) or -1 (on a frame without truth).
     Without truth (an empty ``truth``) the detections are drawn in the method's colour.
     """
     methods = list(detections)
@@ -186,14 +187,19 @@ def birdseye_figure(
             axes.set_visible(False)
             continue
         method = methods[index]
-        points, paired = detections[method]
+        points, state = detections[method]
         if len(truth):
             axes.scatter(truth[:, 0], truth[:, 2], marker="x", s=30, color="black", label="truth")
-            for keep, tone, label in ((paired, "#2ca02c", "paired"), (~paired, "#d62728", "FP")):
+            for value, tone, label in (
+                (1, "#2ca02c", "paired"),
+                (0, "#d62728", "FP"),
+                (-1, "#aaaaaa", "frame not scored"),
+            ):
+                keep = state == value
                 axes.scatter(
                     points[keep, 0], points[keep, 2], s=12, color=tone, alpha=0.6, label=label
                 )
-            caption = f"{method} ({int(paired.sum())} paired, {int((~paired).sum())} FP)"
+            caption = f"{method} ({int((state == 1).sum())} paired, {int((state == 0).sum())} FP)"
         else:
             axes.scatter(
                 points[:, 0],

@@ -127,7 +127,7 @@ def narrative(method: str, overall: Row, per_recording: Sequence[Row]) -> str:
     people = overall["tp"] + overall["fn"]
     parts.append(
         f"over {overall['frames_scored']} scored frames it found {overall['tp']} of {people} "
-        f"people (hit rate {_share(overall['hit_rate'])}) with {overall['fp']} false detections "
+        f"people (hit rate {_share(overall['hit_rate'])}) with {overall['fp']} false detection(s) "
         f"(precision {_share(overall['precision'])}), accuracy {_share(overall['accuracy'])}"
     )
     if overall["mean_error_m"] is not None:
@@ -141,22 +141,15 @@ def narrative(method: str, overall: Row, per_recording: Sequence[Row]) -> str:
             f" It worked best on `{best['recording']}` ({_share(best['accuracy'])}) and "
             f"worst on `{worst['recording']}` ({_share(worst['accuracy'])})."
         )
-    misses = max(scored, key=lambda r: r["fn"], default=None)
-    if misses is not None and misses["fn"]:
-        text += f" Most misses (FN {misses['fn']}) on `{misses['recording']}`"
-        alarms = max(scored, key=lambda r: r["fp"])
-        text += (
-            f"; most false alarms (FP {alarms['fp']}) on `{alarms['recording']}`."
-            if alarms["fp"]
-            else "; no false alarms anywhere."
-        )
-    elif overall["fp"]:
-        alarms = max(scored, key=lambda r: r["fp"])
-        text += (
-            f" It missed nobody; most false alarms (FP {alarms['fp']}) on `{alarms['recording']}`."
-        )
-    else:
+    if overall["fp"] == 0 and overall["fn"] == 0:
         text += " It made no mistake."
+    elif len(scored) > 1:
+        misses = max(scored, key=lambda r: r["fn"])
+        alarms = max(scored, key=lambda r: r["fp"])
+        if misses["fn"]:
+            text += f" Most misses (FN {misses['fn']}) on `{misses['recording']}`."
+        if alarms["fp"]:
+            text += f" Most false alarms (FP {alarms['fp']}) on `{alarms['recording']}`."
     precision, recall = overall["precision"] or 0.0, overall["recall"] or 0.0
     if precision >= 0.8 and recall < 0.5:
         text += " It is cautious: what it reports is mostly right, but it misses most people."
@@ -221,30 +214,39 @@ def _frames_figure(out_dir: Path, stem: str, frames: pa.Table, methods: list[str
 
 
 def _paired(
-    detections: pa.Table, truth: pa.Table, method: str, gate_m: float
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
+    detections: pa.Table, truth: pa.Table, scored: set[int], method: str, gate_m: float
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int8]]:
+    """Positions of one method's detections, each 1 paired, 0 unpaired, -1 on unscored frames."""
     mine = detections.filter(pc.equal(detections["method"], method))
     points = np.stack([mine[c].to_numpy() for c in ("x", "y", "z")], axis=1).reshape(-1, 3)
     det_frames = mine["frame_index"].to_numpy()
     truth_points = np.stack([truth[c].to_numpy() for c in ("x", "y", "z")], axis=1).reshape(-1, 3)
     truth_frames = truth["frame_index"].to_numpy()
-    paired = np.zeros(len(points), bool)
+    state = np.full(len(points), -1, np.int8)
     for frame in np.unique(det_frames):
+        if int(frame) not in scored:
+            continue
         rows = np.flatnonzero(det_frames == frame)
         result = match(truth_points[truth_frames == frame], points[rows], gate_m)
-        paired[rows[result.pairs[:, 1]]] = True
-    return points.astype(np.float64), paired
+        state[rows] = 0
+        state[rows[result.pairs[:, 1]]] = 1
+    return points.astype(np.float64), state
 
 
 def _birdseye(
     out_dir: Path,
     stem: str,
+    frames: pa.Table,
     detections: pa.Table,
     truth: pa.Table,
     methods: list[str],
     gate_m: float,
 ) -> str:
-    shown = {m: _paired(detections, truth, m, gate_m) for m in methods}
+    shown = {}
+    for method in methods:
+        mine = frames.filter(pc.and_(pc.equal(frames["method"], method), pc.is_valid(frames["tp"])))
+        scored = set(mine["frame_index"].to_pylist())
+        shown[method] = _paired(detections, truth, scored, method, gate_m)
     truth_points = np.stack([truth[c].to_numpy() for c in ("x", "y", "z")], 1).reshape(-1, 3)
     path = out_dir / "figures" / f"{stem}_birdseye.png"
     title = f"{stem}: top view of every frame (gate {gate_m:g} m)"
@@ -322,6 +324,7 @@ def write_report(out_dir: Path) -> Path:
                 _birdseye(
                     out_dir,
                     stem,
+                    rec_frames,
                     _of(detections, "recording", stem),
                     _of(truth, "recording", stem),
                     ran,
