@@ -1,0 +1,85 @@
+"""The fusion detector on real uc3m frames, and its tracks over a still sequence."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from peoplepose.detectors.fusion import FusionDetector, FusionParams
+from peoplepose.detectors.tracking import Tracker
+from peoplepose.errors import ParameterError
+from peoplepose.frame import Frame
+from peoplepose.io.uc3m import read_frame, to_frame
+from peoplepose.metrics.truth import frame_truth
+
+DEPTH = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "uc3m" / "depth"
+
+
+def _frame(name: str, index: int = 0) -> Frame:
+    frame = to_frame(read_frame(DEPTH, name), index=index)
+    return replace(frame, stamp_ns=index * 100_000_000, cache={})
+
+
+def test_fusion_finds_alberto_with_sources_and_spread() -> None:
+    frame = _frame("alberto1")
+    truth = frame_truth(frame)
+    assert truth is not None
+    out = FusionDetector().detect(frame)
+    assert len(out.poses) == 1
+    person = out.poses[0]
+    assert np.linalg.norm(np.asarray(person.position) - truth.positions[0]) < 0.3
+    sources = person.attributes["sources"].split(",")
+    assert {"tabletop", "ppm"} <= set(sources)
+    assert person.std_dev > 0
+    assert person.attributes["track_id"] == "1"
+    assert person.user is not None and person.mask_pixels > 1000
+
+
+def test_a_still_person_keeps_one_track_and_is_bridged_over_a_dropout() -> None:
+    fusion = FusionDetector(FusionParams(sources="tabletop,ppm"))
+    ids = []
+    for index in range(4):
+        out = fusion.detect(_frame("alberto1", index))
+        ids.append([p.attributes["track_id"] for p in out.poses])
+    assert ids == [["1"]] * 4
+    dropped = _frame("alberto1", 4)
+    assert dropped.labels is not None and dropped.depth is not None
+    depth = dropped.depth.copy()
+    depth[dropped.labels > 0] = np.nan  # the sensor loses the person for one frame
+    dropped = replace(dropped, depth=depth, cache={})
+    assert FusionDetector(FusionParams(sources="tabletop,ppm")).detect(dropped).poses == []
+    bridged = fusion.detect(dropped)
+    assert [p.attributes["track_id"] for p in bridged.poses] == ["1"]
+    assert bridged.poses[0].attributes["sources"] == "track"
+
+
+def test_a_track_ends_when_the_depth_shows_it_is_gone() -> None:
+    fusion = FusionDetector(FusionParams(sources="tabletop,ppm"))
+    for index in range(4):
+        fusion.detect(_frame("alberto1", index))
+    empty = fusion.detect(_frame("empty_lab", 4))
+    assert all(p.attributes["sources"] != "track" for p in empty.poses)
+    fusion.reset()
+    assert fusion.tracker.tracks == []
+
+
+def test_tracker_keeps_ids_of_two_walkers() -> None:
+    tracker = Tracker()
+    seen: list[list[int]] = []
+    for step in range(10):
+        tracker.predict(0.1)
+        positions = np.array([[-1.0 + 0.1 * step, 0.0, 3.0], [1.0, 0.0, 2.0 + 0.05 * step]])
+        assigned = tracker.associate(positions)
+        tracks = tracker.update(positions, np.full(2, 0.05), assigned)
+        tracker.prune()
+        seen.append([t.track_id for t in tracks])
+    assert seen == [[1, 2]] * 10
+    assert all(t.confirmed for t in tracker.tracks)
+
+
+def test_unknown_source_is_a_parameter_error() -> None:
+    with pytest.raises(ParameterError, match="unknown detector"):
+        FusionParams(sources="tabletop,lidar")
