@@ -1,0 +1,119 @@
+"""Each detector on the synthetic scene (exact truth) and on real UC3M frames."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from detector_scenes import box_scene, mask_centre, person_truth, real
+
+from peoplepose.detectors import make_detector
+from peoplepose.frame import Frame
+from peoplepose.people import PeoplePose
+
+
+def check_pose(pose: PeoplePose, frame: Frame) -> None:
+    """Crops share one size, sit inside the image, and the mask is not empty."""
+    assert pose.user is not None and pose.user.dtype == np.uint8 and pose.mask_pixels > 0
+    assert pose.depth is not None and pose.depth.shape == pose.user.shape
+    assert pose.rgb is None or pose.rgb.shape[:2] == pose.user.shape
+    x, y, w, h = pose.bbox
+    assert x >= 0 and y >= 0 and x + w <= frame.camera.width and y + h <= frame.camera.height
+    assert 0.0 <= pose.confidence <= 1.0
+    assert all(isinstance(v, str) for v in pose.attributes.values())
+
+
+@pytest.mark.parametrize("name", ["multimask", "ppm", "tabletop"])
+def test_depth_detectors_find_the_synthetic_person(name: str, scene: Frame) -> None:
+    result = make_detector(name).detect(scene)
+    assert result.available and len(result) == 1
+    pose = result.poses[0]
+    check_pose(pose, scene)
+    assert np.linalg.norm(np.subtract(pose.position, person_truth())) < 0.15
+
+
+@pytest.mark.parametrize("name", ["ppm", "tabletop"])
+def test_height_attribute_is_the_top_of_the_person(name: str, scene: Frame) -> None:
+    pose = make_detector(name).detect(scene).poses[0]
+    assert float(pose.attributes["height_m"]) == pytest.approx(1.7, abs=0.05)
+
+
+@pytest.mark.parametrize("name", ["multimask", "ppm", "tabletop"])
+def test_depth_detectors_see_nobody_in_an_empty_synthetic_room(name: str) -> None:
+    frame = box_scene(person=False)
+    result = make_detector(name).detect(frame)
+    assert result.available and len(result) == 0
+
+
+def test_multimask_reports_user_ids_at_their_median_point() -> None:
+    frame = real("depth", "david_arnaud1")
+    result = make_detector("multimask").detect(frame)
+    assert sorted(p.attributes["user_id"] for p in result.poses) == ["1", "2"]
+    for pose in result.poses:
+        truth = mask_centre(frame, int(pose.attributes["user_id"]))
+        np.testing.assert_allclose(pose.position, truth, atol=1e-4)
+        check_pose(pose, frame)
+
+
+def test_ppm_xz_projection_is_an_option(scene: Frame) -> None:
+    result = make_detector("ppm", projection="xz", fallback_camera_height_m=1.0).detect(scene)
+    assert len(result) == 1
+
+
+@pytest.mark.parametrize("name", ["ppm", "tabletop"])
+def test_real_person_in_alberto1_is_found_within_30_cm(name: str) -> None:
+    frame = real("depth", "alberto1")
+    result = make_detector(name).detect(frame)
+    truth = mask_centre(frame)
+    errors = [np.linalg.norm(np.subtract(p.position, truth)) for p in result.poses]
+    assert min(errors) < 0.3
+    check_pose(result.poses[int(np.argmin(errors))], frame)
+
+
+# empty_lab holds the lab's robot (its top 1.27 m above the floor): human-sized by the
+# paper's 1.2-2.1 m box, so a top of 1.4 m separates it from the people of these frames.
+@pytest.mark.parametrize(
+    ("name", "params"),
+    [("ppm", {"min_height_m": 1.4}), ("tabletop", {"human_size": True, "min_height_m": 1.4})],
+)
+def test_nobody_in_the_real_empty_lab(name: str, params: dict[str, object]) -> None:
+    result = make_detector(name, **params).detect(real("depth", "empty_lab"))
+    assert result.available and len(result) == 0
+
+
+def test_tabletop_default_takes_every_blob_in_range_as_a_person() -> None:
+    result = make_detector("tabletop").detect(real("depth", "empty_lab"))
+    assert len(result) >= 1
+    assert {p.confidence for p in result.poses} <= {0.5, 1.0}
+
+
+def test_face_finds_the_facing_person_in_alberto1() -> None:
+    frame = real("depth", "alberto1")
+    result = make_detector("face").detect(frame)
+    assert frame.labels is not None and len(result) >= 1
+    on_person = []
+    for pose in result.poses:
+        x, y, w, h = (int(v) for v in pose.attributes["face_box"].split(","))
+        on_person.append(frame.labels[y + h // 2, x + w // 2] > 0)
+        check_pose(pose, frame)
+    assert any(on_person)
+    face = result.poses[int(np.argmax(on_person))]
+    assert face.position[1] < mask_centre(frame)[1] - 0.4  # the head, above the body centre
+
+
+def test_hog_finds_the_person_in_alberto1() -> None:
+    frame = real("depth", "alberto1")
+    result = make_detector("hog").detect(frame)
+    errors = [np.linalg.norm(np.subtract(p.position, mask_centre(frame))) for p in result.poses]
+    assert errors and min(errors) < 0.5
+    check_pose(result.poses[int(np.argmin(errors))], frame)
+
+
+def test_face_and_hog_see_nobody_in_a_blank_image(scene: Frame) -> None:
+    for name in ("face", "hog"):
+        assert len(make_detector(name).detect(scene)) == 0
+
+
+def test_detection_is_deterministic() -> None:
+    first = make_detector("tabletop").detect(real("height", "height01")).positions()
+    again = make_detector("tabletop").detect(real("height", "height01")).positions()
+    np.testing.assert_array_equal(first, again)
