@@ -139,6 +139,14 @@ def cmd_verify(args: argparse.Namespace) -> int:
     return 1 if problems else 0
 
 
+def cmd_fit_fusion(args: argparse.Namespace) -> int:
+    """Estimate the fusion reliabilities from a labelled run and write them as TOML."""
+    from peoplepose.fusion_fit import fit_fusion
+
+    print(f"wrote {fit_fusion(args.run_dir, args.out)}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every sub-command."""
     parser = argparse.ArgumentParser(prog="peoplepose", description=__doc__)
@@ -191,6 +199,11 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("input", type=Path, metavar="IN")
     check.add_argument("output", type=Path, metavar="OUT.mcap")
     check.set_defaults(handler=cmd_verify)
+
+    fit = sub.add_parser("fit-fusion", help="fusion reliabilities from a labelled run -> TOML")
+    fit.add_argument("run_dir", type=Path, metavar="DIR")
+    fit.add_argument("--out", type=Path, default=Path("params.toml"), metavar="params.toml")
+    fit.set_defaults(handler=cmd_fit_fusion)
 
     detectors = sub.add_parser("detectors", help="each detector, its streams and parameters")
     detectors.set_defaults(handler=cmd_detectors)
