@@ -110,8 +110,8 @@ def pose_body(spec: PersonSpec, t: float, part: int) -> PosedBody:
     drop = hip - (seat + 0.09 * k) if sitting else 0.0
     top = h - drop
     shoulder = top - 2.0 * radii[2] - 0.05 * k
-    tw, td = 0.16 * k * g, 0.105 * k * g
-    ra, rl = 0.045 * k * g**0.5, 0.07 * k * g**0.5
+    tw, td = 0.18 * k * g, 0.11 * k * g
+    ra, rl = 0.05 * k * g**0.5, 0.075 * k * g**0.5
     arm = 0.42 * h
     swing = 0.42 * np.sin(phase) if spec.activity is Activity.WALK else 0.0
 

@@ -85,7 +85,7 @@ def albedo(
     wood = material == Material.WOOD
     if wood.any():
         w = world[wood]
-        rings = 0.85 + 0.15 * np.sin(w[:, 2] * 40.0 + 3.0 * np.sin(w[:, 0] * 9.0 + w[:, 1] * 9.0))
+        rings = 0.9 + 0.1 * np.sin((w[:, 0] + w[:, 1]) * 70.0 + 3.0 * np.sin(w[:, 2] * 6.0))
         out[wood] *= rings[:, None].astype(np.float32)
     stripes = material == Material.STRIPES
     if stripes.any():

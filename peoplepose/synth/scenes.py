@@ -291,8 +291,9 @@ def _living(rng: np.random.Generator) -> tuple[Pieces, float, float]:
     pieces += sofa(float(rng.uniform(-1.0, 1.0)), depth - 0.5, 2.0, tuple(rng.uniform(0.2, 0.6, 3)))
     pieces += television(float(rng.uniform(-1.5, 1.5)), depth)
     pieces += table(float(rng.uniform(-0.8, 0.8)), depth - 1.7, 1.1, 0.6, 0.45)
-    pieces += coat_rack(-width / 2 + 0.5, float(rng.uniform(2.0, 3.5)), rng)
-    pieces += plant(width / 2 - 0.5, float(rng.uniform(2.5, 4.0)), float(rng.uniform(1.5, 1.9)))
+    y_rack, y_plant = float(rng.uniform(3.8, 4.6)), float(rng.uniform(3.8, 4.6))
+    pieces += coat_rack(-min(width / 2 - 0.5, 0.45 * y_rack), y_rack, rng)
+    pieces += plant(min(width / 2 - 0.5, 0.45 * y_plant), y_plant, float(rng.uniform(1.5, 1.9)))
     pieces += cupboard(-width / 2 + 0.35, float(rng.uniform(4.0, depth - 1.0)), 0.9, 1.9)
     pieces += door(width / 2 - 1.0, depth)
     return pieces, width, depth
