@@ -179,7 +179,7 @@ def ground_plane(
     frame: Frame,
     distance_m: float = 0.05,
     lower_frac: float = 0.5,
-    step: int = 4,
+    step: int = 8,
     max_tilt_deg: float = 30.0,
     min_camera_height_m: float = 0.2,
     min_inlier_frac: float = 0.05,

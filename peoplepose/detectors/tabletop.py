@@ -31,7 +31,7 @@ class TabletopParams(Params):
     ground_lower_frac: float = param(
         0.5, "the ground plane is fitted below this image row", 0, 0.95
     )
-    ground_step_px: int = param(4, "pixel step of the points the ground plane is fitted on", 1, 32)
+    ground_step_px: int = param(8, "pixel step of the points the ground plane is fitted on", 1, 32)
     fallback_camera_height_m: float = param(1.0, "floor below the camera when none is seen", 0, 5)
     canny_low: float = param(30.0, "depth-Canny lower threshold (8-bit scaled depth)", 0, 1000)
     canny_high: float = param(90.0, "depth-Canny upper threshold", 0.0, 1000.0)
