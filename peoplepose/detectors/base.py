@@ -7,6 +7,7 @@ from dataclasses import dataclass, fields
 from typing import Any, Protocol
 
 from peoplepose.detectors.face import FaceDetector, FaceParams
+from peoplepose.detectors.fusion import FusionDetector, FusionParams
 from peoplepose.detectors.hog import HogDetector, HogParams
 from peoplepose.detectors.multimask import MultimaskDetector, MultimaskParams
 from peoplepose.detectors.params import Params, allowed, unit_of
@@ -71,6 +72,12 @@ REGISTRY: Mapping[str, DetectorSpec] = {
         TabletopParams,
         TabletopDetector.requires,
         "every depth blob standing off the ground plane inside the depth clamp is a person",
+    ),
+    "fusion": DetectorSpec(
+        FusionDetector,
+        FusionParams,
+        FusionDetector.requires,
+        "depth proposals checked by hog and face, weighed by domain, tracked over frames",
     ),
 }
 
