@@ -31,7 +31,7 @@ class KinectModel:
     max_range_m: float = 8.0
     grazing_cos: float = 0.1
     edge_rel: float = 0.05
-    edge_drop: float = 0.5
+    edge_drop: float = 0.6
     border_frac: float = 0.012
 
 
@@ -52,12 +52,10 @@ def projector_shadow(z: F32, fx: float, baseline_m: float, tolerance_px: float =
 
 
 def depth_edges(z: F32, rel: float) -> Mask:
-    """Pixels next to a depth jump larger than ``rel`` times their depth."""
+    """Pixels on the far side of a depth jump larger than ``rel`` times the near depth."""
     finite = np.where(np.isfinite(z), z, 100.0).astype(np.float32)
-    kernel = np.ones((3, 3), np.uint8)
-    high = cv2.dilate(finite, kernel)
-    low = cv2.erode(finite, kernel)
-    return np.asarray((high - low) > rel * low)
+    low = cv2.erode(finite, np.ones((3, 3), np.uint8))
+    return np.asarray((finite - low) > rel * low)
 
 
 def kinect_depth(
@@ -80,11 +78,7 @@ def kinect_depth(
     valid &= rng.random(z.shape, dtype=np.float32) >= surface_dropout
     valid &= ~projector_shadow(z, fx, m.baseline_m)
     edges = depth_edges(z, m.edge_rel)
-    ragged = cv2.dilate(
-        (edges & (rng.random(z.shape, dtype=np.float32) < m.edge_drop)).astype(np.uint8),
-        np.ones((2, 2), np.uint8),
-    ).astype(bool)
-    valid &= ~ragged
+    valid &= ~(edges & (rng.random(z.shape, dtype=np.float32) < m.edge_drop))
     valid[:, : round(m.border_frac * width)] = False
     fb = m.focal_px * m.baseline_m
     with np.errstate(divide="ignore"):
