@@ -8,6 +8,7 @@ import pytest
 from peoplepose import Frame
 from peoplepose.synth import SCENES, render_frames, synth_frame
 from peoplepose.synth.kinect import kinect_depth, projector_shadow
+from peoplepose.synth.preview import preview
 
 
 @pytest.mark.parametrize("scene", ["lab", "crowd", "living_room", "low_robot"])
@@ -136,3 +137,13 @@ def test_no_reading_beyond_range_or_on_glossy_surfaces() -> None:
     row = mm[1]
     assert not row[:10].any() and row[13:17].all() and not row[30:].any()
     assert abs(int(row[15]) - 2000) < 30
+
+
+def test_preview_puts_rgb_depth_and_labels_side_by_side() -> None:
+    synth = next(render_frames("crowd", 1, seed=0, width=160, height=120))
+    image = preview(synth.rgb, synth.depth_mm, synth.labels)
+    assert image.shape == (120, 480, 3) and image.dtype == np.uint8
+    assert np.array_equal(image[:, :160], synth.rgb)
+    assert not image[:, 160:320][synth.depth_mm == 0].any()
+    assert not image[:, 320:][synth.labels == 0].any()
+    assert image[:, 320:][synth.labels > 0].any(axis=-1).all()
