@@ -16,7 +16,8 @@ from peoplepose.jobs.backends import default_jobs, parallel_backend
 from peoplepose.jobs.manifest import Manifest
 from peoplepose.jobs.plan import RecordingPlan, Unit, plan_run
 from peoplepose.jobs.progress import ProgressBar
-from peoplepose.metrics.tables import summarize, write_table
+from peoplepose.metrics.tables import read_tables, summarize, write_table
+from peoplepose.metrics.track_scores import tracking_scores
 from peoplepose.pipeline.assemble import RecordingOutputs, assemble
 from peoplepose.pipeline.detect import SlicePart, detect_slice
 from peoplepose.pipeline.settings import RunSettings
@@ -150,13 +151,13 @@ def run(paths: Sequence[Path], out_dir: Path, settings: RunSettings | None = Non
                 shutil.rmtree(part_root / stem, ignore_errors=True)
             manifest.save()
 
-    result = finish(out_dir, plans, manifest, failures, report)
+    result = finish(out_dir, plans, manifest, failures, report, settings.gate_m)
     result.outputs = outputs
     return result
 
 
 def finish(out_dir: Path, plans: Sequence[RecordingPlan], manifest: Manifest,
-           failures: dict[str, str], report: bool) -> RunResult:
+           failures: dict[str, str], report: bool, gate_m: float) -> RunResult:
     """Write the summary (and the report) over every recording of the run."""
     statuses: dict[str, tuple[str, str | None]] = {}
     frames_tables = []
@@ -168,7 +169,10 @@ def finish(out_dir: Path, plans: Sequence[RecordingPlan], manifest: Manifest,
                      for u in manifest.recordings[plan.stem]["units"].values())
         statuses[plan.stem] = ("partial" if errors else "ok", None)
         frames_tables.append(out_dir / "frames" / f"{plan.stem}.parquet")
-    summary = summarize(frames_tables, statuses)
+    stems = [p.stem for p in frames_tables]
+    tracking = tracking_scores(*(read_tables(out_dir, kind, stems)
+                                 for kind in ("frames", "detections", "truth")), gate_m)
+    summary = summarize(frames_tables, statuses, gate_m=gate_m, tracking=tracking)
     write_table(summary, out_dir / "summary.parquet")
     report_path = None
     if report:

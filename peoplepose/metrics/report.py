@@ -62,11 +62,24 @@ TABLE_ROWS: list[tuple[str, Any]] = [
 ]
 
 
+TRACKING_ROWS: list[tuple[str, Any]] = [
+    ("MOTA %", lambda r: _percent(r["mota"])),
+    ("MOTP (m)", lambda r: _number(r["motp_m"], 3)),
+    ("ID switches", lambda r: _count(r["id_switches"])),
+    ("IDF1 %", lambda r: _percent(r["idf1"])),
+]
+
+
 def paper_table(rows: Sequence[Row], paper: bool = False) -> list[list[str]]:
-    """The paper's layout: a header of methods, then one line per measure."""
+    """The paper's layout: a header of methods, then one line per measure.
+
+    The tracking lines (CLEAR-MOT) follow when any method has tracks.
+    """
     ordered = sorted(rows, key=lambda r: method_key(r["method"]))
     lines = [["", *(r["method"] for r in ordered)]]
     lines += [[name, *(cell(r) for r in ordered)] for name, cell in TABLE_ROWS]
+    if any(r.get("mota") is not None for r in ordered):
+        lines += [[name, *(cell(r) for r in ordered)] for name, cell in TRACKING_ROWS]
     if paper:
         cells = [_number(PAPER_ACCURACY.get(r["method"]), 1) for r in ordered]
         lines.append(["Paper accuracy % (Table 2)", *cells])

@@ -23,6 +23,8 @@ import pyarrow.parquet as pq
 from peoplepose.errors import OutputError, PeopleposeError
 from peoplepose.io.mcapout import atomic_replace, temporary_path
 from peoplepose.metrics.counts import FrameScore, Totals
+from peoplepose.metrics.track_scores import combine_scores
+from peoplepose.metrics.tracking import TrackingScores
 from peoplepose.metrics.truth import Truth
 from peoplepose.people import PeoplePoseList
 
@@ -127,6 +129,10 @@ SUMMARY_SCHEMA = _schema(
         ("runtime_ms", pa.float64(), False),
         ("error_sum_m", pa.float64(), False),
         ("gate_m", pa.float64(), True),
+        ("mota", pa.float64(), True),
+        ("motp_m", pa.float64(), True),
+        ("id_switches", pa.int64(), True),
+        ("idf1", pa.float64(), True),
     ],
 )
 
@@ -292,9 +298,12 @@ def read_table(path: Path, kind: str) -> pa.Table:
     return table.select(schema.names).cast(schema)
 
 
-def read_tables(out_dir: Path, kind: str) -> pa.Table:
-    """Every ``DIR/<kind>/*.parquet`` of a run as one table (empty when there is none)."""
-    paths = sorted((Path(out_dir) / kind).glob("*.parquet"))
+def read_tables(out_dir: Path, kind: str, stems: Iterable[str] | None = None) -> pa.Table:
+    """Every ``DIR/<kind>/*.parquet`` of a run (or those of ``stems``) as one table."""
+    if stems is None:
+        paths = sorted((Path(out_dir) / kind).glob("*.parquet"))
+    else:
+        paths = [p for s in stems if (p := Path(out_dir) / kind / f"{s}.parquet").exists()]
     if not paths:
         return TABLE_SCHEMAS[kind].empty_table()
     return pa.concat_tables([read_table(p, kind) for p in paths])
@@ -437,6 +446,7 @@ def _summary_row(
     status: tuple[str, str | None],
     truth_source: str | None,
     gate_m: float | None,
+    tracking: TrackingScores | None = None,
 ) -> Row:
     scored = totals.frames > 0
     return {
@@ -462,6 +472,10 @@ def _summary_row(
         "runtime_ms": totals.runtime_ms,
         "error_sum_m": totals.error_sum,
         "gate_m": gate_m,
+        "mota": None if tracking is None else tracking.mota,
+        "motp_m": None if tracking is None else tracking.motp_m,
+        "id_switches": None if tracking is None else tracking.id_switches,
+        "idf1": None if tracking is None else tracking.idf1,
     }
 
 
@@ -480,8 +494,11 @@ def summarize(
     frames_tables: Sequence[Path] | pa.Table,
     statuses: Mapping[str, tuple[str, str | None]],
     gate_m: float | None = None,
+    tracking: Mapping[tuple[str, str], TrackingScores] | None = None,
 ) -> pa.Table:
     """The summary: one row per recording and method from the frames tables, plus ALL rows.
+
+    ``tracking`` adds the CLEAR-MOT scores of the (recording, method) pairs that have tracks.
 
     ``statuses`` maps a recording to (``ok`` | ``failed`` | ``partial``, error); a recording
     missing there is ``ok``, one missing from the frames gets a row per method of the run with
@@ -544,7 +561,10 @@ def summarize(
                 count, first = errors[(recording, method)]
                 state = "partial" if status[0] == "ok" else status[0]
                 status = (state, f"{count} of {n_frames} frames failed; first: {first}")
-            rows.append(_summary_row(recording, method, n_frames, totals, status, source, gate_m))
+            scores = tracking.get((recording, method)) if tracking else None
+            rows.append(
+                _summary_row(recording, method, n_frames, totals, status, source, gate_m, scores)
+            )
             run_totals, run_frames, run_statuses, run_sources = overall[method]
             run_totals.merge(totals)
             run_statuses.append(status[0])
@@ -552,7 +572,11 @@ def summarize(
             overall[method] = (run_totals, run_frames + n_frames, run_statuses, run_sources)
     for method, (totals, n_frames, method_statuses, sources) in overall.items():
         status = (_status_of_all(method_statuses), None)
-        rows.append(_summary_row(ALL, method, n_frames, totals, status, _sources(sources), gate_m))
+        method_scores = [v for (_, m), v in (tracking or {}).items() if m == method]
+        combined = combine_scores(method_scores) if method_scores else None
+        rows.append(
+            _summary_row(ALL, method, n_frames, totals, status, _sources(sources), gate_m, combined)
+        )
     return to_table(rows, SUMMARY_SCHEMA)
 
 
