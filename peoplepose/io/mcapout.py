@@ -25,10 +25,23 @@ def atomic_replace(tmp: Path, final: Path) -> None:
     tmp.replace(final)
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+FILE_MODE = 0o666 & ~_umask()
+
+
 def temporary_path(final: Path) -> Path:
-    """A fresh temporary file beside ``final`` (same filesystem, so the rename is atomic)."""
+    """A fresh temporary file beside ``final`` (same filesystem, so the rename is atomic),
+    with the permissions an ordinary new file would get (mkstemp's are owner-only)."""
     fd, name = tempfile.mkstemp(prefix=f".{final.name}.", suffix=".tmp", dir=final.parent)
-    os.close(fd)
+    try:
+        os.fchmod(fd, FILE_MODE)
+    finally:
+        os.close(fd)
     return Path(name)
 
 

@@ -170,8 +170,9 @@ def finish(out_dir: Path, plans: Sequence[RecordingPlan], manifest: Manifest,
         statuses[plan.stem] = ("partial" if errors else "ok", None)
         frames_tables.append(out_dir / "frames" / f"{plan.stem}.parquet")
     stems = [p.stem for p in frames_tables]
-    tracking = tracking_scores(*(read_tables(out_dir, kind, stems)
-                                 for kind in ("frames", "detections", "truth")), gate_m)
+    tracking = tracking_scores(read_tables(out_dir, "frames", stems),
+                               read_tables(out_dir, "detections", stems),
+                               read_tables(out_dir, "truth", stems), gate_m)
     summary = summarize(frames_tables, statuses, gate_m=gate_m, tracking=tracking)
     write_table(summary, out_dir / "summary.parquet")
     report_path = None
