@@ -18,6 +18,41 @@ def default_jobs() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
+def lost_worker_errors() -> tuple[type[BaseException], ...]:
+    """The exceptions by which a backend says that a worker died under a task."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    from joblib.externals.loky.process_executor import TerminatedWorkerError
+
+    errors: list[type[BaseException]] = [TerminatedWorkerError, BrokenProcessPool]
+    with contextlib.suppress(ImportError):
+        from distributed import KilledWorker
+
+        errors.append(KilledWorker)
+    with contextlib.suppress(ImportError):
+        from ray.exceptions import RayActorError, WorkerCrashedError
+
+        errors += [WorkerCrashedError, RayActorError]
+    return tuple(errors)
+
+
+@contextlib.contextmanager
+def _ray(jobs: int, scheduler: str | None) -> Iterator[int]:
+    try:
+        import ray
+        from ray.util.joblib import register_ray
+    except ImportError as err:
+        msg = "--backend ray needs ray, which is not installed: pip install 'peoplepose[ray]'"
+        raise ParameterError(msg) from err
+    register_ray()
+    ray.init(address=scheduler, ignore_reinit_error=True, log_to_driver=False)
+    try:
+        with joblib.parallel_config(backend="ray"):
+            yield jobs
+    finally:
+        ray.shutdown()
+
+
 @contextlib.contextmanager
 def parallel_backend(backend: str, jobs: int, scheduler: str | None) -> Iterator[int]:
     """Enter a joblib backend; yields the number of jobs to ask joblib for."""
@@ -33,21 +68,14 @@ def parallel_backend(backend: str, jobs: int, scheduler: str | None) -> Iterator
             raise ParameterError(msg)
         from distributed import Client
 
-        with Client(scheduler) as client, joblib.parallel_config(backend="dask"):
-            workers = sum(client.nthreads().values()) or jobs
-            yield workers
+        client = Client(scheduler)  # type: ignore[no-untyped-call]
+        with client, joblib.parallel_config(backend="dask"):
+            threads = client.nthreads()  # type: ignore[no-untyped-call]
+            yield sum(threads.values()) or jobs
         return
     if backend == "ray":
-        import ray
-        from ray.util.joblib import register_ray
-
-        register_ray()
-        ray.init(address=scheduler, ignore_reinit_error=True, log_to_driver=False)
-        try:
-            with joblib.parallel_config(backend="ray"):
-                yield jobs
-        finally:
-            ray.shutdown()
+        with _ray(jobs, scheduler) as n_jobs:
+            yield n_jobs
         return
     if backend == "sequential" or jobs == 1:
         with joblib.parallel_config(backend="sequential"):

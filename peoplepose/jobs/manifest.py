@@ -38,8 +38,12 @@ class Manifest:
         """The entry of a recording, reset when its input changed."""
         entry = self.recordings.get(stem)
         if entry is None or entry.get("fingerprint") != fingerprint:
-            entry = {"fingerprint": fingerprint, "source": str(source), "units": {},
-                     "status": "pending"}
+            entry = {
+                "fingerprint": fingerprint,
+                "source": str(source),
+                "units": {},
+                "status": "pending",
+            }
             self.recordings[stem] = entry
         return entry
 

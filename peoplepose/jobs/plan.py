@@ -1,4 +1,8 @@
-"""Split a run into work units: recordings, and time slices of long recordings."""
+"""Split a run into work units: recordings, and time slices of long recordings.
+
+Slicing depends on the recording and ``slice_frames`` alone, never on the number of
+workers, so the outputs of a run never depend on ``--jobs``.
+"""
 
 from __future__ import annotations
 
@@ -7,12 +11,13 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from peoplepose.errors import describe_failure
+from peoplepose.errors import ParameterError, StreamError, describe_failure
 from peoplepose.io.recording import open_recording
 from peoplepose.pipeline.naming import unique_stems
 from peoplepose.pipeline.settings import RunSettings
 
 HEAD_TAIL_BYTES = 1 << 20
+SLICE_FRAMES = 500
 
 
 @dataclass(frozen=True)
@@ -30,6 +35,13 @@ class Unit:
         """The unit's name in the manifest."""
         return f"{self.stem}:{self.start_ns}-{self.end_ns}"
 
+    @property
+    def tag(self) -> str:
+        """The unit's name in its part files."""
+        if self.start_ns is None and self.end_ns is None:
+            return "all"
+        return f"{self.start_ns}-{self.end_ns}"
+
 
 @dataclass(frozen=True)
 class RecordingPlan:
@@ -40,6 +52,11 @@ class RecordingPlan:
     fingerprint: str
     units: tuple[Unit, ...]
     error: str | None = None
+
+    @property
+    def frames(self) -> int:
+        """The depth frames of the recording."""
+        return sum(unit.frames for unit in self.units)
 
 
 def file_fingerprint(path: Path) -> str:
@@ -63,33 +80,49 @@ def slice_bounds(first_ns: int, last_ns: int, count: int) -> list[tuple[int | No
         return [(None, None)]
     span = last_ns + 1 - first_ns
     edges = [first_ns + (span * i) // count for i in range(count + 1)]
-    return [(None if i == 0 else edges[i], None if i == count - 1 else edges[i + 1])
-            for i in range(count)]
+    return [
+        (None if i == 0 else edges[i], None if i == count - 1 else edges[i + 1])
+        for i in range(count)
+    ]
 
 
-def plan_recording(path: Path, stem: str, settings: RunSettings, workers: int,
-                   slice_frames: int) -> RecordingPlan:
-    """The units of one recording; long recordings are cut into time slices."""
+def slice_count(frames: int, slice_frames: int) -> int:
+    """How many slices a recording of ``frames`` frames is cut into."""
+    if slice_frames < 1:
+        msg = f"slice_frames must be >= 1, got {slice_frames}"
+        raise ParameterError(msg)
+    return max(1, math.ceil(frames / slice_frames))
+
+
+def plan_recording(
+    path: Path, stem: str, settings: RunSettings, slice_frames: int = SLICE_FRAMES
+) -> RecordingPlan:
+    """The units of one recording; recordings longer than ``slice_frames`` are time-sliced."""
     try:
         fingerprint = file_fingerprint(path)
         with open_recording(path, **settings.topics()) as recording:
             depth = recording.roles.get("depth")
-            frames = depth.count if depth is not None else 0
-            first_ns, last_ns = recording.time_range()
+            if depth is None:
+                topics = ", ".join(s.topic for s in recording.streams) or "none"
+                raise StreamError(path, f"no depth stream (topics: {topics})")
+            frames = depth.count
+            first_ns, last_ns = depth.first_ns, depth.last_ns
     except Exception as err:
         return RecordingPlan(path, stem, "", (), error=describe_failure(err, path))
-    count = 1
-    if workers > 1 and frames >= 2 * slice_frames:
-        count = min(math.ceil(frames / slice_frames), 4 * workers)
+    count = slice_count(frames, slice_frames)
     bounds = slice_bounds(first_ns, last_ns, count)
     share = frames / len(bounds)
-    units = tuple(Unit(path, stem, start, end, round(share * (i + 1)) - round(share * i))
-                  for i, (start, end) in enumerate(bounds))
+    units = tuple(
+        Unit(path, stem, start, end, round(share * (i + 1)) - round(share * i))
+        for i, (start, end) in enumerate(bounds)
+    )
     return RecordingPlan(path, stem, fingerprint, units)
 
 
-def plan_run(paths: list[Path], settings: RunSettings, workers: int,
-             slice_frames: int = 500) -> list[RecordingPlan]:
+def plan_run(
+    paths: list[Path], settings: RunSettings, slice_frames: int = SLICE_FRAMES
+) -> list[RecordingPlan]:
     """Plans for every recording of a run, with unique output stems."""
+    slice_count(0, slice_frames)
     stems = unique_stems(paths)
-    return [plan_recording(path, stems[path], settings, workers, slice_frames) for path in paths]
+    return [plan_recording(path, stems[path], settings, slice_frames) for path in paths]

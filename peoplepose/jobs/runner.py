@@ -14,25 +14,16 @@ from joblib import Parallel, delayed
 from peoplepose.errors import OutputError, describe_failure
 from peoplepose.jobs.backends import default_jobs, parallel_backend
 from peoplepose.jobs.manifest import Manifest
-from peoplepose.jobs.plan import RecordingPlan, Unit, plan_run
-from peoplepose.jobs.progress import ProgressBar
-from peoplepose.metrics.tables import read_tables, summarize, write_table
-from peoplepose.metrics.track_scores import tracking_scores
-from peoplepose.pipeline.assemble import RecordingOutputs, assemble
-from peoplepose.pipeline.detect import SlicePart, detect_slice
+from peoplepose.jobs.plan import SLICE_FRAMES, RecordingPlan, Unit, plan_run
+from peoplepose.jobs.progress import ProgressBar, ProgressWatcher
+from peoplepose.jobs.schedule import RETRIES, UnitOutcome, Work, progress_path, run_unit, schedule
+from peoplepose.metrics.tables import summarize, write_table
+from peoplepose.pipeline.assemble import TABLE_KINDS, RecordingOutputs, assemble
+from peoplepose.pipeline.detect import SlicePart
 from peoplepose.pipeline.settings import RunSettings
 
 log = logging.getLogger(__name__)
 PARTS = ".parts"
-
-
-@dataclass(frozen=True)
-class UnitOutcome:
-    """What a worker returns for one unit: its part, or the error that stopped it."""
-
-    key: str
-    part: SlicePart | None
-    error: str | None
 
 
 @dataclass
@@ -46,18 +37,9 @@ class RunResult:
     outputs: dict[str, RecordingOutputs] = field(default_factory=dict)
 
 
-def run_unit(unit: Unit, settings: RunSettings, part_dir: Path) -> UnitOutcome:
-    """Detect one unit in a worker; errors come back as text, never as a crash of the run."""
-    try:
-        part_dir.mkdir(parents=True, exist_ok=True)
-        part = detect_slice(unit.path, unit.stem, settings, part_dir, unit.start_ns, unit.end_ns)
-    except Exception as err:
-        return UnitOutcome(unit.key, None, describe_failure(err, unit.path))
-    return UnitOutcome(unit.key, part, None)
-
-
-def assemble_unit(plan: RecordingPlan, settings: RunSettings, parts: list[SlicePart],
-                  out_dir: Path) -> tuple[str, RecordingOutputs | None, str | None]:
+def assemble_unit(
+    plan: RecordingPlan, settings: RunSettings, parts: list[SlicePart], out_dir: Path
+) -> tuple[str, RecordingOutputs | None, str | None]:
     """Assemble one recording's outputs in a worker."""
     try:
         return plan.stem, assemble(plan.path, plan.stem, settings, parts, out_dir), None
@@ -69,9 +51,8 @@ def check_outputs(paths: Sequence[Path], plans: Iterable[RecordingPlan], out_dir
     """Refuse a run whose outputs would overwrite one of its inputs."""
     inputs = {path.resolve() for path in paths}
     for plan in plans:
-        candidates = [out_dir / f"{plan.stem}.mcap",
-                      out_dir / "detections" / f"{plan.stem}.parquet",
-                      out_dir / "frames" / f"{plan.stem}.parquet"]
+        candidates = [out_dir / f"{plan.stem}.mcap"]
+        candidates += [out_dir / kind / f"{plan.stem}.parquet" for kind in TABLE_KINDS]
         for candidate in candidates:
             if candidate.resolve() in inputs:
                 msg = f"{candidate}: output would overwrite the input; choose another --out"
@@ -82,82 +63,157 @@ def check_outputs(paths: Sequence[Path], plans: Iterable[RecordingPlan], out_dir
             raise OutputError(msg)
 
 
-def run(paths: Sequence[Path], out_dir: Path, settings: RunSettings | None = None,
-        jobs: int | None = None, backend: str = "loky", scheduler: str | None = None,
-        quiet: bool = False, slice_frames: int = 500, report: bool = True) -> RunResult:
-    """Process every recording into ``out_dir``; skip what a previous run already did."""
+def remove_stale_temporaries(out_dir: Path) -> None:
+    """Drop the temporary files a killed run left behind (``.<name>.<random>.tmp``)."""
+    folders = [out_dir, *(out_dir / kind for kind in TABLE_KINDS)]
+    stale = [p for folder in folders for p in folder.glob(".*.tmp")]
+    stale += (out_dir / PARTS).rglob(".*.tmp")
+    for path in stale:
+        path.unlink(missing_ok=True)
+
+
+def pending_units(
+    plans: Sequence[RecordingPlan], manifest: Manifest, out_dir: Path, failures: dict[str, str]
+) -> list[Unit]:
+    """The units still to do; failed plans go to ``failures`` and the manifest."""
+    todo: list[Unit] = []
+    for plan in plans:
+        entry = manifest.entry(plan.stem, plan.fingerprint, plan.path)
+        if plan.error is not None:
+            failures[plan.stem] = plan.error
+            entry["status"], entry["error"] = "failed", plan.error
+            continue
+        keys = [unit.key for unit in plan.units]
+        outputs = entry.get("outputs", [])
+        ok = entry["status"] == "ok" and entry.get("plan") == keys
+        if ok and all((out_dir / p).exists() for p in outputs):
+            continue
+        entry["plan"], entry["status"], entry["error"] = keys, "pending", None
+        done = {k: v for k, v in entry["units"].items() if k in keys}
+        entry["units"] = done
+        todo += [
+            u
+            for u in plan.units
+            if u.key not in done or not SlicePart.from_record(done[u.key]).complete()
+        ]
+    return todo
+
+
+def run(
+    paths: Sequence[Path],
+    out_dir: Path,
+    settings: RunSettings | None = None,
+    jobs: int | None = None,
+    backend: str = "loky",
+    scheduler: str | None = None,
+    quiet: bool = False,
+    slice_frames: int = SLICE_FRAMES,
+    report: bool = True,
+    retries: int = RETRIES,
+    work: Work = run_unit,
+) -> RunResult:
+    """Process every recording into ``out_dir``; skip what a previous run already did.
+
+    Recordings longer than ``slice_frames`` are cut into time slices that run in parallel;
+    the outputs depend on ``slice_frames``, never on ``jobs`` or ``backend``. A unit whose
+    worker dies is retried ``retries`` times. ``work`` runs one unit in a worker.
+    """
     settings = settings or RunSettings()
     paths = [Path(p) for p in paths]
+    out_dir = Path(out_dir)
     workers = jobs or default_jobs()
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as err:
         raise OutputError(f"{out_dir}: cannot create the output folder: {err.strerror}") from err
-    plans = plan_run(paths, settings, workers, slice_frames)
+    plans = plan_run(paths, settings, slice_frames)
     check_outputs(paths, plans, out_dir)
+    remove_stale_temporaries(out_dir)
     manifest = Manifest.load(out_dir, settings.fingerprint())
-    part_root = out_dir / PARTS
     failures: dict[str, str] = {}
-    todo: list[Unit] = []
-    for plan in plans:
-        if plan.error is not None:
-            failures[plan.stem] = plan.error
-            continue
-        entry = manifest.entry(plan.stem, plan.fingerprint, plan.path)
-        if entry["status"] == "ok" and all((out_dir / p).exists()
-                                           for p in entry.get("outputs", [])):
-            continue
-        entry["status"] = "pending"
-        done = entry["units"]
-        todo += [u for u in plan.units
-                 if u.key not in done or not SlicePart.from_record(done[u.key]).complete()]
+    todo = pending_units(plans, manifest, out_dir, failures)
     manifest.save()
+    part_root = out_dir / PARTS
 
-    total = sum(unit.frames for unit in todo)
-    bar = ProgressBar(total, quiet=quiet)
+    def record(unit: Unit, outcome: UnitOutcome) -> None:
+        entry = manifest.recordings[unit.stem]
+        if outcome.part is None:
+            failures.setdefault(unit.stem, outcome.error or "unknown failure")
+            entry["status"], entry["error"] = "failed", failures[unit.stem]
+        else:
+            entry["units"][unit.key] = outcome.part.to_record()
+        manifest.save()
+        watcher.finished(unit.key, unit.frames if outcome.part is None else outcome.part.frames)
+
+    bar = ProgressBar(sum(unit.frames for unit in todo), quiet=quiet)
+    files = {unit.key: progress_path(part_root / unit.stem, unit) for unit in todo}
+    outputs: dict[str, RecordingOutputs] = {}
     with parallel_backend(backend, workers, scheduler) as n_jobs:
-        parallel = Parallel(n_jobs=n_jobs, return_as="generator_unordered")
-        by_key = {unit.key: unit for unit in todo}
-        for outcome in parallel(delayed(run_unit)(unit, settings, part_root / unit.stem)
-                                for unit in todo):
-            unit = by_key[outcome.key]
-            entry = manifest.recordings[unit.stem]
-            if outcome.part is None:
-                failures[unit.stem] = outcome.error or "unknown failure"
-                entry["status"], entry["error"] = "failed", failures[unit.stem]
-            else:
-                entry["units"][unit.key] = outcome.part.to_record()
-            manifest.save()
-            bar.update(unit.frames)
-        bar.close()
-
-        ready = [plan for plan in plans if plan.error is None and plan.stem not in failures
-                 and manifest.recordings[plan.stem]["status"] != "ok"]
-        jobs_args = [(plan, [SlicePart.from_record(manifest.recordings[plan.stem]["units"][u.key])
-                             for u in plan.units]) for plan in ready]
-        outputs: dict[str, RecordingOutputs] = {}
-        for stem, produced, error in parallel(delayed(assemble_unit)(plan, settings, parts,
-                                                                     out_dir)
-                                              for plan, parts in jobs_args):
-            entry = manifest.recordings[stem]
-            if produced is None:
-                failures[stem] = error or "unknown failure"
-                entry["status"], entry["error"] = "failed", failures[stem]
-            else:
-                outputs[stem] = produced
-                entry["status"], entry["error"] = "ok", None
-                entry["outputs"] = [str(p.relative_to(out_dir))
-                                    for p in (produced.mcap, *produced.tables.values())]
-                shutil.rmtree(part_root / stem, ignore_errors=True)
-            manifest.save()
-
-    result = finish(out_dir, plans, manifest, failures, report, settings.gate_m)
+        with ProgressWatcher(bar, files) as watcher:
+            schedule(todo, n_jobs, settings, part_root, record, work, retries)
+        ready = [
+            plan
+            for plan in plans
+            if plan.error is None
+            and plan.stem not in failures
+            and manifest.recordings[plan.stem]["status"] != "ok"
+        ]
+        outputs = assemble_all(ready, settings, manifest, out_dir, n_jobs, failures)
+    if part_root.is_dir() and not any(part_root.iterdir()):
+        part_root.rmdir()
+    result = finish(out_dir, plans, manifest, failures, report)
     result.outputs = outputs
     return result
 
 
-def finish(out_dir: Path, plans: Sequence[RecordingPlan], manifest: Manifest,
-           failures: dict[str, str], report: bool, gate_m: float) -> RunResult:
+def assemble_all(
+    ready: Sequence[RecordingPlan],
+    settings: RunSettings,
+    manifest: Manifest,
+    out_dir: Path,
+    n_jobs: int,
+    failures: dict[str, str],
+) -> dict[str, RecordingOutputs]:
+    """Merge the parts of every finished recording into its outputs, in parallel."""
+    outputs: dict[str, RecordingOutputs] = {}
+    if not ready:
+        return outputs
+    tasks = [
+        delayed(assemble_unit)(
+            plan,
+            settings,
+            [
+                SlicePart.from_record(manifest.recordings[plan.stem]["units"][u.key])
+                for u in plan.units
+            ],
+            out_dir,
+        )
+        for plan in ready
+    ]
+    parallel = Parallel(n_jobs=min(n_jobs, len(tasks)), return_as="generator_unordered")
+    for stem, produced, error in parallel(tasks):
+        entry = manifest.recordings[stem]
+        if produced is None:
+            failures[stem] = error or "unknown failure"
+            entry["status"], entry["error"] = "failed", failures[stem]
+        else:
+            outputs[stem] = produced
+            entry["status"], entry["error"] = "ok", None
+            entry["outputs"] = [
+                str(p.relative_to(out_dir)) for p in (produced.mcap, *produced.tables.values())
+            ]
+            shutil.rmtree(out_dir / PARTS / stem, ignore_errors=True)
+        manifest.save()
+    return outputs
+
+
+def finish(
+    out_dir: Path,
+    plans: Sequence[RecordingPlan],
+    manifest: Manifest,
+    failures: dict[str, str],
+    report: bool,
+) -> RunResult:
     """Write the summary (and the report) over every recording of the run."""
     statuses: dict[str, tuple[str, str | None]] = {}
     frames_tables = []
@@ -165,15 +221,12 @@ def finish(out_dir: Path, plans: Sequence[RecordingPlan], manifest: Manifest,
         if plan.stem in failures:
             statuses[plan.stem] = ("failed", failures[plan.stem])
             continue
-        errors = sum(int(u.get("frame_errors", 0))
-                     for u in manifest.recordings[plan.stem]["units"].values())
+        errors = sum(
+            int(u.get("frame_errors", 0)) for u in manifest.recordings[plan.stem]["units"].values()
+        )
         statuses[plan.stem] = ("partial" if errors else "ok", None)
         frames_tables.append(out_dir / "frames" / f"{plan.stem}.parquet")
-    stems = [p.stem for p in frames_tables]
-    tracking = tracking_scores(read_tables(out_dir, "frames", stems),
-                               read_tables(out_dir, "detections", stems),
-                               read_tables(out_dir, "truth", stems), gate_m)
-    summary = summarize(frames_tables, statuses, gate_m=gate_m, tracking=tracking)
+    summary = summarize(frames_tables, statuses)
     write_table(summary, out_dir / "summary.parquet")
     report_path = None
     if report:

@@ -15,6 +15,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from mcap.writer import CompressionType
+
 from peoplepose.detectors import REGISTRY, Detector, make_detector
 from peoplepose.errors import ParameterError, StreamError
 from peoplepose.frame import Frame
@@ -30,6 +32,7 @@ from peoplepose.pipeline.naming import people_topic
 from peoplepose.pipeline.settings import RunSettings
 
 log = logging.getLogger(__name__)
+PART_COMPRESSION = CompressionType.LZ4
 Progress = Callable[[int], None]
 
 
@@ -48,21 +51,31 @@ class SlicePart:
 
     def to_record(self) -> dict[str, Any]:
         """The part as JSON-ready data for the run manifest."""
-        return {"recording": self.recording, "start_ns": self.start_ns, "end_ns": self.end_ns,
-                "frames": self.frames,
-                "people_mcap": None if self.people_mcap is None else str(self.people_mcap),
-                "tables": {k: str(v) for k, v in self.tables.items()},
-                "methods": list(self.methods), "frame_errors": self.frame_errors}
+        return {
+            "recording": self.recording,
+            "start_ns": self.start_ns,
+            "end_ns": self.end_ns,
+            "frames": self.frames,
+            "people_mcap": None if self.people_mcap is None else str(self.people_mcap),
+            "tables": {k: str(v) for k, v in self.tables.items()},
+            "methods": list(self.methods),
+            "frame_errors": self.frame_errors,
+        }
 
     @classmethod
     def from_record(cls, data: dict[str, Any]) -> SlicePart:
         """A part back from its manifest record."""
         mcap = data.get("people_mcap")
-        return cls(recording=data["recording"], start_ns=data["start_ns"],
-                   end_ns=data["end_ns"], frames=int(data["frames"]),
-                   people_mcap=None if mcap is None else Path(mcap),
-                   tables={k: Path(v) for k, v in data["tables"].items()},
-                   methods=tuple(data["methods"]), frame_errors=int(data["frame_errors"]))
+        return cls(
+            recording=data["recording"],
+            start_ns=data["start_ns"],
+            end_ns=data["end_ns"],
+            frames=int(data["frames"]),
+            people_mcap=None if mcap is None else Path(mcap),
+            tables={k: Path(v) for k, v in data["tables"].items()},
+            methods=tuple(data["methods"]),
+            frame_errors=int(data["frame_errors"]),
+        )
 
     def complete(self) -> bool:
         """Whether every file of the part is still there."""
@@ -85,8 +98,12 @@ def choose_detectors(settings: RunSettings, recording: Recording) -> list[Detect
         for name in names:
             missing = REGISTRY[name].requires - have if name in REGISTRY else frozenset()
             if missing:
-                log.warning("%s: detector %s needs %s, which the recording lacks",
-                            recording.path, name, ", ".join(sorted(missing)))
+                log.warning(
+                    "%s: detector %s needs %s, which the recording lacks",
+                    recording.path,
+                    name,
+                    ", ".join(sorted(missing)),
+                )
     unknown = set(settings.params) - set(REGISTRY)
     if unknown:
         msg = f"configuration names unknown detectors {sorted(unknown)}; known: {sorted(REGISTRY)}"
@@ -104,15 +121,22 @@ def run_detector(detector: Detector, frame: Frame) -> tuple[PeoplePoseList, floa
         where = traceback.extract_tb(err.__traceback__)[-1]
         error = f"{type(err).__name__}: {err} ({Path(where.filename).name}:{where.lineno})"
         log.warning("frame %d: detector %s failed: %s", frame.index, detector.name, error)
-        empty = PeoplePoseList(method=detector.name, stamp_ns=frame.stamp_ns,
-                               frame_id=frame.frame_id, available=False)
+        empty = PeoplePoseList(
+            method=detector.name, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id, available=False
+        )
         return empty, elapsed, error
     return people, (time.perf_counter() - started) * 1000.0, None
 
 
-def detect_slice(path: Path, stem: str, settings: RunSettings, part_dir: Path,
-                 start_ns: int | None = None, end_ns: int | None = None,
-                 progress: Progress | None = None) -> SlicePart:
+def detect_slice(
+    path: Path,
+    stem: str,
+    settings: RunSettings,
+    part_dir: Path,
+    start_ns: int | None = None,
+    end_ns: int | None = None,
+    progress: Progress | None = None,
+) -> SlicePart:
     """Detect people in the frames of ``path`` whose log time is in [start_ns, end_ns)."""
     tag = "all" if start_ns is None and end_ns is None else f"{start_ns}-{end_ns}"
     part = SlicePart(recording=stem, start_ns=start_ns, end_ns=end_ns)
@@ -123,11 +147,15 @@ def detect_slice(path: Path, stem: str, settings: RunSettings, part_dir: Path,
         part.methods = tuple(d.name for d in detectors)
         part.people_mcap = part_dir / f"{stem}.{tag}.people.mcap"
         tables = TableWriter(part_dir, f"{stem}.{tag}")
-        with AtomicMcapWriter(part.people_mcap, recording.encoding) as side, tables:
-            channels = {d.name: (side.typed_channel(people_topic(d.name), PEOPLE_POSE_LIST),
-                                 side.typed_channel(f"{people_topic(d.name)}/annotations",
-                                                    IMAGE_ANNOTATIONS))
-                        for d in detectors}
+        writer = AtomicMcapWriter(part.people_mcap, recording.encoding, PART_COMPRESSION)
+        with writer as side, tables:
+            channels = {
+                d.name: (
+                    side.typed_channel(people_topic(d.name), PEOPLE_POSE_LIST),
+                    side.typed_channel(f"{people_topic(d.name)}/annotations", IMAGE_ANNOTATIONS),
+                )
+                for d in detectors
+            }
             for frame in recording.frames(start_ns, end_ns):
                 truth = frame_truth(frame)
                 if truth is not None:
@@ -135,20 +163,42 @@ def detect_slice(path: Path, stem: str, settings: RunSettings, part_dir: Path,
                 for detector in detectors:
                     people, runtime_ms, error = run_detector(detector, frame)
                     people_channel, notes_channel = channels[detector.name]
-                    side.write(people_channel, frame.stamp_ns, serialize(
-                        pose_list_to_msg(people, recording.encoding), PEOPLE_POSE_LIST,
-                        recording.encoding))
-                    side.write(notes_channel, frame.stamp_ns, serialize(
-                        annotations_msg(people, frame.camera, recording.encoding),
-                        IMAGE_ANNOTATIONS, recording.encoding))
+                    side.write(
+                        people_channel,
+                        frame.stamp_ns,
+                        serialize(
+                            pose_list_to_msg(people, recording.encoding),
+                            PEOPLE_POSE_LIST,
+                            recording.encoding,
+                        ),
+                    )
+                    side.write(
+                        notes_channel,
+                        frame.stamp_ns,
+                        serialize(
+                            annotations_msg(people, frame.camera, recording.encoding),
+                            IMAGE_ANNOTATIONS,
+                            recording.encoding,
+                        ),
+                    )
                     score = None
                     if truth is not None and people.available:
                         score = score_frame(truth.positions, people.positions(), settings.gate_m)
                     tables.add_detections(detection_rows(stem, frame.index, frame.stamp_ns, people))
-                    tables.add_frame(frame_row(
-                        stem, frame.index, frame.stamp_ns, detector.name, people, score,
-                        runtime_ms, None if truth is None else truth.source, error,
-                        n_truth=None if truth is None else len(truth.positions)))
+                    tables.add_frame(
+                        frame_row(
+                            stem,
+                            frame.index,
+                            frame.stamp_ns,
+                            detector.name,
+                            people,
+                            score,
+                            runtime_ms,
+                            None if truth is None else truth.source,
+                            error,
+                            n_truth=None if truth is None else len(truth.positions),
+                        )
+                    )
                     part.frame_errors += error is not None
                 part.frames += 1
                 if progress is not None:
@@ -157,9 +207,15 @@ def detect_slice(path: Path, stem: str, settings: RunSettings, part_dir: Path,
     return part
 
 
-def detect_recording(path: Path, stem: str, settings: RunSettings, part_dir: Path,
-                     slices: Sequence[tuple[int | None, int | None]] = ((None, None),),
-                     progress: Progress | None = None) -> list[SlicePart]:
+def detect_recording(
+    path: Path,
+    stem: str,
+    settings: RunSettings,
+    part_dir: Path,
+    slices: Sequence[tuple[int | None, int | None]] = ((None, None),),
+    progress: Progress | None = None,
+) -> list[SlicePart]:
     """Every slice of one recording, one after another."""
-    return [detect_slice(path, stem, settings, part_dir, start, end, progress)
-            for start, end in slices]
+    return [
+        detect_slice(path, stem, settings, part_dir, start, end, progress) for start, end in slices
+    ]

@@ -7,11 +7,18 @@ import json
 import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import Any, TypedDict
 
 from peoplepose.errors import ParameterError
 
-STREAM_FLAGS = ("rgb_topic", "depth_topic", "info_topic", "labels_topic")
+
+class StreamTopics(TypedDict):
+    """Stream overrides, as keyword arguments of ``open_recording``."""
+
+    rgb_topic: str | None
+    depth_topic: str | None
+    info_topic: str | None
+    labels_topic: str | None
 
 
 @dataclass(frozen=True)
@@ -35,9 +42,14 @@ class RunSettings:
             msg = f"gate_m must be > 0 metres (or inf), got {self.gate_m}"
             raise ParameterError(msg)
 
-    def topics(self) -> dict[str, str | None]:
+    def topics(self) -> StreamTopics:
         """The stream overrides as keyword arguments of ``open_recording``."""
-        return {name: getattr(self, name) for name in STREAM_FLAGS}
+        return StreamTopics(
+            rgb_topic=self.rgb_topic,
+            depth_topic=self.depth_topic,
+            info_topic=self.info_topic,
+            labels_topic=self.labels_topic,
+        )
 
     def fingerprint(self) -> str:
         """A stable hash of everything that changes the outputs (for resuming runs)."""
