@@ -17,7 +17,8 @@ from peoplepose.jobs.manifest import Manifest
 from peoplepose.jobs.plan import SLICE_FRAMES, RecordingPlan, Unit, plan_run
 from peoplepose.jobs.progress import ProgressBar, ProgressWatcher
 from peoplepose.jobs.schedule import RETRIES, UnitOutcome, Work, progress_path, run_unit, schedule
-from peoplepose.metrics.tables import summarize, write_table
+from peoplepose.metrics.tables import read_tables, summarize, write_table
+from peoplepose.metrics.track_scores import tracking_scores
 from peoplepose.pipeline.assemble import TABLE_KINDS, RecordingOutputs, assemble
 from peoplepose.pipeline.detect import SlicePart
 from peoplepose.pipeline.settings import RunSettings
@@ -161,7 +162,7 @@ def run(
         outputs = assemble_all(ready, settings, manifest, out_dir, n_jobs, failures)
     if part_root.is_dir() and not any(part_root.iterdir()):
         part_root.rmdir()
-    result = finish(out_dir, plans, manifest, failures, report)
+    result = finish(out_dir, plans, manifest, failures, report, settings.gate_m)
     result.outputs = outputs
     return result
 
@@ -213,6 +214,7 @@ def finish(
     manifest: Manifest,
     failures: dict[str, str],
     report: bool,
+    gate_m: float,
 ) -> RunResult:
     """Write the summary (and the report) over every recording of the run."""
     statuses: dict[str, tuple[str, str | None]] = {}
@@ -226,7 +228,14 @@ def finish(
         )
         statuses[plan.stem] = ("partial" if errors else "ok", None)
         frames_tables.append(out_dir / "frames" / f"{plan.stem}.parquet")
-    summary = summarize(frames_tables, statuses)
+    stems = [p.stem for p in frames_tables]
+    tracking = tracking_scores(
+        read_tables(out_dir, "frames", stems),
+        read_tables(out_dir, "detections", stems),
+        read_tables(out_dir, "truth", stems),
+        gate_m,
+    )
+    summary = summarize(frames_tables, statuses, gate_m=gate_m, tracking=tracking)
     write_table(summary, out_dir / "summary.parquet")
     report_path = None
     if report:
