@@ -15,21 +15,23 @@ from typing import IO, Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
-from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
 from rosbags.rosbag1 import Reader as Rosbag1Reader
-from rosbags.rosbag1 import ReaderError as Rosbag1ReaderError
 from rosbags.rosbag2 import Reader as Rosbag2Reader
-from rosbags.rosbag2 import ReaderError as Rosbag2ReaderError
 from rosbags.typesys.msg import denormalize_msgtype, normalize_msgtype
 
-from peoplepose.errors import RecordingError
+from peoplepose.errors import PeopleposeError, RecordingError
+from peoplepose.io.mcapcheck import BoundedFile, check_records
 from peoplepose.io.msgs import Encoding, typestore
 from peoplepose.io.raw import RawMessage
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 ROSBAG1_MAGIC = b"#ROSBAG V2.0\n"
-_FOREIGN_ERRORS = (McapError, Rosbag1ReaderError, Rosbag2ReaderError, struct.error, EOFError)
+# What the reading libraries raise on a corrupt file: their own errors (McapError, rosbags'
+# ReaderError), struct / zstd / lz4 / bz2 / sqlite3 failures, and ValueError, KeyError,
+# IndexError, AssertionError, OverflowError... from decoding bytes they trusted. Each one means
+# "this file is broken" and becomes a RecordingError naming it.
+_FOREIGN_ERRORS = (Exception,)
 
 
 @dataclass(frozen=True)
@@ -74,6 +76,10 @@ def _times(values: Collection[int] | npt.NDArray[np.int64]) -> npt.NDArray[np.in
 
 
 def _wrap(path: Path, err: Exception) -> RecordingError:
+    if isinstance(err, RecordingError):
+        return err
+    if isinstance(err, PeopleposeError):
+        return RecordingError(path, str(err))
     return RecordingError(path, f"corrupt or truncated recording ({type(err).__name__}: {err})")
 
 
@@ -88,21 +94,34 @@ class McapSource:
         except RecordingError:
             self._file.close()
             raise
-        except (*_FOREIGN_ERRORS, ValueError, OSError) as err:
+        except (*_FOREIGN_ERRORS, OSError) as err:
             self._file.close()
             raise _wrap(path, err) from err
 
     def _open(self) -> None:
+        size = self._file.seek(0, 2)
+        if size < 2 * len(MCAP_MAGIC) + 9:
+            raise RecordingError(self.path, f"truncated MCAP: only {size} bytes")
         self._file.seek(-len(MCAP_MAGIC), 2)
         if self._file.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
             raise RecordingError(
                 self.path, "truncated MCAP: the file does not end in the MCAP magic"
             )
+        self._size = size
+        chunk_offsets = check_records(self._file, self.path, size)
         self._file.seek(0)
-        self._reader = SeekingReader(self._file)
+        self._reader = SeekingReader(BoundedFile(self._file, size))  # type: ignore[arg-type]
         summary = self._reader.get_summary()
         if summary is None:
             raise RecordingError(self.path, "MCAP has no summary section (re-index it)")
+        for index in summary.chunk_indexes:
+            if index.chunk_start_offset not in chunk_offsets:
+                msg = f"chunk index points at offset {index.chunk_start_offset}, not a chunk"
+                raise RecordingError(self.path, msg)
+        for cid, channel in summary.channels.items():
+            if channel.schema_id and channel.schema_id not in summary.schemas:
+                msg = f"channel {cid} names schema {channel.schema_id}, which is missing"
+                raise RecordingError(self.path, msg, channel.topic)
         self._summary = summary
         times = self._message_times()
         self.channels = {}
@@ -132,6 +151,9 @@ class McapSource:
             if not chunk.message_index_offsets:
                 continue
             begin = min(chunk.message_index_offsets.values())
+            if begin + chunk.message_index_length > self._size:
+                msg = f"message index at {begin} claims {chunk.message_index_length} bytes"
+                raise RecordingError(self.path, msg)
             self._file.seek(begin)
             block = self._file.read(chunk.message_index_length)
             pos = 0
@@ -164,7 +186,7 @@ class McapSource:
                     c.schema_encoding,
                     c.schema_data,
                 )
-        except (*_FOREIGN_ERRORS, ValueError) as err:
+        except _FOREIGN_ERRORS as err:
             raise _wrap(self.path, err) from err
 
     def close(self) -> None:
@@ -201,7 +223,7 @@ class _BagSource:
                     c.schema_encoding,
                     c.schema_data,
                 )
-        except (*_FOREIGN_ERRORS, ValueError, KeyError) as err:
+        except _FOREIGN_ERRORS as err:
             raise _wrap(self.path, err) from err
 
     def close(self) -> None:
@@ -217,7 +239,7 @@ class Rosbag1Source(_BagSource):
         self._reader = Rosbag1Reader(path)
         try:
             self._reader.open()
-        except (*_FOREIGN_ERRORS, ValueError, KeyError) as err:
+        except _FOREIGN_ERRORS as err:
             raise _wrap(path, err) from err
         self._conns = {}
         for conn in self._reader.connections:
@@ -247,17 +269,20 @@ class Rosbag2Source(_BagSource):
 
     def __init__(self, path: Path) -> None:
         self.path = path
+        for file in sorted(path.glob("*.mcap")):
+            with file.open("rb") as handle:
+                check_records(handle, file, handle.seek(0, 2))
         try:
             self._reader = Rosbag2Reader(path)
             self._reader.open()
-        except (*_FOREIGN_ERRORS, ValueError, KeyError) as err:
+        except _FOREIGN_ERRORS as err:
             raise RecordingError(path, f"unsupported ROS 2 bag: {err}") from err
         try:
             self._setup()
         except RecordingError:
             self._reader.close()
             raise
-        except (*_FOREIGN_ERRORS, ValueError, KeyError) as err:
+        except _FOREIGN_ERRORS as err:
             self._reader.close()
             raise _wrap(path, err) from err
 
@@ -321,7 +346,7 @@ class Rosbag2Source(_BagSource):
                     c.schema_encoding,
                     c.schema_data,
                 )
-        except (*_FOREIGN_ERRORS, ValueError, KeyError) as err:
+        except _FOREIGN_ERRORS as err:
             raise _wrap(self.path, err) from err
 
 

@@ -1,0 +1,143 @@
+"""Refuse an MCAP file whose records claim more bytes than it holds or than memory allows.
+
+The mcap library allocates what a record claims before it reads: a chunk's
+``uncompressed_size`` (or the content size in its zstd / lz4 frame header) and every
+length field it meets. ``check_records`` walks the top-level records once at open and
+checks each claim against the file size and ``MAX_CHUNK_BYTES``; ``BoundedFile`` caps
+every read at what is left of the file, so a lying length inside a record cannot make the
+library allocate more than the file holds.
+"""
+
+from __future__ import annotations
+
+import struct
+from pathlib import Path
+from typing import IO
+
+import lz4.frame
+import zstandard
+
+from peoplepose.errors import RecordingError
+
+MAX_CHUNK_BYTES = 512 * 2**20
+MAGIC_SIZE = 8
+FOOTER = 0x02
+CHUNK = 0x06
+COMPRESSIONS = ("", "zstd", "lz4")
+_CHUNK_HEAD = struct.Struct("<QQQII")  # start, end, uncompressed size, crc, compression length
+_FRAME_HEAD = 32
+_LZ4_STEP = 4 * 2**20
+
+
+class BoundedFile:
+    """A read-only view of a file whose reads never ask for more than is left in it."""
+
+    def __init__(self, handle: IO[bytes], size: int) -> None:
+        self._handle = handle
+        self._size = size
+
+    def read(self, n: int = -1) -> bytes:
+        """At most ``n`` bytes, and never more than remain."""
+        left = max(0, self._size - self._handle.tell())
+        return self._handle.read(left if n is None or n < 0 else min(n, left))
+
+    def seek(self, offset: int, whence: int = 0) -> int:
+        """Move the read position."""
+        return self._handle.seek(offset, whence)
+
+    def tell(self) -> int:
+        """The read position."""
+        return self._handle.tell()
+
+    def seekable(self) -> bool:
+        """Always: the view is over a regular file."""
+        return True
+
+
+def _frame_content_size(compression: str, head: bytes) -> int | None:
+    """The decompressed size a zstd / lz4 frame header declares, None when it declares none."""
+    try:
+        if compression == "zstd":
+            size = int(zstandard.get_frame_parameters(head).content_size)
+            return None if size == zstandard.CONTENTSIZE_UNKNOWN else size
+        info = lz4.frame.get_frame_info(head)
+    except (zstandard.ZstdError, RuntimeError, ValueError) as err:
+        raise ValueError(f"bad {compression} frame header ({err})") from err
+    size = int(info["content_size"])
+    return size or None
+
+
+def _lz4_fits(data: bytes, limit: int) -> bool:
+    """Whether an lz4 frame without a declared size decompresses to at most ``limit`` bytes."""
+    decompressor = lz4.frame.LZ4FrameDecompressor()
+    total = len(decompressor.decompress(data, max_length=_LZ4_STEP))
+    while not decompressor.eof and total <= limit:
+        piece = decompressor.decompress(b"", max_length=_LZ4_STEP)
+        if not piece:
+            break
+        total += len(piece)
+    return total <= limit
+
+
+def _check_chunk(handle: IO[bytes], offset: int, length: int) -> str | None:
+    """What is wrong with the chunk record at ``offset`` (None: nothing)."""
+    handle.seek(offset + 9)
+    head = handle.read(_CHUNK_HEAD.size)
+    if len(head) < _CHUNK_HEAD.size:
+        return "chunk record is cut short"
+    _, _, uncompressed, _, name_len = _CHUNK_HEAD.unpack(head)
+    if _CHUNK_HEAD.size + name_len + 8 > length:
+        return f"chunk compression name claims {name_len} bytes"
+    compression = handle.read(name_len).decode("utf-8", "replace")
+    (data_len,) = struct.unpack("<Q", handle.read(8))
+    if compression not in COMPRESSIONS:
+        return f"chunk compression {compression!r} is unknown"
+    if _CHUNK_HEAD.size + name_len + 8 + data_len > length:
+        return f"chunk data claims {data_len} bytes, more than its record holds"
+    if uncompressed > MAX_CHUNK_BYTES:
+        return f"chunk claims {uncompressed} uncompressed bytes, over the 512 MiB limit"
+    if not compression:
+        return (
+            None
+            if data_len == uncompressed or uncompressed == 0
+            else (f"uncompressed chunk holds {data_len} bytes but claims {uncompressed}")
+        )
+    frame = handle.read(min(data_len, _FRAME_HEAD))
+    try:
+        declared = _frame_content_size(compression, frame)
+    except ValueError as err:
+        return f"chunk {err}"
+    if declared is not None and declared > MAX_CHUNK_BYTES:
+        return f"{compression} chunk frame claims {declared} bytes, over the 512 MiB limit"
+    if declared is None and compression == "lz4":
+        handle.seek(offset + 9 + _CHUNK_HEAD.size + name_len + 8)
+        try:
+            fits = _lz4_fits(handle.read(data_len), MAX_CHUNK_BYTES)
+        except RuntimeError as err:
+            return f"lz4 chunk cannot be decompressed ({err})"
+        if not fits:
+            return "lz4 chunk decompresses to more than the 512 MiB limit"
+    return None
+
+
+def check_records(handle: IO[bytes], path: Path, size: int) -> set[int]:
+    """Walk the top-level records; return the offsets of the chunks, refuse any false claim."""
+    chunks: set[int] = set()
+    pos = MAGIC_SIZE
+    end = size - MAGIC_SIZE
+    while True:
+        if pos + 9 > end:
+            raise RecordingError(path, f"truncated MCAP: no footer record before offset {pos}")
+        handle.seek(pos)
+        opcode, length = struct.unpack("<BQ", handle.read(9))
+        if pos + 9 + length > end:
+            msg = f"record at offset {pos} claims {length} bytes, past the end of the file"
+            raise RecordingError(path, msg)
+        if opcode == CHUNK:
+            problem = _check_chunk(handle, pos, length)
+            if problem is not None:
+                raise RecordingError(path, f"{problem} (chunk at offset {pos})")
+            chunks.add(pos)
+        if opcode == FOOTER:
+            return chunks
+        pos += 9 + length
