@@ -136,11 +136,14 @@ class FusionDetector:
         p = self.params
         rel = p.reliability(name)
         shift = domain.down * p.face_to_body_m if name == "face" else np.zeros(3)
+        # tabletop's own confidence is its human-size check, which domain_weight redoes
         return [
             Hit(
                 name,
                 pose,
-                rel * pose.confidence * domain_weight(name, pose, domain, p),
+                rel
+                * (1.0 if name == "tabletop" else pose.confidence)
+                * domain_weight(name, pose, domain, p),
                 np.asarray(pose.position) + shift,
             )
             for pose in found.poses

@@ -9,6 +9,7 @@ import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion_params import FusionParams
+from peoplepose.detectors.humans import human_box
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose
 
@@ -50,12 +51,32 @@ class FrameDomain:
         return h > 0 and y > p.border_px and y + h < self.height - p.border_px
 
 
+def human_blob(pose: PeoplePose, domain: FrameDomain, p: FusionParams) -> bool:
+    """True when a depth blob's box (its width/height/thickness attributes) is human-sized.
+
+    A blob cut by the left or right image edge is only part of its person: no width minimum.
+    """
+    try:
+        width = float(pose.attributes["width_m"])
+        height = float(pose.attributes["height_m"])
+        thickness = float(pose.attributes["thickness_m"])
+    except (KeyError, ValueError):
+        return False
+    x, _, w, _ = pose.bbox
+    if w > 0 and (x <= p.border_px or x + w >= domain.width - p.border_px):
+        width = max(width, p.min_width_m)
+    return human_box(p).fits(width, height, thickness)
+
+
 def domain_weight(source: str, pose: PeoplePose, domain: FrameDomain, p: FusionParams) -> float:
     """How much ``source`` is in its domain for this detection, 0..1."""
     z = pose.position[2]
     if source == "tabletop":
-        clamped = z > domain.clamp_m - p.clamp_margin_m
-        return 0.0 if clamped else domain.floor_weight(p)
+        if z > domain.clamp_m - p.clamp_margin_m:
+            return 0.0
+        near = 1.0 if z <= p.tabletop_near_m else p.far_weight
+        shape = 1.0 if human_blob(pose, domain, p) else p.shape_weight
+        return domain.floor_weight(p) * near * shape
     if source == "ppm":
         return domain.floor_weight(p)
     if source == "face":

@@ -16,7 +16,7 @@ class FusionParams(Params):
 
     sources: str = param("tabletop,ppm,hog,face", "base detectors fused (comma-separated)")
     use_multimask: bool = param(False, "also fuse the multimask wrapper when labels are present")
-    rel_tabletop: float = param(0.45, "precision of a tabletop detection in its domain", 0, 1)
+    rel_tabletop: float = param(0.8, "precision of a near, human-sized tabletop blob", 0, 1)
     rel_ppm: float = param(0.75, "precision of a ppm detection in its domain", 0.0, 1.0)
     rel_hog: float = param(0.7, "precision of a hog detection in its domain", 0.0, 1.0)
     rel_face: float = param(0.8, "precision of a face detection in its domain", 0.0, 1.0)
@@ -33,6 +33,17 @@ class FusionParams(Params):
     clamp_margin_m: float = param(
         0.25, "tabletop blobs this close to its depth clamp are cut", 0, 2
     )
+    tabletop_near_m: float = param(
+        3.5, "tabletop blobs are cut cleanly from the background up to this depth", 0, 20
+    )
+    far_weight: float = param(0.5, "weight of a tabletop blob beyond tabletop_near_m", 0, 1)
+    shape_weight: float = param(0.5, "weight of a tabletop blob without a human box", 0, 1)
+    min_width_m: float = param(0.3, "narrowest human tabletop blob (shoulders)", 0, 5)
+    max_width_m: float = param(1.5, "widest human tabletop blob (arms out)", 0, 5)
+    min_height_m: float = param(1.0, "lowest human tabletop blob top above the floor", 0, 5)
+    max_height_m: float = param(2.2, "highest human tabletop blob top", 0, 5)
+    min_thickness_m: float = param(0.0, "thinnest human tabletop blob", 0, 5)
+    max_thickness_m: float = param(1.4, "thickest human tabletop blob (a stride, a lunge)", 0, 5)
     face_max_depth_m: float = param(3.5, "face is in its domain up to this distance", 0.0, 20.0)
     face_to_body_m: float = param(0.6, "a face is this far above its body's centre", 0.0, 2.0)
     border_px: int = param(3, "a body box this close to the image edge is not whole", 0, 100)
