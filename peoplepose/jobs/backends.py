@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import sys
 from collections.abc import Iterator
 
 import joblib
@@ -19,17 +20,17 @@ def default_jobs() -> int:
 
 
 def lost_worker_errors() -> tuple[type[BaseException], ...]:
-    """The exceptions by which a backend says that a worker died under a task."""
+    """The exceptions by which the backends in use say that a worker died under a task."""
     from concurrent.futures.process import BrokenProcessPool
 
     from joblib.externals.loky.process_executor import TerminatedWorkerError
 
     errors: list[type[BaseException]] = [TerminatedWorkerError, BrokenProcessPool]
-    with contextlib.suppress(ImportError):
+    if "distributed" in sys.modules:
         from distributed import KilledWorker
 
         errors.append(KilledWorker)
-    with contextlib.suppress(ImportError):
+    if "ray" in sys.modules:
         from ray.exceptions import RayActorError, WorkerCrashedError
 
         errors += [WorkerCrashedError, RayActorError]
