@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 
 from peoplepose.jobs.plan import file_fingerprint, slice_bounds
@@ -15,7 +16,7 @@ def test_slices_are_contiguous_and_open_at_both_ends() -> None:
     bounds = slice_bounds(1_000, 9_999, 4)
     assert bounds[0][0] is None
     assert bounds[-1][1] is None
-    for (_, end), (start, _) in zip(bounds, bounds[1:], strict=False):
+    for (_, end), (start, _) in itertools.pairwise(bounds):
         assert end == start
     inner = [b for pair in bounds for b in pair if b is not None]
     assert inner == sorted(inner)
