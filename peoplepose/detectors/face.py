@@ -10,6 +10,7 @@ import cv2
 import numpy as np
 
 from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.facebody import body_mask
 from peoplepose.detectors.params import Params, param
 from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
 from peoplepose.errors import DetectorError
@@ -30,10 +31,13 @@ class FaceParams(Params):
     equalize: bool = param(False, "equalise the grey histogram before the cascade")
     min_face_px: int = param(0, "smallest face side in the scaled image (0: the cascade's)", 0)
     position: str = param(
-        "face",
-        "reported position: the face, or the median of its flood-filled mask",
-        choices=("face", "mask"),
+        "body",
+        "reported position: the body below the face, the face, or its plain flood-fill median",
+        choices=("body", "face", "mask"),
     )
+    body_depth_tol_m: float = param(0.5, "body mask: depth within this of the face's", 0.05, 3.0)
+    floor_margin_m: float = param(0.05, "body mask: pixels this close to the floor dropped", 0, 1)
+    min_body_px: int = param(400, "body mask: fewer pixels and the face point is reported", 0)
     max_depth_extent_m: float = param(0.30, "reject faces whose samples are deeper than this", 0)
     max_height_extent_m: float = param(0.40, "reject faces whose samples are taller than this", 0)
     min_depth_frac: float = param(0.3, "fraction of central samples that need depth", 0.0, 1.0)
@@ -112,18 +116,28 @@ class FaceDetector:
         seed = (x0 + fw // 2, y0 + fh // 2)
         centre = geo.pixels_to_points(frame, [seed[0]], [seed[1]])[0]
         position = centre if np.isfinite(centre[2]) else np.median(pts, axis=0)
+        attributes = {
+            "face_box": f"{x0},{y0},{fw},{fh}",
+            "face_depth_m": fmt(float(extent[2])),
+            "face_height_m": fmt(float(extent[1])),
+        }
+        confidence = float(1.0 / (1.0 + np.exp(-weight)))
+        if p.position == "body":
+            canny = (p.canny_low, p.canny_high)
+            body = body_mask(
+                frame, seed, float(position[2]), p.body_depth_tol_m, p.floor_margin_m, canny
+            )
+            if body is not None and body.pixels >= p.min_body_px:
+                attributes["face_position"] = ",".join(fmt(float(v)) for v in position)
+                return pose_from_mask(
+                    frame, body.crop, body.position, confidence, attributes, body.bbox
+                )
         mask = geo.flood_fill(frame, seed, p.canny_low, p.canny_high)
         if mask is None:
             mask = np.zeros(frame.shape, np.bool_)
             mask[y0 : y0 + fh, x0 : x0 + fw] = True
         elif p.position == "mask":
             ys, xs = np.nonzero(mask)
-            body = geo.pixels_to_points(frame, xs[::4], ys[::4])
-            position = np.nanmedian(body, axis=0)
-        attributes = {
-            "face_box": f"{x0},{y0},{fw},{fh}",
-            "face_depth_m": fmt(float(extent[2])),
-            "face_height_m": fmt(float(extent[1])),
-        }
-        confidence = 1.0 / (1.0 + np.exp(-weight))
-        return pose_from_mask(frame, mask, position, float(confidence), attributes)
+            body_pts = geo.pixels_to_points(frame, xs[::4], ys[::4])
+            position = np.nanmedian(body_pts, axis=0)
+        return pose_from_mask(frame, mask, position, confidence, attributes)

@@ -17,6 +17,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from peoplepose.detectors.ransac import ransac_plane
 from peoplepose.frame import Frame
 
 log = logging.getLogger(__name__)
@@ -83,14 +84,16 @@ def depth_canny(frame: Frame, low: float = 30.0, high: float = 90.0) -> npt.NDAr
     cached = frame.cache.get(key)
     if cached is None:
         depth = depth_of(frame)
-        valid = np.isfinite(depth)
-        d8 = np.zeros(depth.shape, np.uint8)
-        if valid.any():
-            lo, hi = float(depth[valid].min()), float(depth[valid].max())
-            scale = 255.0 / max(hi - lo, 1e-6)
-            d8[valid] = np.clip((depth[valid] - lo) * scale, 0, 255).astype(np.uint8)
+        valid = depth == depth  # not NaN
+        valid8 = valid.view(np.uint8)
+        filled = np.where(valid, depth, np.float32(0.0))
+        lo, hi, _, _ = cv2.minMaxLoc(filled, valid8)
+        scale = 255.0 / max(hi - lo, 1e-6)
+        # (depth - lo) * scale truncated to 8 bits (rounding after -0.5), 0 without depth
+        d8 = cv2.convertScaleAbs(filled, alpha=scale, beta=-lo * scale - 0.5)
+        d8[~valid] = 0
         edges = cv2.Canny(d8, low, high)
-        free = np.where(valid & (edges == 0), np.uint8(255), np.uint8(0))
+        free = cv2.bitwise_and(valid8 * np.uint8(255), cv2.bitwise_not(edges))
         cached = cv2.erode(free, np.ones((3, 3), np.uint8))
         frame.cache[key] = cached
     assert isinstance(cached, np.ndarray)
@@ -162,8 +165,9 @@ class GroundPlane:
         """Height above the floor of every pixel (HxW float32, NaN without depth)."""
         ray_x, ray_y = frame.camera.rays
         nx, ny, nz = (np.float32(v) for v in self.normal)
-        slope = ray_x * nx + ray_y * ny + nz
-        heights: F32 = depth_of(frame) * slope + np.float32(self.offset)
+        slope = (ray_x[0] * nx)[None, :] + (ray_y[:, 0] * ny + nz)[:, None]
+        heights: F32 = depth_of(frame) * slope
+        heights += np.float32(self.offset)
         return heights
 
     def axes(self) -> tuple[F64, F64, F64]:
@@ -185,63 +189,88 @@ def ground_plane(
     min_inlier_frac: float = 0.05,
     iterations: int = 200,
     seed: int = 0,
+    method: str = "numpy",
 ) -> GroundPlane | None:
-    """RANSAC floor (Open3D ``segment_plane``) on the lower part of the image; cached.
+    """RANSAC floor on the lower part of the image; cached.
 
     Fitted on every ``step``-th pixel of the rows below ``lower_frac`` of the height, with a
     fixed RANSAC seed (reproducible). Accepted only when its normal is within ``max_tilt_deg``
     of the camera's up and the camera is at least ``min_camera_height_m`` above it; the
     inlier fraction is over the pixels of that lower part. None (logged) when no floor is seen.
+
+    ``method="numpy"`` (default) is :func:`ransac.ransac_plane`: it tests the orientation of
+    each hypothesis before scoring it (so a wall never wins), exits early and refines by least
+    squares, about 1 ms a frame. ``method="open3d"`` is the issue's Open3D ``segment_plane``
+    (``iterations`` always run, then walls removed and refitted), several times slower.
     """
     key = (
         f"ground_plane/{distance_m:g}/{lower_frac:g}/{step}/{max_tilt_deg:g}/"
-        f"{min_camera_height_m:g}/{min_inlier_frac:g}/{iterations}/{seed}"
+        f"{min_camera_height_m:g}/{min_inlier_frac:g}/{iterations}/{seed}/{method}"
     )
     if key in frame.cache:
         cached = frame.cache[key]
         assert cached is None or isinstance(cached, GroundPlane)
         return cached
-    plane = _fit_ground(
-        frame,
-        distance_m,
-        lower_frac,
-        step,
-        max_tilt_deg,
-        min_camera_height_m,
-        min_inlier_frac,
-        iterations,
-        seed,
-    )
+    pts, total = _lower_points(frame, lower_frac, step)
+    if len(pts) < max(3, min_inlier_frac * total):
+        log.info(
+            "frame %r: no ground plane (%d points in the lower image)", frame.frame_id, len(pts)
+        )
+        plane = None
+    elif method == "open3d":
+        plane = _fit_open3d(
+            frame,
+            pts,
+            total,
+            distance_m,
+            max_tilt_deg,
+            min_camera_height_m,
+            min_inlier_frac,
+            iterations,
+            seed,
+        )
+    else:
+        fit = ransac_plane(
+            pts, distance_m, CAMERA_UP, max_tilt_deg, min_camera_height_m, iterations, seed
+        )
+        fraction = 0.0 if fit is None else len(fit.inliers) / total
+        plane = None
+        if fit is not None and fraction >= min_inlier_frac:
+            normal = (float(fit.normal[0]), float(fit.normal[1]), float(fit.normal[2]))
+            plane = GroundPlane(normal, fit.offset, len(fit.inliers), fraction)
+        else:
+            log.info(
+                "frame %r: no ground plane (best floor %.0f %%)", frame.frame_id, 100 * fraction
+            )
     frame.cache[key] = plane
     return plane
 
 
-def _fit_ground(
+def _lower_points(frame: Frame, lower_frac: float, step: int) -> tuple[F64, int]:
+    """Points (N, 3) of every ``step``-th pixel below ``lower_frac``, and that grid's size."""
+    depth = depth_of(frame)
+    row0 = int(depth.shape[0] * lower_frac)
+    ray_x, ray_y = frame.camera.rays
+    z = depth[row0::step, ::step]
+    valid = np.isfinite(z)
+    zv = z[valid]
+    pts = np.stack(
+        [ray_x[row0::step, ::step][valid] * zv, ray_y[row0::step, ::step][valid] * zv, zv], 1
+    ).astype(np.float64)
+    return pts, z.size
+
+
+def _fit_open3d(
     frame: Frame,
+    pts: F64,
+    total: int,
     distance_m: float,
-    lower_frac: float,
-    step: int,
     max_tilt_deg: float,
     min_camera_height_m: float,
     min_inlier_frac: float,
     iterations: int,
     seed: int,
 ) -> GroundPlane | None:
-    depth = depth_of(frame)
-    row0 = int(depth.shape[0] * lower_frac)
-    ray_x, ray_y = frame.camera.rays
-    z = depth[row0::step, ::step]
-    valid = np.isfinite(z)
-    total = z.size
-    zv = z[valid]
-    pts = np.stack(
-        [ray_x[row0::step, ::step][valid] * zv, ray_y[row0::step, ::step][valid] * zv, zv], 1
-    ).astype(np.float64)
-    if len(pts) < max(3, min_inlier_frac * total):
-        log.info(
-            "frame %r: no ground plane (%d points in the lower image)", frame.frame_id, len(pts)
-        )
-        return None
     o3d.utility.random.seed(seed)
     rejected = []
     for _ in range(MAX_PLANES):

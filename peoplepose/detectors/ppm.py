@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.humans import dims_text, human_box
@@ -13,6 +14,10 @@ from peoplepose.detectors.params import Params, param
 from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePoseList
+
+F32 = npt.NDArray[np.float32]
+F64 = npt.NDArray[np.float64]
+MAX_BOX_POINTS = 3000
 
 
 @dataclass(frozen=True)
@@ -61,64 +66,111 @@ class PpmDetector:
             return unavailable(self.name, frame)
         p = self.params
         out = PeoplePoseList(self.name, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
-        grid_pts = geo.sampled_points(frame, p.step_px)
-        valid = np.isfinite(grid_pts[..., 2])
-        pts = grid_pts[valid].astype(np.float64)
         plane = self.floor(frame)
-        right, forward, _ = plane.axes()
-        side, ahead = pts @ right, pts @ forward
-        rng = np.hypot(side, ahead)
-        half = np.radians(p.fov_deg) / 2
-        angle = np.arctan2(side, ahead)
-        ai = np.floor((angle + half) / (2 * half) * p.angle_bins).astype(np.intp)
-        ri = np.floor((rng - p.min_range_m) / (p.max_range_m - p.min_range_m + 1e-9) * p.range_bins)
-        ri = ri.astype(np.intp)
-        inside = (ai >= 0) & (ai < p.angle_bins) & (ri >= 0) & (ri < p.range_bins)
-        cell = np.where(inside, ri * p.angle_bins + ai, -1)
-        counts = np.bincount(cell[inside], minlength=p.range_bins * p.angle_bins)
-        occupied = (counts > p.min_bin_points / p.step_px**2).reshape(p.range_bins, p.angle_bins)
-        grid = np.asarray(occupied, np.uint8)
+        z = geo.depth_of(frame)[:: p.step_px, :: p.step_px]
+        coeff = axis_coefficients(frame, plane, p.step_px)
+        pixels, cells = self._cells(z, coeff)
+        counts = np.bincount(cells, minlength=p.range_bins * p.angle_bins)
+        occupied = counts > p.min_bin_points / p.step_px**2
+        grid = occupied.reshape(p.range_bins, p.angle_bins).view(np.uint8)
         if p.dilate_px > 0:
             size = 2 * p.dilate_px + 1
             grid = np.asarray(cv2.dilate(grid, np.ones((size, size), np.uint8)), np.uint8)
         labels, kept, _ = geo.components(grid)
         if not kept:
             return out
-        # reverse map: every point takes the component of its (undilated) cell
-        point_label = np.where(
-            inside & occupied.reshape(-1)[np.maximum(cell, 0)],
-            labels.reshape(-1)[np.maximum(cell, 0)],
-            0,
-        )
-        order = np.argsort(point_label, kind="stable")
-        sorted_labels = point_label[order]
-        bounds = np.searchsorted(sorted_labels, np.arange(labels.max() + 2))
+        # reverse map: every sampled pixel takes the component of its (undilated) cell
+        cell_label = np.where(occupied, labels.reshape(-1), 0)
+        groups = members_by_label(pixels, cell_label[cells])
         check = human_box(p)
-        pixel_index = np.flatnonzero(valid.reshape(-1))
-        small_w = grid_pts.shape[1]
+        basis = np.stack(plane.axes())[[0, 2, 1]]  # rows: right, up, forward
+        flat_z = z.reshape(-1)
+        flat_coeff = [c.reshape(-1) for c in coeff]
         for label in kept:
-            members = order[bounds[label] : bounds[label + 1]]
-            if len(members) < 3:
+            members = groups.get(label)
+            if members is None or len(members) < 3:
                 continue
-            cpts = pts[members]
-            dims, top = geo.box_dims(cpts, plane)
+            zm = flat_z[members].astype(np.float64)
+            local = np.stack([c[members] * zm for c in flat_coeff], 1)  # right, up, forward
+            dims, top = trimmed_dims(local[:: max(1, len(members) // MAX_BOX_POINTS)])
+            top += plane.offset
             height = top if plane.found else float(dims[1])
             if not check.fits(float(dims[0]), height, float(dims[2])):
                 continue
-            mask = self._mask(frame, pixel_index[members], small_w)
+            mask = self._mask(frame, members, z.shape)
             attributes = {"height_m": fmt(height), "floor_found": str(plane.found).lower()}
             attributes |= dims_text(dims) | {"points": str(len(members))}
-            out.poses.append(pose_from_mask(frame, mask, cpts.mean(axis=0), 1.0, attributes))
+            centroid = local.mean(axis=0) @ basis
+            out.poses.append(pose_from_mask(frame, mask, centroid, 1.0, attributes))
         return out
 
-    def _mask(self, frame: Frame, flat: np.ndarray, small_w: int) -> np.ndarray:
+    def _cells(
+        self, z: npt.NDArray[np.float32], coeff: tuple[F32, F32, F32]
+    ) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
+        """Flat indices of the sampled pixels inside the polar grid, and their flat cells."""
+        p = self.params
+        side, _, ahead = coeff
+        half = np.float32(np.radians(p.fov_deg) / 2)
+        ai = (np.arctan2(side, ahead) + half) * np.float32(p.angle_bins / (2 * half))
+        span = p.max_range_m - p.min_range_m + 1e-9
+        ri = z * np.sqrt(side * side + ahead * ahead)
+        ri -= np.float32(p.min_range_m)
+        ri *= np.float32(p.range_bins / span)
+        inside = (ai >= 0) & (ai < p.angle_bins) & (ri >= 0) & (ri < p.range_bins)
+        pixels = np.flatnonzero(inside)
+        cells = ri.reshape(-1)[pixels].astype(np.intp) * p.angle_bins
+        cells += ai.reshape(-1)[pixels].astype(np.intp)
+        return pixels, cells
+
+    def _mask(
+        self, frame: Frame, flat: npt.NDArray[np.intp], small_shape: tuple[int, int]
+    ) -> npt.NDArray[np.bool_]:
         """Full-resolution mask of sampled pixels (flat indices in the sampled grid)."""
         step = self.params.step_px
         h, w = frame.shape
-        small = np.zeros(((h + step - 1) // step, small_w), np.uint8)
+        small = np.zeros(small_shape, np.uint8)
         small.flat[flat] = 1
         full = cv2.resize(
-            small, (small_w * step, small.shape[0] * step), interpolation=cv2.INTER_NEAREST
+            small,
+            (small_shape[1] * step, small_shape[0] * step),
+            interpolation=cv2.INTER_NEAREST,
         )
-        mask: np.ndarray = (full[:h, :w] > 0) & np.isfinite(geo.depth_of(frame))
+        mask: npt.NDArray[np.bool_] = (full[:h, :w] > 0) & np.isfinite(geo.depth_of(frame))
         return mask
+
+
+def axis_coefficients(frame: Frame, plane: geo.GroundPlane, step: int) -> tuple[F32, F32, F32]:
+    """Per sampled pixel (H/step x W/step each): its floor-frame right, up and forward
+    coordinates at depth 1 (separable in rows and columns, so built by broadcasting)."""
+    ray_x, ray_y = frame.camera.rays
+    u = ray_x[0, ::step].astype(np.float64)
+    v = ray_y[::step, 0].astype(np.float64)
+    right, forward, up = plane.axes()
+    grids = [
+        (u * axis[0])[None, :].astype(np.float32)
+        + (v * axis[1] + axis[2])[:, None].astype(np.float32)
+        for axis in (right, up, forward)
+    ]
+    return grids[0], grids[1], grids[2]
+
+
+def members_by_label(
+    pixels: npt.NDArray[np.intp], labels: npt.NDArray[np.integer]
+) -> dict[int, npt.NDArray[np.intp]]:
+    """The pixels of each non-zero label, from parallel arrays of pixels and their labels."""
+    keep = labels > 0
+    idx, lab = pixels[keep], labels[keep]
+    if len(idx) == 0:
+        return {}
+    order = np.argsort(lab, kind="stable")
+    idx, lab = idx[order], lab[order]
+    starts = np.flatnonzero(np.r_[True, lab[1:] != lab[:-1]])
+    ends = np.r_[starts[1:], len(idx)]
+    return {int(lab[a]): idx[a:b] for a, b in zip(starts, ends, strict=True)}
+
+
+def trimmed_dims(local: F64, trim: float = 1.0) -> tuple[F64, float]:
+    """(width, height, thickness) of floor-frame points (N, 3: right, up, forward) with
+    ``trim`` percent ignored at each end, and their highest ``up`` coordinate (trimmed)."""
+    lo, hi = np.percentile(local, [trim, 100.0 - trim], axis=0)
+    return hi - lo, float(hi[1])

@@ -86,9 +86,26 @@ def test_tabletop_default_takes_every_blob_in_range_as_a_person() -> None:
     assert {p.confidence for p in result.poses} <= {0.5, 1.0}
 
 
-def test_face_finds_the_facing_person_in_alberto1() -> None:
+def test_face_reports_the_body_below_the_face_in_alberto1() -> None:
     frame = real("depth", "alberto1")
     result = make_detector("face").detect(frame)
+    truth = mask_centre(frame)
+    errors = [np.linalg.norm(np.subtract(p.position, truth)) for p in result.poses]
+    assert errors and min(errors) < 0.3
+    pose = result.poses[int(np.argmin(errors))]
+    check_pose(pose, frame)
+    assert frame.labels is not None
+    x, y, w, h = pose.bbox
+    body = pose.user > 0
+    on_person = frame.labels[y : y + h, x : x + w][body] > 0
+    assert on_person.mean() > 0.7 and body.sum() > 0.5 * (frame.labels > 0).sum()
+    face_y = float(pose.attributes["face_position"].split(",")[1])
+    assert face_y < pose.position[1] - 0.4  # the face sits above the body's median
+
+
+def test_face_position_option_reports_the_head_in_alberto1() -> None:
+    frame = real("depth", "alberto1")
+    result = make_detector("face", position="face").detect(frame)
     assert frame.labels is not None and len(result) >= 1
     on_person = []
     for pose in result.poses:

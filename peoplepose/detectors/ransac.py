@@ -1,0 +1,103 @@
+"""Vectorised RANSAC for a plane of constrained orientation, refined by least squares."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+F64 = npt.NDArray[np.float64]
+
+BATCH = 50
+SCORE_POINTS = 1000
+REFINE_ROUNDS = 2
+
+
+@dataclass(frozen=True)
+class PlaneFit:
+    """A plane ``normal . p + offset = 0`` (unit normal, ``offset >= 0``) and its inliers."""
+
+    normal: F64
+    offset: float
+    inliers: npt.NDArray[np.intp]
+
+
+def _oriented(normals: F64, offsets: F64) -> tuple[F64, F64]:
+    """Normals flipped so that the origin (the camera) lies on the positive side."""
+    sign = np.where(offsets < 0, -1.0, 1.0)
+    return normals * sign[:, None], offsets * sign
+
+
+def _hypotheses(points: F64, count: int, rng: np.random.Generator) -> tuple[F64, F64]:
+    """Unit normals (k, 3) and offsets (k,) of planes through random point triples."""
+    a, b, c = (points[i] for i in rng.integers(0, len(points), (3, count)))
+    normals = np.cross(b - a, c - a)
+    norms = np.linalg.norm(normals, axis=1)
+    good = norms > 1e-9
+    normals = normals[good] / norms[good, None]
+    return _oriented(normals, -np.einsum("ij,ij->i", normals, a[good]))
+
+
+def _least_squares(points: F64) -> tuple[F64, float]:
+    """The total-least-squares plane of points (N >= 3): centroid and smallest eigenvector."""
+    centre = points.mean(axis=0)
+    spread = points - centre
+    _, vectors = np.linalg.eigh(spread.T @ spread)
+    normal = vectors[:, 0]
+    offset = -float(normal @ centre)
+    if offset < 0:
+        normal, offset = -normal, -offset
+    return normal, offset
+
+
+def ransac_plane(
+    points: npt.ArrayLike,
+    distance_m: float,
+    up: npt.ArrayLike,
+    max_tilt_deg: float,
+    min_offset_m: float,
+    hypotheses: int = 200,
+    seed: int = 0,
+    early_frac: float = 0.6,
+) -> PlaneFit | None:
+    """The plane with most inliers among those within ``max_tilt_deg`` of ``up`` and at least
+    ``min_offset_m`` from the origin, or None.
+
+    Hypotheses from random triples (fixed ``seed``: reproducible) are drawn in batches of 50,
+    filtered by orientation, and scored on a strided subset of at most 1000 points; drawing
+    stops once the best explains ``early_frac`` of that subset. The winner is refined twice
+    by least squares on its inliers among all points.
+    """
+    pts = np.asarray(points, np.float64)
+    if len(pts) < 3:
+        return None
+    up_vec = np.asarray(up, np.float64)
+    min_cos = float(np.cos(np.radians(max_tilt_deg)))
+    rng = np.random.default_rng(seed)
+    subset = pts[:: max(1, len(pts) // SCORE_POINTS)]
+    best: tuple[int, F64, float] | None = None
+    for start in range(0, hypotheses, BATCH):
+        normals, offsets = _hypotheses(pts, min(BATCH, hypotheses - start), rng)
+        keep = (normals @ up_vec >= min_cos) & (offsets >= min_offset_m)
+        if not keep.any():
+            continue
+        normals, offsets = normals[keep], offsets[keep]
+        votes = (np.abs(subset @ normals.T + offsets) < distance_m).sum(axis=0)
+        top = int(np.argmax(votes))
+        if best is None or votes[top] > best[0]:
+            best = (int(votes[top]), normals[top], float(offsets[top]))
+        if best[0] >= early_frac * len(subset):
+            break
+    if best is None:
+        return None
+    _, normal, offset = best
+    inliers = np.flatnonzero(np.abs(pts @ normal + offset) < distance_m)
+    for _ in range(REFINE_ROUNDS):
+        if len(inliers) < 3:
+            return None
+        normal, offset = _least_squares(pts[inliers])
+        inliers = np.flatnonzero(np.abs(pts @ normal + offset) < distance_m)
+    if normal @ up_vec < min_cos or offset < min_offset_m:
+        return None
+    return PlaneFit(normal, offset, inliers)
