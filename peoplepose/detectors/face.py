@@ -8,14 +8,19 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.facebody import body_mask
+from peoplepose.detectors.faceroi import face_bands
 from peoplepose.detectors.params import Params, param
 from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
 from peoplepose.errors import DetectorError
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
+
+# bands of cascade window sides (scaled image px), one cascade call each; they overlap
+BANDS_PX = ((24, 36), (34, 60), (56, 4096))
 
 
 @dataclass(frozen=True)
@@ -30,6 +35,7 @@ class FaceParams(Params):
     min_neighbors: int = param(2, "cascade neighbours a face needs", 0, 50)
     equalize: bool = param(False, "equalise the grey histogram before the cascade")
     min_face_px: int = param(0, "smallest face side in the scaled image (0: the cascade's)", 0)
+    depth_roi: bool = param(True, "scan each band of face sizes only where depth allows it")
     position: str = param(
         "body",
         "reported position: the body below the face, the face, or its plain flood-fill median",
@@ -82,20 +88,53 @@ class FaceDetector:
         )
         if p.equalize:
             small = cv2.equalizeHist(small)
-        boxes, _, weights = self._cascade.detectMultiScale3(
-            small,
-            p.scale_factor,
-            p.min_neighbors,
-            minSize=(p.min_face_px, p.min_face_px),
-            outputRejectLevels=True,
-        )
-        for (bx, by, bw, bh), weight in zip(boxes, np.ravel(weights), strict=True):
+        for (bx, by, bw, bh), weight in self._faces(frame, small, scale):
             x0, y0 = int(bx / scale), int(by / scale)
             fw, fh = int(bw / scale), int(bh / scale)
-            pose = self._check(frame, x0, y0, fw, fh, float(weight))
+            pose = self._check(frame, x0, y0, fw, fh, weight)
             if pose is not None:
                 out.poses.append(pose)
         return out
+
+    def _faces(
+        self, frame: Frame, small: npt.NDArray[np.uint8], scale: float
+    ) -> list[tuple[tuple[int, int, int, int], float]]:
+        """Face boxes (x, y, w, h) in the scaled image with their cascade weights.
+
+        With ``depth_roi`` each band of window sizes only scans the part of the image whose
+        depth (and height above the floor) allows a face of that size; overlapping
+        detections of neighbouring bands are merged (the stronger kept).
+        """
+        p = self.params
+        if not p.depth_roi:
+            return self._cascade_on(small, (0, 0), p.min_face_px, 0)
+        found = []
+        full = [(lo / scale, hi / scale) for lo, hi in BANDS_PX]
+        for band in face_bands(frame, full):
+            x0, y0, x1, y1 = (int(v * scale) for v in band.roi)
+            lo, hi = max(round(band.min_px * scale), p.min_face_px), round(band.max_px * scale)
+            if lo <= hi:
+                found += self._cascade_on(small[y0:y1, x0:x1], (x0, y0), int(lo), int(hi))
+        return strongest(found)
+
+    def _cascade_on(
+        self, image: npt.NDArray[np.uint8], origin: tuple[int, int], min_px: int, max_px: int
+    ) -> list[tuple[tuple[int, int, int, int], float]]:
+        p = self.params
+        if min(image.shape) < 24:
+            return []
+        boxes, _, weights = self._cascade.detectMultiScale3(
+            image,
+            p.scale_factor,
+            p.min_neighbors,
+            minSize=(min_px, min_px),
+            maxSize=(max_px, max_px),
+            outputRejectLevels=True,
+        )
+        return [
+            ((int(x) + origin[0], int(y) + origin[1], int(w), int(h)), float(weight))
+            for (x, y, w, h), weight in zip(boxes, np.ravel(weights), strict=True)
+        ]
 
     def _check(
         self, frame: Frame, x0: int, y0: int, fw: int, fh: int, weight: float
@@ -141,3 +180,15 @@ class FaceDetector:
             body_pts = geo.pixels_to_points(frame, xs[::4], ys[::4])
             position = np.nanmedian(body_pts, axis=0)
         return pose_from_mask(frame, mask, position, confidence, attributes)
+
+
+def strongest(
+    faces: list[tuple[tuple[int, int, int, int], float]],
+) -> list[tuple[tuple[int, int, int, int], float]]:
+    """The faces without those whose centre lies in a stronger face's box."""
+    kept: list[tuple[tuple[int, int, int, int], float]] = []
+    for box, weight in sorted(faces, key=lambda face: -face[1]):
+        cx, cy = box[0] + box[2] / 2, box[1] + box[3] / 2
+        if not any(k[0] <= cx <= k[0] + k[2] and k[1] <= cy <= k[1] + k[3] for k, _ in kept):
+            kept.append((box, weight))
+    return kept

@@ -51,4 +51,5 @@ def mask_centre(frame: Frame, user_id: int = 1) -> np.ndarray:
     assert frame.labels is not None
     pts = frame.points()[frame.labels == user_id]
     pts = pts[np.isfinite(pts[:, 2])]
-    return np.median(pts, axis=0)
+    centre: np.ndarray = np.median(pts, axis=0)
+    return centre

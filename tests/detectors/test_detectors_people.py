@@ -7,6 +7,7 @@ import pytest
 from detector_scenes import box_scene, mask_centre, person_truth, real
 
 from peoplepose.detectors import make_detector
+from peoplepose.detectors.faceroi import face_bands
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose
 
@@ -134,3 +135,18 @@ def test_detection_is_deterministic() -> None:
     first = make_detector("tabletop").detect(real("height", "height01")).positions()
     again = make_detector("tabletop").detect(real("height", "height01")).positions()
     np.testing.assert_array_equal(first, again)
+
+
+def test_face_depth_roi_scans_less_than_the_image_and_keeps_the_face() -> None:
+    frame = real("depth", "alberto1")
+    bands = face_bands(frame, [(24.0, 36.0), (34.0, 60.0)])
+    assert bands
+    for band in bands:
+        x0, y0, x1, y1 = band.roi
+        assert (x1 - x0) * (y1 - y0) < 0.8 * 640 * 480
+        assert x0 <= 345 + 23 <= x1 and y0 <= 52 + 23 <= y1  # the face centre of alberto1
+    roi = make_detector("face").detect(frame).positions()
+    plain = make_detector("face", depth_roi=False).detect(frame).positions()
+    assert len(plain) >= 1
+    for position in plain:  # every face of the full scan is found again (same body point)
+        assert np.linalg.norm(roi - position, axis=1).min() < 0.05
