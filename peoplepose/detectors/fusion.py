@@ -21,9 +21,11 @@ from typing import Any, Protocol
 import numpy as np
 
 from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.fusion_depth import full_size, share_floor, subsampled
 from peoplepose.detectors.fusion_domain import FrameDomain, domain_weight, silence_weight
 from peoplepose.detectors.fusion_groups import Group, Hit, group_hits
 from peoplepose.detectors.fusion_params import FusionParams
+from peoplepose.detectors.fusion_rgb import face_in_box, hog_in_box
 from peoplepose.detectors.poses import fmt, missing_stream, unavailable
 from peoplepose.detectors.tracking import Track, Tracker, TrackerConfig
 from peoplepose.frame import CameraModel, Frame
@@ -34,8 +36,7 @@ __all__ = ["FusionDetector", "FusionParams", "crop_frame", "load_source"]
 Box = tuple[int, int, int, int]
 
 RGB_SOURCES = ("hog", "face")
-HOG_SCALE_PARAM = "resize"
-FACE_SIZE_M = 0.16
+DEPTH_SOURCES = ("tabletop", "ppm")
 
 
 class BaseDetector(Protocol):
@@ -96,12 +97,25 @@ class FusionDetector:
         self.params = params or FusionParams()
         p = self.params
         self.sources = p.source_list()
-        self.detectors = {name: load_source(name) for name in self.sources}
+        self.detectors = {name: self._source(name) for name in self.sources}
         self.tracker = Tracker(
             TrackerConfig(gate_m=p.track_gate_m, confirm_hits=p.confirm_hits, timeout_s=p.timeout_s)
         )
         self._last_stamp: int | None = None
         self._frames = 0
+
+    def _source(self, name: str) -> BaseDetector:
+        """A base detector with the parameters fusion runs it with."""
+        p = self.params
+        base = load_source(name)
+        if name == "ppm":  # on the sub-sampled depth, a polar cell holds fewer points
+            scaled = base.params.min_bin_points / p.depth_step_px**2
+            return load_source(name, replace(base.params, min_bin_points=scaled))
+        if name == "hog":
+            return load_source(name, replace(base.params, resize=p.full_hog_resize))
+        if name == "face":
+            return load_source(name, replace(base.params, image_width_px=p.full_face_width_px))
+        return base
 
     def reset(self) -> None:
         """Start a new recording: forget the tracks and the frame count."""
@@ -115,6 +129,14 @@ class FusionDetector:
             return unavailable(self.name, frame)
         p = self.params
         clamp = getattr(self.detectors.get("tabletop"), "params", None)
+        small = subsampled(frame, p.depth_step_px)
+        geo.ground_plane(frame)  # fitted at full resolution, then shared with the small frame
+        share_floor(frame, small)
+        found = {
+            name: full_size(self.detectors[name].detect(small), frame, p.depth_step_px)
+            for name in self.sources
+            if name in DEPTH_SOURCES
+        }
         domain = FrameDomain.of(frame, float(getattr(clamp, "max_depth_m", np.inf)))
         hits: dict[str, list[Hit]] = {}
         looked: dict[str, list[Box]] = {}
@@ -122,7 +144,8 @@ class FusionDetector:
         for name in self.sources:
             if name in RGB_SOURCES:
                 continue
-            hits[name] = self._hits(name, self.detectors[name].detect(frame), domain)
+            result = found[name] if name in found else self.detectors[name].detect(frame)
+            hits[name] = self._hits(name, result, domain)
         proposals = group_hits([hits[n] for n in hits], p.group_gate_m)
         if frame.rgb is not None:
             for name in (n for n in self.sources if n in RGB_SOURCES):
@@ -135,7 +158,12 @@ class FusionDetector:
     def _hits(self, name: str, found: PeoplePoseList, domain: FrameDomain) -> list[Hit]:
         p = self.params
         rel = p.reliability(name)
-        shift = domain.down * p.face_to_body_m if name == "face" else np.zeros(3)
+
+        def shift(pose: PeoplePose) -> np.ndarray:
+            # a face that already reports its body (it names its face_position) is not moved
+            moved = name == "face" and "face_position" not in pose.attributes
+            return domain.down * p.face_to_body_m if moved else np.zeros(3)
+
         # tabletop's own confidence is its human-size check, which domain_weight redoes
         return [
             Hit(
@@ -144,7 +172,7 @@ class FusionDetector:
                 rel
                 * (1.0 if name == "tabletop" else pose.confidence)
                 * domain_weight(name, pose, domain, p),
-                np.asarray(pose.position) + shift,
+                np.asarray(pose.position) + shift(pose),
             )
             for pose in found.poses
         ]
@@ -157,37 +185,33 @@ class FusionDetector:
         h, w = frame.shape
         if full:
             return self._hits(name, self.detectors[name].detect(frame), domain), [(0, 0, w, h)]
-        found: list[PeoplePose] = []
+        hits: list[Hit] = []
         boxes: list[Box] = []
         for group in proposals:
             body = group.best().pose.bbox
             if body[2] == 0 or group.support() < p.roi_min_support:
                 continue
             box = grown(body, p.roi_margin_frac, w, h)
-            z = float(group.position()[2])
+            position = group.position()
+            z = float(position[2])
             if name == "face":
                 if z > p.face_max_depth_m:
                     continue
-                box = (box[0], box[1], box[2], max(1, round(box[3] * 0.4)))
-            if box[2] < 16 or box[3] < 16:
-                continue
+                box = (box[0], box[1], box[2], max(1, round(box[3] * p.head_frac)))
+                found = (
+                    face_in_box(frame, box, z, p.roi_face_px, p.face_size_slack)
+                    if (box[2] >= 16 and box[3] >= 16)
+                    else None
+                )
+                weight = 1.0
+            else:
+                found = hog_in_box(frame, box, p.roi_hog_height_px, p.hog_scale)
+                weight = 1.0 if domain.whole_body(body, p) else 0.5
             boxes.append(box)
-            detector = self._roi_detector(name, box, frame.camera.fx / z)
-            for pose in detector.detect(crop_frame(frame, box)).poses:
-                pose.offset_x += box[0]
-                pose.offset_y += box[1]
-                found.append(pose)
-        return self._hits(name, PeoplePoseList(name, found), domain), boxes
-
-    def _roi_detector(self, name: str, box: Box, px_per_m: float) -> BaseDetector:
-        """The detector for one proposal box, its image scaled to the person's expected size."""
-        base = self.detectors[name]
-        if name == "face":
-            scale = self.params.roi_face_px / (FACE_SIZE_M * px_per_m)
-            width = max(24, round(box[2] * min(scale, 2.0)))
-            return load_source(name, replace(base.params, image_width_px=width))
-        scale = min(1.0, self.params.roi_hog_height_px / box[3])
-        return load_source(name, replace(base.params, **{HOG_SCALE_PARAM: scale}))
+            if found is not None:
+                pose = PeoplePose(position=tuple(position), confidence=found)
+                hits.append(Hit(name, pose, p.reliability(name) * found * weight, position))
+        return hits, boxes
 
     def _confidence(self, group: Group, looked: dict[str, list[Box]], domain: FrameDomain) -> float:
         """Noisy-OR support, lowered by in-domain sources that looked and saw nothing."""
