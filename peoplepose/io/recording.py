@@ -47,6 +47,10 @@ def _unpack(data: bytes, path: Path, topic: str) -> bytes:
     if data[:4] != ZSTD_MAGIC:
         return data
     try:
+        declared = zstandard.get_frame_parameters(data).content_size
+        if declared != zstandard.CONTENTSIZE_UNKNOWN and declared > MAX_MESSAGE_BYTES:
+            msg = f"zstd payload claims {declared} bytes, over the 512 MiB limit"
+            raise DecodeError(path, msg, topic)
         return zstandard.ZstdDecompressor().decompress(data, max_output_size=MAX_MESSAGE_BYTES)
     except zstandard.ZstdError as err:
         raise DecodeError(path, f"zstd payload cannot be decompressed: {err}", topic) from err
@@ -255,6 +259,15 @@ class Recording:
             yield self._finish(pending.popleft())
 
     def _finish(self, entry: _Pending) -> Frame:
+        try:
+            return self._build(entry)
+        except RecordingError:
+            raise
+        except Exception as err:
+            msg = f"frame {entry.index} cannot be decoded ({type(err).__name__}: {err})"
+            raise DecodeError(self.path, msg, self.roles["depth"].topic) from err
+
+    def _build(self, entry: _Pending) -> Frame:
         depth_topic = self.roles["depth"].topic
         message = self.decode(depth_topic, entry.candidate.data)
         depth = decode_image(message, depth_topic, self.path, role="depth")

@@ -1,0 +1,250 @@
+"""Seed recordings for the fuzz suite: real third-party files and small generated ones."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import time
+from collections import Counter
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from types import FrameType
+from typing import Any
+
+import numpy as np
+from hypothesis import HealthCheck, settings
+from mcap.reader import make_reader
+from mcap.writer import CompressionType, Writer
+from rosbags.rosbag1 import Writer as Writer1
+from rosbags.rosbag2 import StoragePlugin
+from rosbags.rosbag2 import Writer as Writer2
+
+from peoplepose.errors import PeopleposeError
+from peoplepose.io.importers import import_uc3m
+from peoplepose.io.info import describe
+from peoplepose.io.msgs import Encoding, typestore
+from peoplepose.io.recording import open_recording
+from peoplepose.synth import write_recording
+
+SHARED = Path(__file__).resolve().parents[2] / ".." / "shared" / "data"
+REAL_FILES = (
+    "recordings/mcap/amber_soccer_goal_12.mcap",
+    "recordings/mcap/rosbag2_talker.mcap",
+    "recordings/ros1/example-lz4.bag",
+    "recordings/ros1/example-bz2.bag",
+    "recordings/ros1/example-unsorted-chunks.bag",
+    "recordings/ros1/no-messages.bag",
+    "recordings/ros1/uc3m_ar_markers.bag",
+)
+CASE_SECONDS = 20
+CASES: Counter[str] = Counter()
+
+
+def fuzz_settings(default: int) -> settings:
+    """Settings of a fuzz test: PEOPLEPOSE_FUZZ_EXAMPLES cases when set, else ``default``."""
+    examples = int(os.environ.get("PEOPLEPOSE_FUZZ_EXAMPLES") or default)
+    return settings(
+        max_examples=examples, deadline=None, database=None, suppress_health_check=list(HealthCheck)
+    )
+
+
+class CaseTimeoutError(Exception):
+    """A fuzz case ran past its time bound."""
+
+
+@contextmanager
+def time_bound(seconds: int = CASE_SECONDS) -> Iterator[None]:
+    """Raise CaseTimeoutError in the main thread when the block runs longer than ``seconds``."""
+
+    def expire(signum: int, frame: FrameType | None) -> None:
+        raise CaseTimeoutError(f"case ran longer than {seconds} s")
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    outer, _ = signal.getitimer(signal.ITIMER_REAL)  # pytest-timeout's timer, if any
+    started = time.monotonic()
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+        if outer:
+            signal.setitimer(signal.ITIMER_REAL, max(0.01, outer - (time.monotonic() - started)))
+
+
+def exercise(path: Path) -> int:
+    """Open, describe, stream frames and messages of ``path``; the package's errors only.
+
+    Returns how many frames and messages were read. Any exception other than a
+    PeopleposeError naming ``path`` (or FileNotFoundError) propagates and fails the case.
+    """
+    count = 0
+    try:
+        with time_bound():
+            describe(path)
+            with open_recording(path) as rec:
+                if "depth" in rec.roles:
+                    for frame in rec.frames():
+                        assert frame.depth.ndim == 2
+                        count += 1
+                for _ in rec.messages():
+                    count += 1
+    except PeopleposeError as err:
+        assert str(path) in str(err), f"error does not name the file: {err}"
+    return count
+
+
+def recompress(src: Path, out: Path, compression: CompressionType, chunk_size: int) -> Path:
+    """A copy of an MCAP file with another chunk compression and chunk size."""
+    with src.open("rb") as handle, out.open("wb") as sink:
+        writer = Writer(sink, compression=compression, chunk_size=chunk_size)
+        writer.start(profile="ros2", library="fuzz-seed")
+        schemas: dict[int, int] = {}
+        channels: dict[int, int] = {}
+        for schema, channel, message in make_reader(handle).iter_messages():
+            assert schema is not None
+            if schema.id not in schemas:
+                schemas[schema.id] = writer.register_schema(
+                    schema.name, schema.encoding, schema.data
+                )
+            if channel.id not in channels:
+                channels[channel.id] = writer.register_channel(
+                    channel.topic, channel.message_encoding, schemas[schema.id]
+                )
+            writer.add_message(
+                channels[channel.id], message.log_time, message.data, message.publish_time
+            )
+        writer.finish()
+    return out
+
+
+def bag_messages(encoding: Encoding) -> list[tuple[str, str, int, Any]]:
+    """(topic, type, log time, message) of 3 small RGB-D frames with CameraInfo."""
+    t = typestore(encoding).types
+    rng = np.random.default_rng(3)
+    h, w = 12, 16
+    out = []
+    for i in range(3):
+        stamp = 10**9 + i * 100_000_000
+        hdr: dict[str, Any] = {
+            "stamp": t["builtin_interfaces/msg/Time"](sec=stamp // 10**9, nanosec=stamp % 10**9),
+            "frame_id": "cam",
+        }
+        if encoding is Encoding.ROS1:
+            hdr["seq"] = i
+        header = t["std_msgs/msg/Header"](**hdr)
+        image = t["sensor_msgs/msg/Image"]
+        rgb = image(
+            header=header,
+            height=h,
+            width=w,
+            encoding="rgb8",
+            is_bigendian=0,
+            step=w * 3,
+            data=rng.integers(0, 256, h * w * 3, dtype=np.uint8),
+        )
+        depth_mm = rng.integers(500, 4000, h * w).astype(np.uint16)
+        depth = image(
+            header=header,
+            height=h,
+            width=w,
+            encoding="16UC1",
+            is_bigendian=0,
+            step=w * 2,
+            data=depth_mm.view(np.uint8),
+        )
+        k = np.array([20.0, 0, 7.5, 0, 20.0, 5.5, 0, 0, 1])
+        fields = {"D": np.zeros(5), "K": k, "R": np.eye(3).ravel(), "P": np.zeros(12)}
+        if encoding is Encoding.CDR:
+            fields = {name.lower(): value for name, value in fields.items()}
+        roi = t["sensor_msgs/msg/RegionOfInterest"](
+            x_offset=0, y_offset=0, height=0, width=0, do_rectify=False
+        )
+        info = t["sensor_msgs/msg/CameraInfo"](
+            header=header,
+            height=h,
+            width=w,
+            distortion_model="plumb_bob",
+            binning_x=0,
+            binning_y=0,
+            roi=roi,
+            **fields,
+        )
+        out += [
+            ("/cam/rgb/image", "sensor_msgs/msg/Image", stamp, rgb),
+            ("/cam/depth/image_raw", "sensor_msgs/msg/Image", stamp + 1000, depth),
+            ("/cam/depth/camera_info", "sensor_msgs/msg/CameraInfo", stamp + 2000, info),
+        ]
+    return out
+
+
+def write_bag(path: Path, kind: str) -> Path:
+    """A small RGB-D bag written by rosbags: 'ros1', 'ros2-sqlite3' or 'ros2-mcap'."""
+    encoding = Encoding.ROS1 if kind == "ros1" else Encoding.CDR
+    store = typestore(encoding)
+    writer: Any
+    if kind == "ros1":
+        writer = Writer1(path)
+        writer.set_compression(Writer1.CompressionFormat.LZ4)
+    else:
+        plugin = StoragePlugin.MCAP if kind == "ros2-mcap" else StoragePlugin.SQLITE3
+        writer = Writer2(path, version=9, storage_plugin=plugin)
+    with writer:
+        conns: dict[str, Any] = {}
+        for topic, typename, log_time, msg in bag_messages(encoding):
+            if topic not in conns:
+                conns[topic] = writer.add_connection(topic, typename, typestore=store)
+            data = (
+                store.serialize_ros1(msg, typename)
+                if kind == "ros1"
+                else store.serialize_cdr(msg, typename)
+            )
+            writer.write(conns[topic], log_time, data)
+    return path
+
+
+def make_seeds(root: Path) -> dict[str, Path]:
+    """Every seed, by name: generated ones written under ``root``, real ones read in place."""
+    seeds: dict[str, Path] = {}
+    synth = write_recording(root / "synth.mcap", scene="lab", frames=3, width=160, height=120)
+    seeds["synth_zstd"] = synth
+    seeds["synth_none"] = recompress(synth, root / "synth_none.mcap", CompressionType.NONE, 4096)
+    seeds["synth_lz4"] = recompress(synth, root / "synth_lz4.mcap", CompressionType.LZ4, 16384)
+    uc3m = root / "uc3m_src"
+    uc3m.mkdir()
+    for part in (
+        "alberto1_rgb.png",
+        "alberto1_depth.png",
+        "alberto1_depth_params.yaml",
+        "alberto1_user_mask.png",
+    ):
+        shutil.copy(SHARED / "uc3m" / "depth" / part, uc3m / part)
+    seeds["uc3m"] = import_uc3m(uc3m, root / "uc3m.mcap")
+    seeds["bag_ros1"] = write_bag(root / "small.bag", "ros1")
+    seeds["bag_ros2_sqlite"] = write_bag(root / "small_sqlite", "ros2-sqlite3")
+    seeds["bag_ros2_mcap"] = write_bag(root / "small_ros2mcap", "ros2-mcap")
+    for rel in REAL_FILES:
+        if (SHARED / rel).is_file():
+            seeds[Path(rel).stem] = (SHARED / rel).resolve()
+    return seeds
+
+
+def storage_file(path: Path) -> Path:
+    """The one file of a recording that holds its bytes (a bag folder's storage file)."""
+    if path.is_file():
+        return path
+    return next(p for p in sorted(path.iterdir()) if p.suffix in (".db3", ".mcap"))
+
+
+def mutated_copy(seed: Path, data: bytes, dest: Path) -> Path:
+    """``seed`` copied to ``dest`` with its storage file's bytes replaced by ``data``."""
+    if seed.is_file():
+        dest.write_bytes(data)
+        return dest
+    if dest.exists():
+        shutil.rmtree(dest)
+    shutil.copytree(seed, dest)
+    (dest / storage_file(seed).name).write_bytes(data)
+    return dest
