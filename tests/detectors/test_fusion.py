@@ -14,6 +14,7 @@ from peoplepose.errors import ParameterError
 from peoplepose.frame import Frame
 from peoplepose.io.uc3m import read_frame, to_frame
 from peoplepose.metrics.truth import frame_truth
+from peoplepose.synth import render_frames
 
 DEPTH = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "uc3m" / "depth"
 
@@ -83,3 +84,37 @@ def test_tracker_keeps_ids_of_two_walkers() -> None:
 def test_unknown_source_is_a_parameter_error() -> None:
     with pytest.raises(ParameterError, match="unknown detector"):
         FusionParams(sources="tabletop,lidar")
+
+
+def test_fusion_finds_both_people_of_david_arnaud1() -> None:
+    fusion = FusionDetector()
+    frame = _frame("david_arnaud1")
+    truth = frame_truth(frame)
+    assert truth is not None and len(truth.positions) == 2
+    found = np.array(fusion.detect(frame).positions())
+    assert found.shape == (2, 3)
+    gaps = np.linalg.norm(truth.positions[:, None, :] - found[None, :, :], axis=2)
+    assert gaps.min(axis=1).max() < 0.5
+
+
+@pytest.mark.xfail(strict=True, reason="a 1.26 m humanoid robot is seen by tabletop and ppm")
+def test_fusion_finds_nobody_in_the_empty_lab() -> None:
+    assert FusionDetector().detect(_frame("empty_lab")).poses == []
+
+
+def test_tracks_keep_their_ids_over_a_synthetic_sequence() -> None:
+    fusion = FusionDetector()
+    ids_by_truth: dict[int, set[str]] = {}
+    for synth in render_frames("low_robot", 8, 0, fps=10.0):
+        frame = synth.to_frame()
+        out = fusion.detect(frame)
+        truth = frame_truth(frame)
+        assert truth is not None
+        for pose in out.poses:
+            gaps = np.linalg.norm(truth.positions - np.asarray(pose.position), axis=1)
+            if len(gaps) and gaps.min() < 0.5:
+                ids_by_truth.setdefault(int(truth.ids[gaps.argmin()]), set()).add(
+                    pose.attributes["track_id"]
+                )
+    assert len(ids_by_truth) >= 2
+    assert all(len(ids) == 1 for ids in ids_by_truth.values())
