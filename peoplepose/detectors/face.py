@@ -83,11 +83,12 @@ class FaceDetector:
         h, w = frame.shape
         scale = p.image_width_px / w
         grey = cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2GRAY)
-        small = cv2.resize(
-            grey, (p.image_width_px, max(1, round(h * scale))), interpolation=cv2.INTER_AREA
-        )
+        if p.image_width_px != w:
+            size = (p.image_width_px, max(1, round(h * scale)))
+            grey = cv2.resize(grey, size, interpolation=cv2.INTER_AREA)
+        small = np.asarray(grey, np.uint8)
         if p.equalize:
-            small = cv2.equalizeHist(small)
+            small = np.asarray(cv2.equalizeHist(small), np.uint8)
         for (bx, by, bw, bh), weight in self._faces(frame, small, scale):
             x0, y0 = int(bx / scale), int(by / scale)
             fw, fh = int(bw / scale), int(bh / scale)

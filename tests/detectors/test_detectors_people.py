@@ -96,10 +96,11 @@ def test_face_reports_the_body_below_the_face_in_alberto1() -> None:
     pose = result.poses[int(np.argmin(errors))]
     check_pose(pose, frame)
     assert frame.labels is not None
+    assert pose.user is not None
     x, y, w, h = pose.bbox
-    body = pose.user > 0
+    body = np.asarray(pose.user) > 0
     on_person = frame.labels[y : y + h, x : x + w][body] > 0
-    assert on_person.mean() > 0.7 and body.sum() > 0.5 * (frame.labels > 0).sum()
+    assert on_person.mean() > 0.7 and body.sum() > 0.5 * np.count_nonzero(frame.labels)
     face_y = float(pose.attributes["face_position"].split(",")[1])
     assert face_y < pose.position[1] - 0.4  # the face sits above the body's median
 
