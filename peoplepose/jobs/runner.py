@@ -191,7 +191,7 @@ def assemble_all(
         )
         for plan in ready
     ]
-    parallel = Parallel(n_jobs=min(n_jobs, len(tasks)), return_as="generator_unordered")
+    parallel = Parallel(n_jobs=n_jobs, return_as="generator_unordered")
     for stem, produced, error in parallel(tasks):
         entry = manifest.recordings[stem]
         if produced is None:

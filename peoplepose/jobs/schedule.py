@@ -50,6 +50,13 @@ def run_unit(unit: Unit, settings: RunSettings, part_dir: Path) -> UnitOutcome:
     return UnitOutcome(unit.key, part, None)
 
 
+def run_marked(work: Work, unit: Unit, settings: RunSettings, part_dir: Path) -> UnitOutcome:
+    """Mark ``unit`` as started (its progress file), then run ``work`` on it."""
+    part_dir.mkdir(parents=True, exist_ok=True)
+    progress_path(part_dir, unit).write_text("0")
+    return work(unit, settings, part_dir)
+
+
 def schedule(
     units: Sequence[Unit],
     n_jobs: int,
@@ -73,10 +80,10 @@ def schedule(
         by_key = {unit.key: unit for unit in current}
         for unit in current:
             progress_path(part_root / unit.stem, unit).unlink(missing_ok=True)
-        parallel = Parallel(n_jobs=min(n_jobs, len(current)), return_as="generator_unordered")
+        parallel = Parallel(n_jobs=n_jobs, return_as="generator_unordered")
         try:
             for outcome in parallel(
-                delayed(work)(unit, settings, part_root / unit.stem) for unit in current
+                delayed(run_marked)(work, unit, settings, part_root / unit.stem) for unit in current
             ):
                 record(by_key.pop(outcome.key), outcome)
         except lost as err:

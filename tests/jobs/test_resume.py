@@ -97,7 +97,7 @@ def test_killed_run_resumes_to_the_uninterrupted_outputs(
         "--detectors",
         "multimask,ppm",
         "--slice-frames",
-        "4",
+        "6",
     ]
     process = subprocess.Popen(
         command,
