@@ -28,6 +28,7 @@ def dask_scheduler() -> Iterator[str]:
         cluster.close()
 
 
+@pytest.mark.slow
 def test_loky_and_dask_give_the_outputs_of_one_worker(
     recordings: list[Path], long_recording: Path, tmp_path: Path, dask_scheduler: str
 ) -> None:

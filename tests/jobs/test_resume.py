@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
 from outputs import assert_verified, leftovers, run_outputs
 
 from peoplepose.jobs.runner import run
@@ -77,6 +78,7 @@ def units_done(out: Path) -> int:
     return sum(len(entry.get("units", {})) for entry in data["recordings"].values())
 
 
+@pytest.mark.slow
 def test_killed_run_resumes_to_the_uninterrupted_outputs(
     recordings: list[Path], long_recording: Path, tmp_path: Path
 ) -> None:
