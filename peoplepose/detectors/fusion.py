@@ -28,10 +28,10 @@ from peoplepose.detectors.fusion_params import FusionParams
 from peoplepose.detectors.fusion_rgb import face_in_box, hog_in_box
 from peoplepose.detectors.poses import fmt, missing_stream, unavailable
 from peoplepose.detectors.tracking import Track, Tracker, TrackerConfig
-from peoplepose.frame import CameraModel, Frame
+from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
 
-__all__ = ["FusionDetector", "FusionParams", "crop_frame", "load_source"]
+__all__ = ["FusionDetector", "FusionParams", "load_source"]
 
 Box = tuple[int, int, int, int]
 
@@ -56,20 +56,6 @@ def load_source(name: str, params: Any = None) -> BaseDetector:
 
     detector: BaseDetector = spec_of(name).cls(params)
     return detector
-
-
-def crop_frame(frame: Frame, box: Box) -> Frame:
-    """The part ``box`` = (x, y, w, h) of a frame, with the camera model shifted to match."""
-    x, y, w, h = box
-    cam = frame.camera
-    return Frame(
-        rgb=None if frame.rgb is None else frame.rgb[y : y + h, x : x + w],
-        depth=None if frame.depth is None else frame.depth[y : y + h, x : x + w],
-        camera=CameraModel(cam.fx, cam.fy, cam.cx - x, cam.cy - y, w, h),
-        stamp_ns=frame.stamp_ns,
-        frame_id=frame.frame_id,
-        index=frame.index,
-    )
 
 
 def grown(box: Box, margin: float, width: int, height: int) -> Box:
