@@ -26,9 +26,21 @@ def _topic_flags(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--labels-topic", metavar="T")
 
 
+def _positive_int(text: str) -> int:
+    """An argparse type: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
+    return value
+
+
 def _job_flags(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("parallel work")
-    group.add_argument("--jobs", type=int, default=None, help="parallel workers (default: cores)")
+    group.add_argument("--jobs", type=_positive_int, default=None,
+                       help="parallel workers, >= 1 (default: cores)")
     group.add_argument("--backend", default="loky", choices=("loky", "dask", "ray", "sequential"))
     group.add_argument("--scheduler", metavar="ADDR", help="dask/ray cluster, tcp://HOST:PORT")
     group.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -88,12 +100,19 @@ def cmd_detectors(args: argparse.Namespace) -> int:
 
 
 def _settings(args: argparse.Namespace) -> RunSettings:
-    from peoplepose.detectors import load_config
+    from peoplepose.detectors import available_detectors, load_config
+    from peoplepose.errors import ParameterError
     from peoplepose.pipeline.settings import RunSettings
 
     names = None
     if args.detectors:
         names = tuple(n.strip() for n in args.detectors.split(",") if n.strip())
+        unknown = [n for n in names if n not in available_detectors()]
+        if unknown or not names:
+            valid = ", ".join(available_detectors())
+            bad = (unknown or [args.detectors])[0]
+            msg = f"--detectors: unknown detector {bad!r}; valid: {valid}"
+            raise ParameterError(msg)
     params = load_config(args.config) if args.config else {}
     return RunSettings(detectors=names, params=params, gate_m=args.gate_m, **_overrides(args))
 

@@ -38,21 +38,22 @@ def verify(source: Path, output: Path) -> list[str]:
     people: Counter[str] = Counter()
     try:
         with output.open("rb") as handle:
-            for _, channel, message in make_reader(handle).iter_messages():
+            for _, channel, record in make_reader(handle).iter_messages():
                 topic = channel.topic
                 if topic.startswith(PEOPLE_PREFIX) and topic not in input_topics:
                     people[topic] += 1
                     continue
-                key = _key(topic, message.log_time, message.data)
+                key = _key(topic, record.log_time, record.data)
                 if expected[key] > 0:
                     expected[key] -= 1
                 elif len(problems) < MAX_LISTED:
-                    problems.append(f"extra or altered message on {topic} at {message.log_time}")
+                    problems.append(f"extra or altered message on {topic} at {record.log_time}")
     except (McapError, OSError, ValueError, EOFError) as err:
         raise RecordingError(output, f"cannot read the output: {err}") from err
     missing = [(topic, t) for (topic, t, _), n in expected.items() for _ in range(n)]
-    problems += [f"missing input message on {topic} at {t}" for topic, t in
-                 sorted(missing)[:MAX_LISTED]]
+    problems += [
+        f"missing input message on {topic} at {t}" for topic, t in sorted(missing)[:MAX_LISTED]
+    ]
     if len(missing) > MAX_LISTED:
         problems.append(f"... {len(missing) - MAX_LISTED} more missing input messages")
     if not people:
