@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -31,3 +32,15 @@ def uc3m_height_mcap(shared_data: Path, tmp_path_factory: pytest.TempPathFactory
     """../shared/data/uc3m/height imported once per session as an MCAP recording."""
     out = tmp_path_factory.mktemp("uc3m") / "uc3m_height.mcap"
     return import_uc3m(shared_data / "uc3m" / "height", out)
+
+
+@pytest.fixture
+def nothing_lost() -> Callable[[Path, Path], None]:
+    """``check(IN, OUT.mcap)``: fails unless OUT holds every IN message unchanged (``verify``)."""
+    from peoplepose.pipeline.verify import verify
+
+    def check(source: Path, output: Path) -> None:
+        problems = verify(source, output)
+        assert not problems, f"{output}: " + "; ".join(problems)
+
+    return check

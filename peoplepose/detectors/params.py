@@ -58,7 +58,8 @@ def _checked(name: str, value: Any, default: Any, meta: Any) -> Any:
     if kind in (int, float) and (
         (lo is not None and value < lo) or (hi is not None and value > hi)
     ):
-        msg = f"{name} must be in {allowed(meta)}, but got {value!r}"
+        where = allowed(meta)
+        msg = f"{name} must be {'in ' if where.startswith('[') else ''}{where}, but got {value!r}"
         raise ParameterError(msg)
     return value
 
@@ -74,7 +75,13 @@ class Params:
             object.__setattr__(self, f.name, value)
         names = {f.name for f in fields(self)}
         for name in sorted(names):
-            if name.startswith("min_") and (other := "max_" + name[4:]) in names:
+            if name.startswith("min_"):
+                other = "max_" + name[4:]
+            elif name.endswith("_low"):
+                other = name[:-4] + "_high"
+            else:
+                continue
+            if other in names:
                 lo, hi = getattr(self, name), getattr(self, other)
                 if lo > hi:
                     msg = f"{name} ({lo!r}) must not exceed {other} ({hi!r})"

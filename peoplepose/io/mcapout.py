@@ -37,7 +37,10 @@ FILE_MODE = 0o666 & ~_umask()
 def temporary_path(final: Path) -> Path:
     """A fresh temporary file beside ``final`` (same filesystem, so the rename is atomic),
     with the permissions an ordinary new file would get (mkstemp's are owner-only)."""
-    fd, name = tempfile.mkstemp(prefix=f".{final.name}.", suffix=".tmp", dir=final.parent)
+    try:
+        fd, name = tempfile.mkstemp(prefix=f".{final.name}.", suffix=".tmp", dir=final.parent)
+    except OSError as err:
+        raise OutputError(f"{final}: cannot write: {err.strerror or err}") from err
     try:
         os.fchmod(fd, FILE_MODE)
     finally:
