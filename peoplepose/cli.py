@@ -44,6 +44,8 @@ def _job_flags(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--backend", default="loky", choices=("loky", "dask", "ray", "sequential"))
     group.add_argument("--scheduler", metavar="ADDR", help="dask/ray cluster, tcp://HOST:PORT")
     group.add_argument("--quiet", action="store_true", help="no progress bar")
+    group.add_argument("--slice-frames", type=int, default=500, metavar="N",
+                       help="cut recordings into time slices of about N frames (default: 500)")
 
 
 def _overrides(args: argparse.Namespace) -> dict[str, str | None]:
@@ -136,7 +138,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     from peoplepose.jobs.runner import run
 
     result = run(args.recordings, args.out, _settings(args), jobs=args.jobs,
-                 backend=args.backend, scheduler=args.scheduler, quiet=args.quiet)
+                 backend=args.backend, scheduler=args.scheduler, quiet=args.quiet,
+                 slice_frames=args.slice_frames)
     return _print_run(result)
 
 
