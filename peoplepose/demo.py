@@ -7,8 +7,14 @@ from pathlib import Path
 from peoplepose.jobs.runner import RunResult, run
 from peoplepose.pipeline.settings import RunSettings
 
-DEMO_SCENES = (("lab", 60), ("living_room", 50), ("crowd", 40), ("low_robot", 40),
-               ("partial", 30), ("empty", 30))
+DEMO_SCENES = (
+    ("lab", 60),
+    ("living_room", 50),
+    ("crowd", 40),
+    ("low_robot", 40),
+    ("partial", 30),
+    ("empty", 30),
+)
 
 
 def synthesise_inputs(folder: Path, seed: int = 0) -> list[Path]:
