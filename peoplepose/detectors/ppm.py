@@ -35,6 +35,12 @@ class PpmParams(Params):
     projection: str = param("ground", "plane the points are projected on", choices=("ground", "xz"))
     plane_distance_m: float = param(0.05, "RANSAC inlier distance of the ground plane", 0.005, 0.5)
     fallback_camera_height_m: float = param(1.0, "floor below the camera when none is seen", 0, 5)
+    min_point_height_m: float = param(
+        0.05, "points lower than this above the floor are not binned (the floor)", -5.0, 5.0
+    )
+    max_point_height_m: float = param(
+        2.3, "points higher than this above the floor are not binned (the ceiling)", -5.0, 50.0
+    )
     min_width_m: float = param(0.3, "narrowest person box", 0.0, 5.0)
     max_width_m: float = param(1.0, "widest person box", 0.0, 5.0)
     min_height_m: float = param(1.2, "lowest person box (top above the floor)", 0.0, 5.0)
@@ -69,7 +75,7 @@ class PpmDetector:
         plane = self.floor(frame)
         z = geo.depth_of(frame)[:: p.step_px, :: p.step_px]
         coeff = axis_coefficients(frame, plane, p.step_px)
-        pixels, cells = self._cells(z, coeff)
+        pixels, cells = self._cells(z, coeff, plane.offset)
         counts = np.bincount(cells, minlength=p.range_bins * p.angle_bins)
         occupied = counts > p.min_bin_points / p.step_px**2
         grid = occupied.reshape(p.range_bins, p.angle_bins).view(np.uint8)
@@ -105,18 +111,22 @@ class PpmDetector:
         return out
 
     def _cells(
-        self, z: npt.NDArray[np.float32], coeff: tuple[F32, F32, F32]
+        self, z: npt.NDArray[np.float32], coeff: tuple[F32, F32, F32], offset: float
     ) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
-        """Flat indices of the sampled pixels inside the polar grid, and their flat cells."""
+        """Flat indices of the sampled pixels inside the polar grid and the height band above
+        the floor (``offset``: camera height), and their flat cells."""
         p = self.params
-        side, _, ahead = coeff
+        side, up, ahead = coeff
         half = np.float32(np.radians(p.fov_deg) / 2)
         ai = (np.arctan2(side, ahead) + half) * np.float32(p.angle_bins / (2 * half))
         span = p.max_range_m - p.min_range_m + 1e-9
         ri = z * np.sqrt(side * side + ahead * ahead)
         ri -= np.float32(p.min_range_m)
         ri *= np.float32(p.range_bins / span)
+        height = z * up
+        height += np.float32(offset)
         inside = (ai >= 0) & (ai < p.angle_bins) & (ri >= 0) & (ri < p.range_bins)
+        inside &= (height >= p.min_point_height_m) & (height <= p.max_point_height_m)
         pixels = np.flatnonzero(inside)
         cells = ri.reshape(-1)[pixels].astype(np.intp) * p.angle_bins
         cells += ai.reshape(-1)[pixels].astype(np.intp)

@@ -36,6 +36,13 @@ class TabletopParams(Params):
     canny_low: float = param(30.0, "depth-Canny lower threshold (8-bit scaled depth)", 0, 1000)
     canny_high: float = param(90.0, "depth-Canny upper threshold", 0.0, 1000.0)
     min_blob_px: int = param(3000, "smallest blob at 640x480, scaled with the resolution", 1)
+    on_floor: bool = param(
+        True, "keep only blobs standing on the floor (lowest point near it, or cut by the bottom)"
+    )
+    max_floor_gap_m: float = param(0.3, "on_floor: highest allowed lowest point of a blob", 0, 3)
+    bottom_edge_frac: float = param(
+        0.02, "on_floor: a blob this close to the image bottom may have its feet out of view", 0, 1
+    )
     human_size: bool = param(False, "also require the blob's 3-D box to have human dimensions")
     min_width_m: float = param(0.2, "human-size check: narrowest box", 0.0, 5.0)
     max_width_m: float = param(1.5, "human-size check: widest box", 0.0, 5.0)
@@ -61,7 +68,7 @@ class TabletopDetector:
         return plane or geo.GroundPlane.camera_axes(p.fallback_camera_height_m)
 
     def detect(self, frame: Frame) -> PeoplePoseList:
-        """The blobs of the frame that stand off the floor, inside the depth clamp."""
+        """The blobs of the frame inside the depth clamp that stand on the floor."""
         if missing_stream(frame, self.requires):
             return unavailable(self.name, frame)
         p = self.params
@@ -88,10 +95,14 @@ class TabletopDetector:
             step = max(1, int(np.sqrt(len(xs) / 2000)))
             pts = geo.pixels_to_points(frame, xs[::step] + x, ys[::step] + y)
             dims, top = geo.box_dims(pts, plane)
+            lowest = float(np.percentile(plane.heights(pts), 1.0))
+            if p.on_floor and plane.found and not self._stands(lowest, y + h, heights.shape[0]):
+                continue
             human = check.fits(float(dims[0]), top, float(dims[2]))
             if p.human_size and not human:
                 continue
-            attributes = {"height_m": fmt(top), "floor_found": str(plane.found).lower()}
+            attributes = {"height_m": fmt(top), "lowest_m": fmt(lowest)}
+            attributes |= {"floor_found": str(plane.found).lower()}
             attributes |= dims_text(dims)
             out.poses.append(
                 pose_from_mask(
@@ -99,3 +110,12 @@ class TabletopDetector:
                 )
             )
         return out
+
+    def _stands(self, lowest: float, bottom: int, rows: int) -> bool:
+        """True when a blob stands on the floor: its ``lowest`` point (height above the
+        floor) is within ``max_floor_gap_m`` of the plane, or above it when the blob's
+        ``bottom`` row reaches the bottom of the image (its feet may be out of view)."""
+        p = self.params
+        if lowest < -p.max_floor_gap_m:
+            return False
+        return lowest <= p.max_floor_gap_m or bottom >= rows * (1.0 - p.bottom_edge_frac)

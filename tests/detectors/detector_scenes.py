@@ -14,20 +14,37 @@ PERSON = (0.3, 3.0, 0.5, 1.7, 0.3)  # centre x, front z, width, height, thicknes
 CAMERA_HEIGHT = 1.0
 
 
-def box_scene(person: bool = True, floor: bool = True, wall_z: float = 8.0) -> Frame:
-    """A camera 1 m above a flat floor, a wall, and a box-shaped person (exact depth)."""
+def box_scene(
+    person: bool = True,
+    floor: bool = True,
+    wall_z: float = 8.0,
+    ceiling_m: float | None = None,
+    lift_m: float = 0.0,
+    front_z: float = PERSON[1],
+) -> Frame:
+    """A camera 1 m above a flat floor, a wall, and a box-shaped person (exact depth).
+
+    ``ceiling_m``: a ceiling that high above the floor; ``lift_m``: the box hangs that high
+    above the floor (a coat, not a person); ``front_z``: the box's distance.
+    """
     camera = CameraModel.kinect_default(320, 240)
     ray_x, ray_y = camera.rays
     depth = np.full(ray_x.shape, wall_z, np.float32)
-    if floor:
-        with np.errstate(divide="ignore"):
+    with np.errstate(divide="ignore"):
+        if floor:
             z_floor = np.where(ray_y > 0, CAMERA_HEIGHT / np.maximum(ray_y, 1e-9), np.inf)
-        depth = np.minimum(depth, z_floor).astype(np.float32)
+            depth = np.minimum(depth, z_floor).astype(np.float32)
+        if ceiling_m is not None:
+            above = ceiling_m - CAMERA_HEIGHT
+            z_ceiling = np.where(ray_y < 0, above / np.maximum(-ray_y, 1e-9), np.inf)
+            depth = np.minimum(depth, z_ceiling).astype(np.float32)
     labels = np.zeros(ray_x.shape, np.uint8)
     if person:
-        cx, zf, w, h, _ = PERSON
+        cx, _, w, h, _ = PERSON
+        zf = front_z
         x, y = ray_x * zf, ray_y * zf
-        hit = (np.abs(x - cx) <= w / 2) & (y <= CAMERA_HEIGHT) & (y >= CAMERA_HEIGHT - h)
+        hit = (np.abs(x - cx) <= w / 2) & (y <= CAMERA_HEIGHT - lift_m)
+        hit &= y >= CAMERA_HEIGHT - h
         hit &= depth > zf
         depth[hit] = zf
         labels[hit] = 1

@@ -151,3 +151,32 @@ def test_face_depth_roi_scans_less_than_the_image_and_keeps_the_face() -> None:
     assert len(plain) >= 1
     for position in plain:  # every face of the full scan is found again (same body point)
         assert np.linalg.norm(roi - position, axis=1).min() < 0.05
+
+
+def test_ppm_bins_no_ceiling_points_so_a_person_under_a_ceiling_is_found() -> None:
+    frame = box_scene(ceiling_m=2.3)  # the ceiling just above the person is in view
+    found = make_detector("ppm").detect(frame)
+    assert len(found) == 1
+    assert float(found.poses[0].attributes["height_m"]) == pytest.approx(1.7, abs=0.05)
+    unbanded = make_detector("ppm", min_point_height_m=-5.0, max_point_height_m=50.0)
+    assert len(unbanded.detect(box_scene(ceiling_m=2.3))) == 0  # the ceiling made it 2.3 m tall
+
+
+def test_tabletop_drops_blobs_off_the_floor() -> None:
+    hanging = box_scene(lift_m=0.8)  # a coat-like box 0.8 m above the floor
+    assert len(make_detector("tabletop").detect(hanging)) == 0
+    assert len(make_detector("tabletop", on_floor=False).detect(box_scene(lift_m=0.8))) == 1
+    ceiling = make_detector("tabletop").detect(box_scene(ceiling_m=2.3))
+    assert len(ceiling) == 1 and float(ceiling.poses[0].attributes["lowest_m"]) < 0.3
+    everything = make_detector("tabletop", on_floor=False).detect(box_scene(ceiling_m=2.3))
+    assert len(everything) == 2  # the ceiling too
+
+
+def test_tabletop_keeps_a_near_person_whose_feet_are_below_the_image() -> None:
+    frame = box_scene(front_z=1.2)  # the image's bottom row sees the box 0.45 m up
+    result = make_detector("tabletop").detect(frame)
+    assert len(result) == 1
+    pose = result.poses[0]
+    assert float(pose.attributes["lowest_m"]) > 0.3
+    assert pose.bbox[1] + pose.bbox[3] == frame.camera.height
+    assert np.linalg.norm(np.subtract(pose.position, [0.3, 0.0, 1.2])) < 0.15
