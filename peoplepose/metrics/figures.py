@@ -140,17 +140,32 @@ def frames_figure(
 ) -> Path:
     """A grid: one row per frame, one column per method, its people over the RGB image."""
     rows, cols = len(snapshots), len(methods)
-    figure = Figure(figsize=(2.9 * cols + 0.4, 2.45 * rows + 0.5), layout="constrained")
+    figure = Figure(figsize=(max(2.9 * cols + 0.4, 6.5), 2.45 * rows + 0.5), layout="constrained")
     figure.suptitle(title, fontsize=10)
     grid = figure.subplots(rows, cols, squeeze=False)
+    shapes = [s.rgb.shape[:2] for s in snapshots if s.rgb is not None]
+    height, width = shapes[0] if shapes else (480, 640)
     for r, snapshot in enumerate(snapshots):
         for c, method in enumerate(methods):
             axes = grid[r][c]
             people = snapshot.people.get(method, PeoplePoseList(method))
             if snapshot.rgb is not None:
-                height, width = snapshot.rgb.shape[:2]
                 shown = tint(snapshot.rgb, people, colour(method))[::2, ::2]
                 axes.imshow(shown, extent=(0, width, height, 0), interpolation="bilinear")
+            else:
+                axes.set_facecolor("#dddddd")
+                axes.text(
+                    width / 2,
+                    height / 2,
+                    "no colour image",
+                    ha="center",
+                    va="center",
+                    fontsize=8,
+                    color="#555555",
+                )
+            axes.set_xlim(0, width)
+            axes.set_ylim(height, 0)
+            axes.set_aspect("equal")
             _draw_people(axes, people, colour(method))
             axes.set_xticks([])
             axes.set_yticks([])
