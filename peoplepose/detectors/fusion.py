@@ -21,7 +21,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from peoplepose.detectors import geometry as geo
-from peoplepose.detectors.fusion_depth import full_size, share_floor, subsampled
+from peoplepose.detectors.fusion_depth import full_size, share_depth_work, subsampled
 from peoplepose.detectors.fusion_domain import FrameDomain, domain_weight, silence_weight
 from peoplepose.detectors.fusion_groups import Group, Hit, group_hits
 from peoplepose.detectors.fusion_params import FusionParams
@@ -37,6 +37,7 @@ Box = tuple[int, int, int, int]
 
 RGB_SOURCES = ("hog", "face")
 DEPTH_SOURCES = ("tabletop", "ppm")
+DEFAULT_CANNY = (30.0, 90.0)
 
 
 class BaseDetector(Protocol):
@@ -84,6 +85,8 @@ class FusionDetector:
         p = self.params
         self.sources = p.source_list()
         self.detectors = {name: self._source(name) for name in self.sources}
+        table = self.detectors.get("tabletop")
+        self._canny = (table.params.canny_low, table.params.canny_high) if table else DEFAULT_CANNY
         self.tracker = Tracker(
             TrackerConfig(gate_m=p.track_gate_m, confirm_hits=p.confirm_hits, timeout_s=p.timeout_s)
         )
@@ -94,9 +97,10 @@ class FusionDetector:
         """A base detector with the parameters fusion runs it with."""
         p = self.params
         base = load_source(name)
-        if name == "ppm":  # on the sub-sampled depth, a polar cell holds fewer points
-            scaled = base.params.min_bin_points / p.depth_step_px**2
-            return load_source(name, replace(base.params, min_bin_points=scaled))
+        if name == "ppm":  # the same pixels as on the full frame, and the same cell threshold
+            step = max(1, base.params.step_px // p.depth_step_px)
+            scaled = base.params.min_bin_points * (step / base.params.step_px) ** 2
+            return load_source(name, replace(base.params, step_px=step, min_bin_points=scaled))
         if name == "hog":
             return load_source(name, replace(base.params, resize=p.full_hog_resize))
         if name == "face":
@@ -117,7 +121,7 @@ class FusionDetector:
         clamp = getattr(self.detectors.get("tabletop"), "params", None)
         small = subsampled(frame, p.depth_step_px)
         geo.ground_plane(frame)  # fitted at full resolution, then shared with the small frame
-        share_floor(frame, small)
+        share_depth_work(frame, small, p.depth_step_px, self._canny)
         found = {
             name: full_size(self.detectors[name].detect(small), frame, p.depth_step_px)
             for name in self.sources
@@ -126,7 +130,6 @@ class FusionDetector:
         domain = FrameDomain.of(frame, float(getattr(clamp, "max_depth_m", np.inf)))
         hits: dict[str, list[Hit]] = {}
         looked: dict[str, list[Box]] = {}
-        full = p.full_frame_every_n > 0 and self._frames % p.full_frame_every_n == 0
         for name in self.sources:
             if name in RGB_SOURCES:
                 continue
@@ -135,11 +138,29 @@ class FusionDetector:
         proposals = group_hits([hits[n] for n in hits], p.group_gate_m)
         if frame.rgb is not None:
             for name in (n for n in self.sources if n in RGB_SOURCES):
-                hits[name], looked[name] = self._rgb(name, frame, proposals, domain, full)
+                ambiguous = self._ambiguous(name, proposals, domain)
+                hits[name], looked[name] = self._rgb(
+                    name, frame, ambiguous, domain, self._full_frame(name)
+                )
         groups = group_hits([hits[n] for n in self.sources if n in hits], p.group_gate_m)
         out = self._track(frame, groups, [self._confidence(g, looked, domain) for g in groups])
         self._frames += 1
         return out
+
+    def _full_frame(self, name: str) -> bool:
+        """True on the frames ``name`` runs on the whole image: the first after ``reset()``,
+        then every ``full_frame_every_n``-th, face half a period after hog (spread load)."""
+        n = self.params.full_frame_every_n
+        offset = n // 2 if name == "face" else 0
+        return self._frames == 0 or (n > 0 and (self._frames + offset) % n == 0)
+
+    def _ambiguous(self, name: str, proposals: list[Group], domain: FrameDomain) -> list[Group]:
+        """The proposals whose report an RGB check of ``name`` can change: all when its
+        silence counts (a veto), else those the depth alone leaves below ``roi_max_confidence``."""
+        if self.params.veto(name) > 0:
+            return proposals
+        limit = self.params.roi_max_confidence
+        return [g for g in proposals if self._confidence(g, {}, domain) < limit]
 
     def _hits(self, name: str, found: PeoplePoseList, domain: FrameDomain) -> list[Hit]:
         p = self.params
@@ -166,7 +187,7 @@ class FusionDetector:
     def _rgb(
         self, name: str, frame: Frame, proposals: list[Group], domain: FrameDomain, full: bool
     ) -> tuple[list[Hit], list[Box]]:
-        """Run an RGB detector around the proposals (and on the whole frame when ``full``)."""
+        """Run an RGB detector around the proposals (or on the whole frame when ``full``)."""
         p = self.params
         h, w = frame.shape
         if full:

@@ -1,9 +1,13 @@
 """Fusion's one depth pass: the depth detectors on a sub-sampled depth image, sharing its plane.
 
 tabletop and ppm run on every ``step``-th pixel of the depth (a ``step`` x ``step`` smaller
-frame with the camera model scaled to match), so the reprojection, the floor fit and the
-depth edges are computed once, on fewer pixels. Their detections are then scaled back to the
-full image (boxes and masks). The floor is fitted once on the full frame and handed down.
+frame with the camera model scaled to match), so the masks, components and reprojections
+cost ``step**2`` times less. Their detections are then scaled back to the full image (boxes
+and masks). Two things are computed once on the full frame and handed down: the floor (a
+plane is scale-free) and the depth edges. Canny on the sub-sampled depth would find other,
+thicker edges (the gradient per pixel doubles) and cut blobs short, so the full-resolution
+non-edge area is min-pooled instead: a small pixel is free only when its whole ``step`` x
+``step`` block is, so even one-pixel edges stay barriers.
 """
 
 from __future__ import annotations
@@ -11,10 +15,16 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from peoplepose.detectors import geometry as geo
 from peoplepose.frame import CameraModel, Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
 
 PLANE_KEY = "ground_plane/"
+
+
+def canny_key(low: float, high: float) -> str:
+    """The ``frame.cache`` key of :func:`geometry.depth_canny`'s result for these thresholds."""
+    return f"depth_canny/{low:g}/{high:g}"
 
 
 def subsampled(frame: Frame, step: int) -> Frame:
@@ -36,13 +46,18 @@ def subsampled(frame: Frame, step: int) -> Frame:
     )
 
 
-def share_floor(frame: Frame, small: Frame) -> None:
-    """Hand the floors fitted on the full frame to the small one (a plane is scale-free)."""
+def share_depth_work(frame: Frame, small: Frame, step: int, canny: tuple[float, float]) -> None:
+    """Hand the floors fitted on the full frame and its depth edges (``canny`` thresholds,
+    min-pooled over ``step`` x ``step`` blocks) to the small frame."""
     if small is frame:
         return
     for key, value in frame.cache.items():
         if key.startswith(PLANE_KEY):
             small.cache.setdefault(key, value)
+    free = geo.depth_canny(frame, *canny)
+    pooled = cv2.erode(free, np.ones((step, step), np.uint8), anchor=(0, 0))
+    h, w = small.shape
+    small.cache[canny_key(*canny)] = np.ascontiguousarray(pooled[::step, ::step][:h, :w])
 
 
 def full_size(found: PeoplePoseList, frame: Frame, step: int) -> PeoplePoseList:

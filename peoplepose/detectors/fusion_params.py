@@ -52,13 +52,16 @@ class FusionParams(Params):
     roi_margin_frac: float = param(0.2, "proposal box margin for hog and face, of its size", 0, 2)
     full_frame_every_n: int = param(10, "hog and face also run on the whole frame every n-th", 0)
     roi_min_support: float = param(0.45, "depth support a proposal needs for hog and face", 0, 1)
+    roi_max_confidence: float = param(
+        0.5, "proposals the depth alone gives this confidence skip hog and face", 0, 1.01
+    )
     roi_hog_height_px: int = param(160, "proposal boxes are scaled to this height for hog", 128)
     roi_face_px: int = param(30, "head regions are scaled so a face there is this wide", 20, 200)
     head_frac: float = param(0.4, "top fraction of a proposal box searched for its face", 0.1, 1)
     face_size_slack: float = param(1.6, "faces from 1/slack to slack x the expected size", 1, 5)
     hog_scale: float = param(1.05, "HOG pyramid step on a proposal crop", 1.01, 2.0)
-    depth_step_px: int = param(1, "tabletop and ppm run on every n-th depth pixel", 1, 8)
-    full_hog_resize: float = param(0.8, "image resize of the whole-frame hog pass", 0.1, 2.0)
+    depth_step_px: int = param(2, "tabletop and ppm run on every n-th depth pixel", 1, 8)
+    full_hog_resize: float = param(0.6, "image resize of the whole-frame hog pass", 0.1, 2.0)
     full_face_width_px: int = param(640, "image width of the whole-frame face pass", 32, 4096)
     track_gate_m: float = param(0.6, "a person moves less than this between frames", 0.0, 5.0)
     confirm_hits: int = param(3, "hits that confirm a track", 1, 100)
