@@ -1,10 +1,13 @@
 """Speed and accuracy of fusion next to the base detectors, on one core.
 
-Speed: ms/frame of fusion alone and of the four base detectors run one after another on the
-real 640x480 uc3m frames (caches cleared, so the floor fit is included). ``--profile`` prints
-fusion's top cProfile entries. ``--accuracy`` prints F1 (TP/FP/FN) per real set, scored as
-independent stills (fusion is reset before each frame), and per synthetic preset, scored as
-sequences, for fusion and every single base detector, with the official scoring at 0.5 m.
+Speed: ms/frame (wall and CPU) of fusion alone and of the four base detectors run one after
+another on the real 640x480 uc3m frames (caches cleared, so the floor fit is included), fusion
+both as stills (reset before every frame: hog and face scan the whole frame every frame) and
+as streams (each frame repeated ``--stream`` times: whole-frame scans every n-th frame only).
+``--stages`` prints per-stage CPU times; ``--profile`` prints fusion's top cProfile entries.
+``--accuracy`` prints F1 (TP/FP/FN) per real set, scored as independent stills (fusion is
+reset before each frame), and per synthetic preset, scored as sequences, for fusion and every
+single base detector, with the official scoring at 0.5 m.
 """
 
 from __future__ import annotations
@@ -19,11 +22,13 @@ import cProfile  # noqa: E402
 import pstats  # noqa: E402
 import time  # noqa: E402
 from collections.abc import Iterable  # noqa: E402
+from dataclasses import replace  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import cv2  # noqa: E402
 
 from peoplepose.detectors.base import make_detector  # noqa: E402
+from peoplepose.detectors.fusion import DEFAULT_CANNY  # noqa: E402
 from peoplepose.frame import Frame  # noqa: E402
 from peoplepose.io.uc3m import read_frames, to_frame  # noqa: E402
 from peoplepose.metrics.counts import Totals, score_frame  # noqa: E402
@@ -86,25 +91,87 @@ def accuracy(frames: int, seed: int, fps: float) -> None:
     _row("synth union", union)
 
 
-def _run(names: tuple[str, ...], frames: list[Frame]) -> float:
-    """Milliseconds per frame of the detectors together, caches cleared before each frame."""
+def _run(names: tuple[str, ...], frames: list[Frame], stills: bool) -> tuple[float, float]:
+    """Wall and CPU milliseconds per frame of the detectors together, caches cleared before
+    each frame (floor fit included); ``stills`` resets the stateful ones before every frame."""
     detectors = [make_detector(n) for n in names]
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     for frame in frames:
         frame.cache.clear()
         for detector in detectors:
+            reset = getattr(detector, "reset", None)
+            if reset is not None and (stills or frame.index == 0):
+                reset()
             detector.detect(frame)
-    return (time.perf_counter() - start) * 1000 / len(frames)
+    wall = (time.perf_counter() - start) * 1000 / len(frames)
+    return wall, (time.process_time() - cpu) * 1000 / len(frames)
 
 
-def speed(runs: int) -> None:
-    """Print ms/frame and fps per real set: fusion alone, and the base detectors in sequence."""
+def stream(frames: list[Frame], length: int) -> list[Frame]:
+    """Each real frame as a still stream of ``length`` frames 1/30 s apart (index 0 first)."""
+    return [
+        replace(frame, index=k, stamp_ns=k * 33_333_333, cache={})
+        for frame in frames
+        for k in range(length)
+    ]
+
+
+def speed(runs: int, length: int) -> None:
+    """Print ms/frame (wall, best of ``runs``, and CPU) and fps per real set: fusion on stills
+    (reset before every frame, so hog and face also scan the whole frame every frame), fusion
+    on streams of ``length`` frames (whole-frame scans every ``full_frame_every_n``-th frame;
+    the issue's target), and the four base detectors one after another."""
     for folder in ("depth", "height"):
         frames = real_frames(folder)
-        for names in (("fusion",), BASE):
-            ms = min(_run(names, frames) for _ in range(runs))
-            label = "+".join(names)
-            print(f"{folder:6} {label:24} {ms:6.1f} ms/frame {1000 / ms:5.1f} fps")
+        cases = (
+            ("fusion stills", ("fusion",), frames, True),
+            (f"fusion stream x{length}", ("fusion",), stream(frames, length), False),
+            ("+".join(BASE), BASE, frames, True),
+        )
+        for label, names, data, stills in cases:
+            wall, cpu = min(_run(names, data, stills) for _ in range(runs))
+            print(
+                f"{folder:6} {label:24} {wall:6.1f} ms/frame {1000 / wall:5.1f} fps"
+                f"  (CPU {cpu:5.1f} ms, {1000 / cpu:5.1f} fps)"
+            )
+
+
+def stages(runs: int) -> None:
+    """Print CPU ms/frame of fusion's stages, each on the real frames with the work before it
+    cached: floor fit, full-res depth edges, tabletop and ppm (half-res), whole-frame hog, face."""
+    from peoplepose.detectors import geometry as geo
+    from peoplepose.detectors.fusion import FusionDetector
+    from peoplepose.detectors.fusion_depth import full_size, share_depth_work, subsampled
+
+    fusion = FusionDetector()
+    p = fusion.params
+    frames = real_frames("depth") + real_frames("height")
+    total = dict.fromkeys(("floor", "depth edges", "tabletop", "ppm", "hog", "face"), 0.0)
+    for _ in range(runs):
+        for frame in frames:
+            frame.cache.clear()
+            clock = time.process_time()
+
+            def lap(stage: str) -> None:
+                nonlocal clock
+                now = time.process_time()
+                total[stage] += now - clock
+                clock = now
+
+            geo.ground_plane(frame)
+            lap("floor")
+            small = subsampled(frame, p.depth_step_px)
+            share_depth_work(frame, small, p.depth_step_px, DEFAULT_CANNY)
+            lap("depth edges")
+            for name in ("tabletop", "ppm"):
+                full_size(fusion.detectors[name].detect(small), frame, p.depth_step_px)
+                lap(name)
+            for name in ("hog", "face"):
+                if frame.rgb is not None:
+                    fusion.detectors[name].detect(frame)
+                lap(name)
+    for stage, seconds in total.items():
+        print(f"{stage:12} {seconds * 1000 / (runs * len(frames)):6.2f} ms CPU/frame")
 
 
 def profile(top: int) -> None:
@@ -113,7 +180,7 @@ def profile(top: int) -> None:
     profiler = cProfile.Profile()
     profiler.enable()
     for _ in range(3):
-        _run(("fusion",), frames)
+        _run(("fusion",), frames, stills=True)
     profiler.disable()
     pstats.Stats(profiler).sort_stats("tottime").print_stats(top)
 
@@ -124,12 +191,16 @@ def main() -> int:
     parser.add_argument("--runs", type=int, default=3, help="speed runs (the best is kept)")
     parser.add_argument("--accuracy", action="store_true", help="print the F1 tables")
     parser.add_argument("--profile", type=int, default=0, help="print this many cProfile rows")
+    parser.add_argument("--stream", type=int, default=30, help="frames per real still stream")
+    parser.add_argument("--stages", action="store_true", help="print per-stage CPU times")
     parser.add_argument("--frames", type=int, default=24, help="frames per synthetic preset")
     parser.add_argument("--seed", type=int, default=0, help="seed of the synthetic scenes")
     parser.add_argument("--fps", type=float, default=10.0, help="frame rate of the synthetic ones")
     args = parser.parse_args()
     cv2.setNumThreads(1)
-    speed(args.runs)
+    speed(args.runs, args.stream)
+    if args.stages:
+        stages(args.runs)
     if args.accuracy:
         accuracy(args.frames, args.seed, args.fps)
     if args.profile:

@@ -22,7 +22,13 @@ import numpy as np
 
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion_depth import full_size, share_depth_work, subsampled
-from peoplepose.detectors.fusion_domain import FrameDomain, domain_weight, silence_weight
+from peoplepose.detectors.fusion_domain import (
+    FrameDomain,
+    covers,
+    domain_weight,
+    lowest_m,
+    silence_weight,
+)
 from peoplepose.detectors.fusion_groups import Group, Hit, group_hits
 from peoplepose.detectors.fusion_params import FusionParams
 from peoplepose.detectors.fusion_rgb import face_in_box, hog_in_box
@@ -135,6 +141,8 @@ class FusionDetector:
                 continue
             result = found[name] if name in found else self.detectors[name].detect(frame)
             hits[name] = self._hits(name, result, domain)
+        if "ppm" in hits and "tabletop" in hits:
+            hits["ppm"] = self._without_pieces(frame, hits["ppm"], hits["tabletop"])
         proposals = group_hits([hits[n] for n in hits], p.group_gate_m)
         if frame.rgb is not None:
             for name in (n for n in self.sources if n in RGB_SOURCES):
@@ -146,6 +154,34 @@ class FusionDetector:
         out = self._track(frame, groups, [self._confidence(g, looked, domain) for g in groups])
         self._frames += 1
         return out
+
+    def _without_pieces(self, frame: Frame, ppm: list[Hit], blobs: list[Hit]) -> list[Hit]:
+        """ppm's hits without the upper parts of bodies that already stand on the floor.
+
+        A person leaning forward (or reaching out) can leave ppm two clusters more than the
+        gate apart: one from the feet up, one of head and shoulders above it. The second does
+        not reach down to the floor (its lowest points are over ``floating_m`` above it) and
+        lies inside the tabletop blob that the first, standing cluster already stands for.
+        """
+        plane = geo.ground_plane(frame)
+        gate = self.params.group_gate_m
+        if plane is None or len(ppm) < 2:
+            return ppm
+        lowest = [lowest_m(h.pose, frame, plane) for h in ppm]
+        standing = [h for h, low in zip(ppm, lowest, strict=True) if low <= self.params.floating_m]
+
+        def piece(hit: Hit) -> bool:
+            return any(
+                covers(blob.pose, frame, hit.position)
+                and any(np.linalg.norm(s.position - blob.position) <= gate for s in standing)
+                for blob in blobs
+            )
+
+        return [
+            h
+            for h, low in zip(ppm, lowest, strict=True)
+            if low <= self.params.floating_m or not piece(h)
+        ]
 
     def _full_frame(self, name: str) -> bool:
         """True on the frames ``name`` runs on the whole image: the first after ``reset()``,

@@ -97,3 +97,25 @@ def silence_weight(
     if source == "face":
         return 1.0 if z <= p.face_max_depth_m else 0.0
     return 1.0
+
+
+def lowest_m(pose: PeoplePose, frame: Frame, plane: geo.GroundPlane, samples: int = 500) -> float:
+    """Height above the floor of a detection's lowest mask pixels (2nd percentile), metres;
+    infinite when its mask has no depth."""
+    if pose.user is None or pose.mask_pixels == 0:
+        return float("inf")
+    ys, xs = np.nonzero(pose.user)
+    step = max(1, len(ys) // samples)
+    points = geo.pixels_to_points(frame, xs[::step] + pose.offset_x, ys[::step] + pose.offset_y)
+    heights = plane.heights(points[np.isfinite(points[:, 2])])
+    return float(np.percentile(heights, 2)) if len(heights) else float("inf")
+
+
+def covers(pose: PeoplePose, frame: Frame, position: npt.ArrayLike) -> bool:
+    """True when the 3-D ``position`` projects onto a pixel of the detection's mask."""
+    if pose.user is None or pose.mask_pixels == 0:
+        return False
+    u, v = geo.points_to_pixels(frame, np.asarray(position, np.float64)[None, :])[0]
+    row, col = v - pose.offset_y, u - pose.offset_x
+    h, w = pose.user.shape
+    return bool(0 <= row < h and 0 <= col < w and pose.user[row, col] > 0)

@@ -44,6 +44,9 @@ class FusionParams(Params):
     max_height_m: float = param(2.2, "highest human tabletop blob top", 0, 5)
     min_thickness_m: float = param(0.0, "thinnest human tabletop blob", 0, 5)
     max_thickness_m: float = param(1.4, "thickest human tabletop blob (a stride, a lunge)", 0, 5)
+    floating_m: float = param(
+        0.5, "a ppm cluster whose lowest points are this high does not stand on the floor", 0, 3
+    )
     face_max_depth_m: float = param(3.5, "face is in its domain up to this distance", 0.0, 20.0)
     face_to_body_m: float = param(0.6, "a face is this far above its body's centre", 0.0, 2.0)
     border_px: int = param(3, "a body box this close to the image edge is not whole", 0, 100)

@@ -8,7 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion import FusionDetector, FusionParams
+from peoplepose.detectors.fusion_depth import share_depth_work, subsampled
 from peoplepose.detectors.tracking import Tracker
 from peoplepose.errors import ParameterError
 from peoplepose.frame import Frame
@@ -118,3 +120,38 @@ def test_tracks_keep_their_ids_over_a_synthetic_sequence() -> None:
                 )
     assert len(ids_by_truth) >= 2
     assert all(len(ids) == 1 for ids in ids_by_truth.values())
+
+
+def test_a_leaning_persons_head_cluster_is_not_a_second_person() -> None:
+    frame = _frame("david_arnaud3")  # the left one leans forward: ppm splits him in two
+    truth = frame_truth(frame)
+    assert truth is not None and len(truth.positions) == 2
+    found = np.array(FusionDetector().detect(frame).positions())
+    assert found.shape == (2, 3)
+    gaps = np.linalg.norm(truth.positions[:, None, :] - found[None, :, :], axis=2)
+    assert gaps.min(axis=1).max() < 0.5
+
+
+def test_the_half_res_pass_keeps_one_pixel_depth_edges_as_barriers() -> None:
+    frame = _frame("alberto1")
+    plane = geo.ground_plane(frame)
+    small = subsampled(frame, 2)
+    share_depth_work(frame, small, 2, (30.0, 90.0))
+    full = geo.depth_canny(frame) == 0
+    half = geo.depth_canny(small) == 0  # the cached, pooled full-res edges
+    assert half.shape == (240, 320)
+    blocks = full.reshape(240, 2, 320, 2).any(axis=(1, 3))
+    assert np.array_equal(half, blocks)  # a small pixel is an edge if any of its block is
+    assert full.sum() > 1000  # and the person's outline is an edge at all
+    assert plane is not None and geo.ground_plane(small) is plane
+
+
+def test_whole_frame_scans_hog_every_nth_frame_and_face_half_a_period_later() -> None:
+    fusion = FusionDetector(FusionParams(full_frame_every_n=4))
+    hog, face = [], []
+    for index in range(9):
+        fusion._frames = index
+        hog.append(fusion._full_frame("hog"))
+        face.append(fusion._full_frame("face"))
+    assert [i for i, on in enumerate(hog) if on] == [0, 4, 8]
+    assert [i for i, on in enumerate(face) if on] == [0, 2, 6]
