@@ -65,7 +65,8 @@ class Frame:
     ``rgb`` is HxWx3 uint8 in RGB order, ``depth`` HxW float32 metres with NaN where there
     is no reading, ``labels`` an HxW user multimask (0 = nobody, k = person k). Any stream
     missing at this instant is None. ``ground_truth`` holds exact people positions when the
-    recording carries them (synthetic recordings).
+    recording carries them (synthetic recordings). ``log_time_ns`` is when the depth message
+    was logged (None for frames not read from a recording).
     """
 
     rgb: npt.NDArray[np.uint8] | None
@@ -76,6 +77,7 @@ class Frame:
     frame_id: str = "camera"
     index: int = 0
     ground_truth: PeoplePoseList | None = None
+    log_time_ns: int | None = None
     cache: dict[str, object] = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:

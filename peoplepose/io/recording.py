@@ -8,6 +8,7 @@ pairs exactly as a full read does.
 
 from __future__ import annotations
 
+import functools
 import logging
 import struct
 from collections import deque
@@ -89,11 +90,27 @@ class _Pending:
 
 def _file_typestore(channels: list[Channel], encoding: Encoding) -> Typestore | None:
     """A typestore with the types of these channels registered from their embedded schemas."""
+    schemas = tuple(
+        sorted(
+            {
+                (c.msgtype, c.schema_data)
+                for c in channels
+                if c.schema_data and c.schema_encoding in ("ros1msg", "ros2msg")
+            }
+        )
+    )
+    return _schema_typestore(schemas, encoding)
+
+
+@functools.lru_cache(maxsize=64)
+def _schema_typestore(
+    schemas: tuple[tuple[str, bytes], ...], encoding: Encoding
+) -> Typestore | None:
+    """The typestore for one set of embedded schemas; built once per process (it is costly)."""
     store = get_typestore(Stores.ROS1_NOETIC if encoding is Encoding.ROS1 else Stores.ROS2_HUMBLE)
     try:
-        for channel in channels:
-            if channel.schema_data and channel.schema_encoding in ("ros1msg", "ros2msg"):
-                store.register(get_types_from_msg(channel.schema_data.decode(), channel.msgtype))
+        for msgtype, schema_data in schemas:
+            store.register(get_types_from_msg(schema_data.decode(), msgtype))
     except Exception:
         return None
     return store
@@ -211,15 +228,30 @@ class Recording:
         """Every message with log time in [start_ns, end_ns), in log-time order, as stored."""
         return self._source.read(None, start_ns, end_ns)
 
-    def frames(self, start_ns: int | None = None, end_ns: int | None = None) -> Iterator[Frame]:
-        """Synchronised Frames whose depth message log time is in [start_ns, end_ns)."""
+    def frames(
+        self,
+        start_ns: int | None = None,
+        end_ns: int | None = None,
+        tap: Callable[[RawMessage], None] | None = None,
+    ) -> Iterator[Frame]:
+        """Synchronised Frames whose depth message log time is in [start_ns, end_ns).
+
+        ``tap``, when given, receives every stored message of that range, of every topic, in
+        log-time order as it is read: one pass both copies a recording and yields its frames.
+        """
         depth = self.roles.get("depth")
         if depth is None:
             topics = ", ".join(s.topic for s in self.streams) or "none"
             raise StreamError(self.path, f"no depth stream (topics: {topics})")
-        return self._frames(depth.topic, start_ns, end_ns)
+        return self._frames(depth.topic, start_ns, end_ns, tap)
 
-    def _frames(self, depth_topic: str, start: int | None, end: int | None) -> Iterator[Frame]:
+    def _frames(
+        self,
+        depth_topic: str,
+        start: int | None,
+        end: int | None,
+        tap: Callable[[RawMessage], None] | None,
+    ) -> Iterator[Frame]:
         margin = self.tolerance_ns + SYNC_MARGIN_NS
         role_of = {s.topic: role for role, s in self.roles.items()}
         index = 0
@@ -230,12 +262,16 @@ class Recording:
         read_end = None if end is None else end + margin
         pending: deque[_Pending] = deque()
         recent: dict[str, deque[_Candidate]] = {r: deque() for r in _SECONDARY}
-        for raw in self._source.read(list(role_of), read_start, read_end):
+        for raw in self._source.read(None if tap else list(role_of), read_start, read_end):
             now = raw.log_time_ns
             while pending and pending[0].candidate.log_time + margin < now:
                 yield self._finish(pending.popleft())
-            role = role_of[raw.topic]
             in_range = (start is None or now >= start) and (end is None or now < end)
+            if tap is not None and in_range:
+                tap(raw)
+            role = role_of.get(raw.topic)
+            if role is None:
+                continue
             if role == "depth" and not in_range:
                 continue
             data = _unpack(raw.data, self.path, raw.topic)
@@ -294,6 +330,7 @@ class Recording:
             frame_id=str(message.header.frame_id),
             index=entry.index,
             ground_truth=truth,
+            log_time_ns=entry.candidate.log_time,
         )
 
     def _camera(self, entry: _Pending, shape: tuple[int, ...]) -> CameraModel:

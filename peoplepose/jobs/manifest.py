@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from peoplepose.io.mcapout import temporary_path
+from peoplepose.errors import OutputError
+from peoplepose.io.mcapout import atomic_replace, temporary_path
 
 MANIFEST = "manifest.json"
 VERSION = 1
@@ -51,7 +51,10 @@ class Manifest:
         """Write the manifest under a temporary name and rename it into place."""
         tmp = temporary_path(self.path)
         data = {"version": VERSION, "settings": self.settings, "recordings": self.recordings}
-        tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
-        with tmp.open("rb") as handle:
-            os.fsync(handle.fileno())
-        tmp.replace(self.path)
+        try:
+            tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
+            atomic_replace(tmp, self.path)
+        except OSError as err:
+            tmp.unlink(missing_ok=True)
+            msg = f"{self.path}: cannot write the run manifest: {err.strerror or err}"
+            raise OutputError(msg) from err

@@ -43,7 +43,7 @@ def assemble_unit(
 ) -> tuple[str, RecordingOutputs | None, str | None]:
     """Assemble one recording's outputs in a worker."""
     try:
-        return plan.stem, assemble(plan.path, plan.stem, settings, parts, out_dir), None
+        return plan.stem, assemble(plan.stem, parts, out_dir), None
     except Exception as err:
         return plan.stem, None, describe_failure(err, plan.path)
 

@@ -1,27 +1,24 @@
-"""Merge a recording's slice parts with its input messages into the final outputs."""
+"""Put a recording's slice parts one after another into its final outputs."""
 
 from __future__ import annotations
 
-import heapq
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import pyarrow as pa
 import pyarrow.parquet as pq
+from mcap.exceptions import McapError
 from mcap.reader import make_reader
-from mcap.writer import CompressionType
 
 from peoplepose.errors import RecordingError
-from peoplepose.io.mcapout import AtomicMcapWriter
-from peoplepose.io.recording import RawMessage, open_recording
+from peoplepose.io.mcapout import PROFILE, AtomicMcapWriter
+from peoplepose.io.msgs import Encoding
 from peoplepose.metrics.tables import TABLE_SCHEMAS, write_table
-from peoplepose.pipeline.detect import SlicePart
-from peoplepose.pipeline.settings import RunSettings
+from peoplepose.pipeline.detect import PART_COMPRESSION, SlicePart
 
-INPUT_FIRST, PEOPLE_AFTER = 0, 1
-OUTPUT_COMPRESSION = CompressionType.LZ4
 TABLE_KINDS = ("detections", "frames", "truth")
+ENCODING_OF_PROFILE = {profile: encoding for encoding, profile in PROFILE.items()}
 
 
 @dataclass(frozen=True)
@@ -32,61 +29,39 @@ class RecordingOutputs:
     tables: dict[str, Path]
 
 
-def part_messages(path: Path) -> Iterator[RawMessage]:
-    """The messages of a side part MCAP in log-time order."""
-    with path.open("rb") as handle:
-        reader = make_reader(handle)
-        for schema, channel, message in reader.iter_messages(log_time_order=True):
-            if schema is None:
-                raise RecordingError(path, f"channel {channel.topic} has no schema")
-            yield RawMessage(
-                topic=channel.topic,
-                log_time_ns=message.log_time,
-                publish_time_ns=message.publish_time,
-                data=message.data,
-                message_encoding=channel.message_encoding,
-                schema_name=schema.name,
-                schema_encoding=schema.encoding,
-                schema_data=schema.data,
-            )
+def _part_files(parts: Sequence[SlicePart]) -> list[Path]:
+    files = [part.mcap for part in parts if part.mcap is not None]
+    if len(files) != len(parts):
+        msg = f"{len(parts) - len(files)} slice part(s) have no MCAP"
+        raise RecordingError(parts[0].recording if parts else "?", msg)
+    return files
 
 
-def _keyed(
-    messages: Iterator[RawMessage], priority: int
-) -> Iterator[tuple[int, int, int, RawMessage]]:
-    for seq, message in enumerate(messages):
-        yield message.log_time_ns, priority, seq, message
-
-
-def merged_messages(
-    path: Path, settings: RunSettings, parts: Sequence[SlicePart]
-) -> Iterator[RawMessage]:
-    """Input messages and people messages in one log-time order (input first on ties)."""
-
-    def people() -> Iterator[RawMessage]:
-        for part in parts:
-            if part.people_mcap is not None:
-                yield from part_messages(part.people_mcap)
-
-    with open_recording(path, **settings.topics()) as recording:
-        streams = (_keyed(recording.messages(), INPUT_FIRST), _keyed(people(), PEOPLE_AFTER))
-        for *_, message in heapq.merge(*streams, key=lambda item: item[:3]):
-            yield message
-
-
-def write_output_mcap(
-    path: Path, out: Path, settings: RunSettings, parts: Sequence[SlicePart]
-) -> Path:
-    """The output MCAP: every input message unchanged plus the ``/people/*`` channels."""
-    with open_recording(path, **settings.topics()) as recording:
-        encoding = recording.encoding
-    with AtomicMcapWriter(out, encoding, OUTPUT_COMPRESSION) as writer:
-        for message in merged_messages(path, settings, parts):
-            schema = writer.schema(
-                message.schema_name, message.schema_encoding, message.schema_data
-            )
-            channel = writer.channel(message.topic, message.message_encoding, schema)
-            writer.write(channel, message.log_time_ns, message.data, message.publish_time_ns)
+def concat_mcaps(files: Sequence[Path], out: Path) -> Path:
+    """One MCAP from parts, their messages copied in file order (each part is in log-time
+    order and the parts cover consecutive time ranges)."""
+    with files[0].open("rb") as handle:
+        profile = make_reader(handle).get_header().profile
+    encoding = ENCODING_OF_PROFILE.get(profile, Encoding.CDR)
+    with AtomicMcapWriter(out, encoding, PART_COMPRESSION) as writer:
+        for file in files:
+            try:
+                with file.open("rb") as handle:
+                    reader = make_reader(handle)
+                    for schema, channel, message in reader.iter_messages(log_time_order=False):
+                        if schema is None:
+                            raise RecordingError(file, f"channel {channel.topic} has no schema")
+                        sid = writer.schema(schema.name, schema.encoding, schema.data)
+                        cid = writer.channel(channel.topic, channel.message_encoding, sid)
+                        writer.write(
+                            cid,
+                            message.log_time,
+                            message.data,
+                            message.publish_time,
+                            message.sequence,
+                        )
+            except McapError as err:
+                raise RecordingError(file, f"slice part cannot be read: {err}") from err
     return out
 
 
@@ -101,13 +76,20 @@ def concat_tables(parts: Sequence[SlicePart], kind: str, out: Path) -> Path:
     return out
 
 
-def assemble(
-    path: Path, stem: str, settings: RunSettings, parts: Sequence[SlicePart], out_dir: Path
-) -> RecordingOutputs:
-    """Write DIR/<stem>.mcap and DIR/{detections,frames,truth}/<stem>.parquet."""
+def assemble(stem: str, parts: Sequence[SlicePart], out_dir: Path) -> RecordingOutputs:
+    """Write DIR/<stem>.mcap and DIR/{detections,frames,truth}/<stem>.parquet.
+
+    A recording done in one slice has its part MCAP renamed into place; several slices are
+    copied one after another.
+    """
     tables = {}
     for kind in TABLE_KINDS:
         (out_dir / kind).mkdir(parents=True, exist_ok=True)
         tables[kind] = concat_tables(parts, kind, out_dir / kind / f"{stem}.parquet")
-    mcap = write_output_mcap(path, out_dir / f"{stem}.mcap", settings, parts)
-    return RecordingOutputs(mcap=mcap, tables=tables)
+    files = _part_files(parts)
+    out = out_dir / f"{stem}.mcap"
+    if len(files) == 1:
+        files[0].replace(out)
+    else:
+        concat_mcaps(files, out)
+    return RecordingOutputs(mcap=out, tables=tables)

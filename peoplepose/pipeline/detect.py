@@ -1,8 +1,9 @@
 """Run detectors over the frames of one recording (or one time slice of it).
 
-A slice writes a *part*: a side MCAP with the ``/people/<method>`` lists and their image
-annotations, and the frames and detections table rows. ``assemble`` later merges the parts
-of a recording with its input messages, so one worker or many give the same outputs.
+A slice writes a *part* in one pass over its time range: an MCAP with the range's input
+messages, unchanged, and the ``/people/<method>`` lists with their image annotations, in
+one log-time order; and the detections, frames and truth table rows. ``assemble`` puts the
+parts of a recording one after another, so one worker or many give the same outputs.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from peoplepose.metrics.truth import frame_truth
 from peoplepose.people import PeoplePoseList
 from peoplepose.pipeline.annotations import annotations_msg
 from peoplepose.pipeline.naming import people_topic
+from peoplepose.pipeline.ordered import OrderedWriter
 from peoplepose.pipeline.settings import RunSettings
 
 log = logging.getLogger(__name__)
@@ -44,7 +46,7 @@ class SlicePart:
     start_ns: int | None
     end_ns: int | None
     frames: int = 0
-    people_mcap: Path | None = None
+    mcap: Path | None = None
     tables: dict[str, Path] = field(default_factory=dict)
     methods: tuple[str, ...] = ()
     frame_errors: int = 0
@@ -56,7 +58,7 @@ class SlicePart:
             "start_ns": self.start_ns,
             "end_ns": self.end_ns,
             "frames": self.frames,
-            "people_mcap": None if self.people_mcap is None else str(self.people_mcap),
+            "mcap": None if self.mcap is None else str(self.mcap),
             "tables": {k: str(v) for k, v in self.tables.items()},
             "methods": list(self.methods),
             "frame_errors": self.frame_errors,
@@ -65,13 +67,13 @@ class SlicePart:
     @classmethod
     def from_record(cls, data: dict[str, Any]) -> SlicePart:
         """A part back from its manifest record."""
-        mcap = data.get("people_mcap")
+        mcap = data.get("mcap")
         return cls(
             recording=data["recording"],
             start_ns=data["start_ns"],
             end_ns=data["end_ns"],
             frames=int(data["frames"]),
-            people_mcap=None if mcap is None else Path(mcap),
+            mcap=None if mcap is None else Path(mcap),
             tables={k: Path(v) for k, v in data["tables"].items()},
             methods=tuple(data["methods"]),
             frame_errors=int(data["frame_errors"]),
@@ -79,7 +81,7 @@ class SlicePart:
 
     def complete(self) -> bool:
         """Whether every file of the part is still there."""
-        files = [self.people_mcap, *self.tables.values()]
+        files = [self.mcap, *self.tables.values()]
         return all(f is not None and f.exists() for f in files)
 
 
@@ -128,6 +130,10 @@ def run_detector(detector: Detector, frame: Frame) -> tuple[PeoplePoseList, floa
     return people, (time.perf_counter() - started) * 1000.0, None
 
 
+def _frame_log_time(frame: Frame) -> int:
+    return frame.stamp_ns if frame.log_time_ns is None else frame.log_time_ns
+
+
 def detect_slice(
     path: Path,
     stem: str,
@@ -137,48 +143,50 @@ def detect_slice(
     end_ns: int | None = None,
     progress: Progress | None = None,
 ) -> SlicePart:
-    """Detect people in the frames of ``path`` whose log time is in [start_ns, end_ns)."""
+    """Detect people in the frames of ``path`` whose log time is in [start_ns, end_ns).
+
+    People lists and annotations are logged at their depth message's log time and stamped
+    with the frame's stamp.
+    """
     tag = "all" if start_ns is None and end_ns is None else f"{start_ns}-{end_ns}"
     part = SlicePart(recording=stem, start_ns=start_ns, end_ns=end_ns)
     with open_recording(path, **settings.topics()) as recording:
         if "depth" not in recording.roles:
             raise StreamError(path, "no depth stream")
         detectors = choose_detectors(settings, recording)
+        encoding = recording.encoding
         part.methods = tuple(d.name for d in detectors)
-        part.people_mcap = part_dir / f"{stem}.{tag}.people.mcap"
+        part.mcap = part_dir / f"{stem}.{tag}.mcap"
         tables = TableWriter(part_dir, f"{stem}.{tag}")
-        writer = AtomicMcapWriter(part.people_mcap, recording.encoding, PART_COMPRESSION)
-        with writer as side, tables:
+        with AtomicMcapWriter(part.mcap, encoding, PART_COMPRESSION) as writer, tables:
+            ordered = OrderedWriter(writer)
             channels = {
                 d.name: (
-                    side.typed_channel(people_topic(d.name), PEOPLE_POSE_LIST),
-                    side.typed_channel(f"{people_topic(d.name)}/annotations", IMAGE_ANNOTATIONS),
+                    writer.typed_channel(people_topic(d.name), PEOPLE_POSE_LIST),
+                    writer.typed_channel(f"{people_topic(d.name)}/annotations", IMAGE_ANNOTATIONS),
                 )
                 for d in detectors
             }
-            for frame in recording.frames(start_ns, end_ns):
+            for frame in recording.frames(start_ns, end_ns, tap=ordered.add_input):
+                log_time = _frame_log_time(frame)
                 truth = frame_truth(frame)
                 if truth is not None:
                     tables.add_truth(truth_rows(stem, frame.index, frame.stamp_ns, truth))
                 for detector in detectors:
                     people, runtime_ms, error = run_detector(detector, frame)
                     people_channel, notes_channel = channels[detector.name]
-                    side.write(
+                    ordered.add(
                         people_channel,
-                        frame.stamp_ns,
-                        serialize(
-                            pose_list_to_msg(people, recording.encoding),
-                            PEOPLE_POSE_LIST,
-                            recording.encoding,
-                        ),
+                        log_time,
+                        serialize(pose_list_to_msg(people, encoding), PEOPLE_POSE_LIST, encoding),
                     )
-                    side.write(
+                    ordered.add(
                         notes_channel,
-                        frame.stamp_ns,
+                        log_time,
                         serialize(
-                            annotations_msg(people, frame.camera, recording.encoding),
+                            annotations_msg(people, frame.camera, encoding),
                             IMAGE_ANNOTATIONS,
-                            recording.encoding,
+                            encoding,
                         ),
                     )
                     score = None
@@ -200,9 +208,11 @@ def detect_slice(
                         )
                     )
                     part.frame_errors += error is not None
+                ordered.flush_through(log_time)
                 part.frames += 1
                 if progress is not None:
                     progress(1)
+            ordered.flush_through(None)
         part.tables = tables.paths
     return part
 

@@ -91,3 +91,20 @@ def test_read_only_output_then_rerun(
     assert result.failures == {}
     nothing_lost(recording, out / "lab.mcap")
     assert snapshot(recording.parent) == before
+
+
+def test_manifest_on_a_full_disk_is_a_clear_error_with_no_temporary_file(small_fs: Path) -> None:
+    """The run manifest cannot be saved: OutputError naming it, no ``.tmp`` left behind."""
+    from peoplepose.jobs.manifest import Manifest
+
+    filler = small_fs / "filler"
+    with filler.open("wb") as handle, pytest.raises(OSError, match="No space"):
+        handle.write(b"\0" * (2 << 20))
+    manifest = Manifest(small_fs / "manifest.json", "settings")
+    manifest.recordings["rec"] = {"status": "ok", "detail": "x" * 200_000}
+    with pytest.raises(OutputError, match="manifest"):
+        manifest.save()
+    assert _left_over(small_fs) == []
+    filler.unlink()
+    manifest.save()
+    assert Manifest.load(small_fs, "settings").recordings["rec"]["status"] == "ok"

@@ -1,0 +1,60 @@
+"""Write input and people messages into one MCAP in one deterministic log-time order."""
+
+from __future__ import annotations
+
+import heapq
+from dataclasses import dataclass, field
+
+from peoplepose.io.mcapout import AtomicMcapWriter
+from peoplepose.io.raw import RawMessage
+
+INPUT, PEOPLE = 0, 1
+
+
+@dataclass(order=True)
+class _Item:
+    log_time_ns: int
+    kind: int
+    seq: int
+    channel: int = field(compare=False)
+    publish_time_ns: int = field(compare=False)
+    data: bytes = field(compare=False)
+
+
+class OrderedWriter:
+    """Buffers messages and writes them sorted by (log time, input before people, arrival).
+
+    The reader hands input messages over in log-time order while it looks ahead for
+    synchronisation, and a frame's people arrive after that look-ahead; ``flush_through(t)``
+    writes everything logged up to ``t`` once nothing earlier can still come. The order is a
+    function of the messages alone, so slices of a recording written this way and put one
+    after another equal the recording written in one piece.
+    """
+
+    def __init__(self, writer: AtomicMcapWriter) -> None:
+        self.writer = writer
+        self._heap: list[_Item] = []
+        self._seq = 0
+
+    def add_input(self, message: RawMessage) -> None:
+        """Queue one input message, unchanged."""
+        schema = self.writer.schema(
+            message.schema_name, message.schema_encoding, message.schema_data
+        )
+        channel = self.writer.channel(message.topic, message.message_encoding, schema)
+        self._push(message.log_time_ns, INPUT, channel, message.publish_time_ns, message.data)
+
+    def add(self, channel: int, log_time_ns: int, data: bytes) -> None:
+        """Queue one message this package made (a people list or its annotations)."""
+        self._push(log_time_ns, PEOPLE, channel, log_time_ns, data)
+
+    def _push(self, log_time: int, kind: int, channel: int, publish: int, data: bytes) -> None:
+        heapq.heappush(self._heap, _Item(log_time, kind, self._seq, channel, publish, data))
+        self._seq += 1
+
+    def flush_through(self, log_time_ns: int | None = None) -> None:
+        """Write every queued message logged at or before ``log_time_ns`` (None: all)."""
+        heap = self._heap
+        while heap and (log_time_ns is None or heap[0].log_time_ns <= log_time_ns):
+            item = heapq.heappop(heap)
+            self.writer.write(item.channel, item.log_time_ns, item.data, item.publish_time_ns)
