@@ -21,7 +21,7 @@ class FusionParams(Params):
     rel_hog: float = param(0.7, "precision of a hog detection in its domain", 0.0, 1.0)
     rel_face: float = param(0.8, "precision of a face detection in its domain", 0.0, 1.0)
     rel_multimask: float = param(0.95, "precision of a multimask detection", 0.0, 1.0)
-    veto_tabletop: float = param(0.0, "weight of tabletop's silence on a group (its recall)", 0, 1)
+    veto_tabletop: float = param(0.4, "weight of tabletop's silence on a group (its recall)", 0, 1)
     veto_ppm: float = param(0.2, "weight of ppm's silence on a group", 0.0, 1.0)
     veto_hog: float = param(0.0, "weight of hog's silence where the whole body is in view", 0, 1)
     veto_face: float = param(0.0, "weight of face's silence where a face would be in range", 0, 1)
