@@ -9,6 +9,7 @@ import cv2
 import numpy as np
 
 from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.hogscan import Band, StandingPrior, level_scales, scan, standing_bands
 from peoplepose.detectors.humans import dims_text, human_box
 from peoplepose.detectors.params import Params, param
 from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
@@ -16,6 +17,7 @@ from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
 
 MAX_CLUSTER_POINTS = 1500
+DEPTH_STEP = 4
 
 
 @dataclass(frozen=True)
@@ -28,6 +30,12 @@ class HogParams(Params):
     scale: float = param(1.05, "HOG pyramid scale step", 1.01, 2.0)
     win_stride_px: int = param(8, "HOG window stride in the resized image", 1, 64)
     hit_threshold: float = param(0.0, "SVM score a window needs", -10.0, 10.0)
+    standing_rows: bool = param(
+        True, "scan each pyramid level only where a person on the floor plane can stand"
+    )
+    min_person_m: float = param(1.0, "standing_rows: shortest person searched", 0.3, 3.0)
+    max_person_m: float = param(2.1, "standing_rows: tallest person searched", 0.3, 3.0)
+    row_slack_frac: float = param(0.2, "standing_rows: slack of the rows (window heights)", 0, 2)
     cluster_m: float = param(0.10, "Euclidean clustering distance of the box's points", 0.01, 1.0)
     human_size: bool = param(True, "require the biggest cluster to have human dimensions")
     min_width_m: float = param(0.2, "human-size check: narrowest cluster", 0.0, 5.0)
@@ -48,7 +56,8 @@ def people_hog() -> cv2.HOGDescriptor:
 
 
 class HogDetector:
-    """HOG windows on a resized image; the biggest 3-D cluster in each window is the person."""
+    """HOG windows on a resized image (each pyramid level on the rows where someone standing on
+    the floor can be); the biggest 3-D cluster in each window is the person."""
 
     name = "hog"
     requires = frozenset({"rgb", "depth"})
@@ -67,9 +76,8 @@ class HogDetector:
         h, w = frame.shape
         size = (max(64, round(w * p.resize)), max(128, round(h * p.resize)))
         small = cv2.resize(frame.rgb, size, interpolation=cv2.INTER_AREA)
-        stride = (p.win_stride_px, p.win_stride_px)
-        boxes, weights = self._hog.detectMultiScale(
-            small, hitThreshold=p.hit_threshold, winStride=stride, scale=p.scale
+        boxes, weights = scan(
+            self._hog, small, p.scale, p.win_stride_px, p.hit_threshold, self._bands(frame, size)
         )
         sx, sy = w / size[0], h / size[1]
         for (bx, by, bw, bh), weight in zip(boxes, np.ravel(weights), strict=True):
@@ -79,6 +87,23 @@ class HogDetector:
             if pose is not None:
                 out.poses.append(pose)
         return out
+
+    def _bands(self, frame: Frame, size: tuple[int, int]) -> list[Band | None] | None:
+        """The rows of each pyramid level a standing person can take (None: scan everything,
+        when standing_rows is off, no floor is seen or the frame has no depth)."""
+        p = self.params
+        plane = geo.ground_plane(frame) if p.standing_rows else None
+        if plane is None:
+            return None
+        depth = geo.depth_of(frame)[::DEPTH_STEP, ::DEPTH_STEP]
+        finite = depth[np.isfinite(depth)]
+        if len(finite) == 0:
+            return None
+        prior = StandingPrior(p.min_person_m, p.max_person_m, slack_frac=p.row_slack_frac)
+        cam = frame.camera
+        scales = level_scales(size, p.scale)
+        span = (float(finite.min()), float(finite.max()))
+        return standing_bands(plane, cam.fy, cam.cy, size[1] / frame.shape[0], scales, span, prior)
 
     def _person(
         self, frame: Frame, x0: int, y0: int, x1: int, y1: int, weight: float
