@@ -14,24 +14,11 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 
 from peoplepose.metrics.snapshots import Snapshot
+from peoplepose.palette import colour
 from peoplepose.people import PeoplePoseList
 
-PALETTE = {
-    "multimask": "#1f77b4",
-    "tabletop": "#ff7f0e",
-    "face": "#2ca02c",
-    "ppm": "#9467bd",
-    "hog": "#8c564b",
-    "fusion": "#d62728",
-}
-OTHER_COLOURS = ("#e377c2", "#17becf", "#bcbd22", "#7f7f7f")
 PAPER_ACCURACY = {"multimask": 90.8, "tabletop": 40.0, "face": 22.2, "ppm": 15.7, "hog": 8.9}
 MASK_ALPHA = 0.45
-
-
-def colour(method: str) -> str:
-    """The colour of one method in every figure."""
-    return PALETTE.get(method, OTHER_COLOURS[sum(map(ord, method)) % len(OTHER_COLOURS)])
 
 
 def _save(figure: Figure, path: Path, dpi: int = 110) -> Path:

@@ -7,23 +7,10 @@ from typing import Any
 
 from peoplepose.frame import CameraModel
 from peoplepose.io.msgs import IMAGE_ANNOTATIONS, Encoding, typestore
+from peoplepose.palette import colour_rgb
 from peoplepose.people import PeoplePoseList
 
 LINE_LOOP = 2
-PALETTE = {
-    "face": (0.95, 0.77, 0.06),
-    "hog": (0.20, 0.60, 0.86),
-    "multimask": (0.61, 0.35, 0.71),
-    "ppm": (0.90, 0.49, 0.13),
-    "tabletop": (0.18, 0.80, 0.44),
-    "fusion": (0.91, 0.30, 0.24),
-}
-DEFAULT_COLOUR = (0.5, 0.5, 0.5)
-
-
-def method_colour(method: str) -> tuple[float, float, float]:
-    """The drawing colour of a method (RGB in 0..1), shared by annotations and figures."""
-    return PALETTE.get(method, DEFAULT_COLOUR)
 
 
 def annotations_msg(people: PeoplePoseList, camera: CameraModel, encoding: Encoding) -> Any:
@@ -34,7 +21,7 @@ def annotations_msg(people: PeoplePoseList, camera: CameraModel, encoding: Encod
     )
     point = types["foxglove_msgs/msg/Point2"]
     colour = types["foxglove_msgs/msg/Color"]
-    r, g, b = method_colour(people.method)
+    r, g, b = colour_rgb(people.method)
     line = colour(r=r, g=g, b=b, a=1.0)
     clear = colour(r=0.0, g=0.0, b=0.0, a=0.0)
     shade = colour(r=0.0, g=0.0, b=0.0, a=0.6)
