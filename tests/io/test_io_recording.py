@@ -170,13 +170,16 @@ def test_not_a_recording_and_missing_path(shared_data: Path, tmp_path: Path) -> 
 def test_no_camera_info_logs_and_uses_kinect_defaults(
     uc3m_depth_mcap: Path, tmp_path: Path, caplog: pytest.LogCaptureFixture
 ) -> None:
-    from peoplepose.io.writer import OutputRecording
+    from peoplepose.io.mcapout import AtomicMcapWriter
+    from peoplepose.pipeline.ordered import OrderedWriter
 
     out = tmp_path / "noinfo.mcap"
-    with open_recording(uc3m_depth_mcap) as rec, OutputRecording(out, rec.encoding) as writer:
+    with open_recording(uc3m_depth_mcap) as rec, AtomicMcapWriter(out, rec.encoding) as writer:
+        ordered = OrderedWriter(writer)
         for message in rec.messages():
             if message.topic != "/camera/depth/camera_info":
-                writer.copy(message)
+                ordered.add_input(message)
+        ordered.flush_through(None)
     with caplog.at_level(logging.WARNING), open_recording(out) as rec:
         frame = next(rec.frames())
     assert "no CameraInfo" in caplog.text

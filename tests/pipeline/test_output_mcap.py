@@ -1,4 +1,5 @@
-"""Output MCAP: PeoplePoseList round trips in CDR and ROS 1, input messages copied byte for byte."""
+"""Output MCAP: PeoplePoseList round trips in CDR and ROS 1, input messages copied byte for byte,
+in one log-time order."""
 
 from __future__ import annotations
 
@@ -10,10 +11,17 @@ from mcap.reader import make_reader
 from mcap_ros1.decoder import DecoderFactory as Ros1Decoders
 from mcap_ros2.decoder import DecoderFactory as Ros2Decoders
 
-from peoplepose.io.msgs import Encoding, deserialize_pose_list
+from peoplepose.io.mcapout import AtomicMcapWriter
+from peoplepose.io.msgs import (
+    PEOPLE_POSE_LIST,
+    Encoding,
+    deserialize_pose_list,
+    serialize_pose_list,
+)
 from peoplepose.io.recording import open_recording
-from peoplepose.io.writer import OutputRecording, people_topic
 from peoplepose.people import PeoplePose, PeoplePoseList
+from peoplepose.pipeline.naming import people_topic
+from peoplepose.pipeline.ordered import OrderedWriter
 
 RNG = np.random.default_rng(1)
 
@@ -45,22 +53,20 @@ def assert_same(a: PeoplePoseList, b: PeoplePoseList) -> None:
             assert (x is None and y is None) or np.array_equal(x, y)
 
 
-def test_people_topic_is_sanitised() -> None:
-    assert people_topic("tabletop") == "/people/tabletop"
-    assert people_topic("../../etc") == "/people/etc"
-    assert people_topic("a b/c") == "/people/a_b_c"
-    assert people_topic("") == "/people/unnamed"
+def write_people(writer: AtomicMcapWriter, people: PeoplePoseList, log_time_ns: int) -> None:
+    channel = writer.typed_channel(people_topic(people.method), PEOPLE_POSE_LIST)
+    writer.write(channel, log_time_ns, serialize_pose_list(people, writer.encoding))
 
 
 @pytest.mark.parametrize("encoding", [Encoding.CDR, Encoding.ROS1])
 def test_people_round_trip(tmp_path: Path, encoding: Encoding) -> None:
     out = tmp_path / "out.mcap"
     original = people()
-    with OutputRecording(out, encoding) as writer:
-        writer.write_people(original, 1_500)
+    with AtomicMcapWriter(out, encoding) as writer:
+        write_people(writer, original, 1_500)
     with out.open("rb") as handle:
         ((_, channel, message),) = make_reader(handle).iter_messages()
-    assert channel.topic == "/people/table_top_x"
+    assert channel.topic == "/people/table_top___x"
     assert_same(deserialize_pose_list(message.data, encoding), original)
     factory = Ros2Decoders() if encoding is Encoding.CDR else Ros1Decoders()
     with out.open("rb") as handle:
@@ -73,8 +79,8 @@ def test_people_round_trip(tmp_path: Path, encoding: Encoding) -> None:
 
 def test_nothing_is_left_after_an_error(tmp_path: Path) -> None:
     out = tmp_path / "out.mcap"
-    with pytest.raises(RuntimeError), OutputRecording(out, Encoding.CDR) as writer:
-        writer.write_people(people(), 1)
+    with pytest.raises(RuntimeError), AtomicMcapWriter(out, Encoding.CDR) as writer:
+        write_people(writer, people(), 1)
         raise RuntimeError
     assert list(tmp_path.iterdir()) == []
 
@@ -93,10 +99,14 @@ def test_copies_real_messages_byte_for_byte(shared_data: Path, tmp_path: Path, n
     out = tmp_path / "copy.mcap"
     with open_recording(shared_data / "recordings" / name) as rec:
         inputs = list(rec.messages())
-        with OutputRecording(out, rec.encoding) as writer:
+        with AtomicMcapWriter(out, rec.encoding) as writer:
+            ordered = OrderedWriter(writer)
             for message in inputs:
-                writer.copy(message)
-            writer.write_people(PeoplePoseList("face", stamp_ns=inputs[0].log_time_ns), 0)
+                ordered.add_input(message)
+            channel = writer.typed_channel("/people/face", PEOPLE_POSE_LIST)
+            empty = PeoplePoseList("face", stamp_ns=inputs[0].log_time_ns)
+            ordered.add(channel, inputs[0].log_time_ns, serialize_pose_list(empty, rec.encoding))
+            ordered.flush_through(None)
     with out.open("rb") as handle:
         got = [
             (c.topic, m.log_time, m.publish_time, m.data, c.message_encoding, s.name, s.data)
@@ -115,4 +125,4 @@ def test_copies_real_messages_byte_for_byte(shared_data: Path, tmp_path: Path, n
         )
         for m in inputs
     ]
-    assert sorted(got, key=lambda r: r[1]) == sorted(want, key=lambda r: r[1])
+    assert got == sorted(want, key=lambda r: r[1])
