@@ -39,13 +39,19 @@ def _positive_int(text: str) -> int:
 
 def _job_flags(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("parallel work")
-    group.add_argument("--jobs", type=_positive_int, default=None,
-                       help="parallel workers, >= 1 (default: cores)")
+    group.add_argument(
+        "--jobs", type=_positive_int, default=None, help="parallel workers, >= 1 (default: cores)"
+    )
     group.add_argument("--backend", default="loky", choices=("loky", "dask", "ray", "sequential"))
     group.add_argument("--scheduler", metavar="ADDR", help="dask/ray cluster, tcp://HOST:PORT")
     group.add_argument("--quiet", action="store_true", help="no progress bar")
-    group.add_argument("--slice-frames", type=int, default=500, metavar="N",
-                       help="cut recordings into time slices of about N frames (default: 500)")
+    group.add_argument(
+        "--slice-frames",
+        type=int,
+        default=500,
+        metavar="N",
+        help="cut recordings into time slices of about N frames (default: 500)",
+    )
 
 
 def _overrides(args: argparse.Namespace) -> dict[str, str | None]:
@@ -137,9 +143,16 @@ def cmd_run(args: argparse.Namespace) -> int:
     """Run the detectors over recordings and write MCAP, tables and a report."""
     from peoplepose.jobs.runner import run
 
-    result = run(args.recordings, args.out, _settings(args), jobs=args.jobs,
-                 backend=args.backend, scheduler=args.scheduler, quiet=args.quiet,
-                 slice_frames=args.slice_frames)
+    result = run(
+        args.recordings,
+        args.out,
+        _settings(args),
+        jobs=args.jobs,
+        backend=args.backend,
+        scheduler=args.scheduler,
+        quiet=args.quiet,
+        slice_frames=args.slice_frames,
+    )
     return _print_run(result)
 
 
@@ -203,8 +216,11 @@ def build_parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="detect people in recordings; MCAP, tables and report")
     run.add_argument("recordings", type=Path, nargs="+", metavar="REC")
     run.add_argument("--out", type=Path, required=True, metavar="DIR")
-    run.add_argument("--detectors", metavar="LIST",
-                     help="comma-separated detector names (default: all the streams allow)")
+    run.add_argument(
+        "--detectors",
+        metavar="LIST",
+        help="comma-separated detector names (default: all the streams allow)",
+    )
     run.add_argument("--config", type=Path, metavar="params.toml", help="detector parameters")
     run.add_argument("--gate-m", type=float, default=0.5, help="scoring gate in metres (inf: none)")
     _job_flags(run)

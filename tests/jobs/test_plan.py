@@ -30,4 +30,3 @@ def test_fingerprint_follows_the_content(tmp_path: Path) -> None:
     assert file_fingerprint(path) == before
     path.write_bytes(b"b" * 100)
     assert file_fingerprint(path) != before
-
