@@ -21,11 +21,13 @@ RGB = RNG.integers(0, 256, (FRAMES, *SIZE, 3), dtype=np.uint8)
 MM = RNG.integers(0, 4000, (FRAMES, *SIZE)).astype(np.uint16)
 
 
-def messages(encoding: Encoding, variant: str, info_size: tuple[int, int] = SIZE) -> list[Any]:
+def messages(
+    encoding: Encoding, variant: str, info_size: tuple[int, int] = SIZE, frames: int = FRAMES
+) -> list[Any]:
     """(topic, typename, time, message) for a few RGB-D frames."""
     t = typestore(encoding).types
     out = []
-    for i in range(FRAMES):
+    for i in range(frames):
         stamp = 5 * 10**9 + i * PERIOD
         time = t["builtin_interfaces/msg/Time"](sec=stamp // 10**9, nanosec=stamp % 10**9)
         hdr = {"stamp": time, "frame_id": "cam"}
@@ -84,13 +86,23 @@ def messages(encoding: Encoding, variant: str, info_size: tuple[int, int] = SIZE
     return out
 
 
-def write_bag(path: Path, kind: str, variant: str, info_size: tuple[int, int] = SIZE) -> Path:
-    """A bag of ``kind`` (ros1, ros2-sqlite3, ros2-mcap) with FRAMES RGB-D frames."""
+def write_bag(
+    path: Path,
+    kind: str,
+    variant: str = "rgb8",
+    info_size: tuple[int, int] = SIZE,
+    frames: int = FRAMES,
+    lz4: bool = False,
+) -> Path:
+    """A bag of ``kind`` (ros1, ros2-sqlite3, ros2-mcap) with ``frames`` RGB-D frames
+    (at most FRAMES); ``lz4`` compresses a ROS 1 bag's chunks."""
     encoding = Encoding.ROS1 if kind == "ros1" else Encoding.CDR
     store = typestore(encoding)
-    items = messages(encoding, variant, info_size)
+    items = messages(encoding, variant, info_size, frames)
     if kind == "ros1":
         writer: Any = Writer1(path)
+        if lz4:
+            writer.set_compression(Writer1.CompressionFormat.LZ4)
     else:
         plugin = StoragePlugin.MCAP if kind == "ros2-mcap" else StoragePlugin.SQLITE3
         writer = Writer2(path, version=9, storage_plugin=plugin)

@@ -11,20 +11,15 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from types import FrameType
-from typing import Any
 
-import numpy as np
+from bagmaker import write_bag
 from hypothesis import HealthCheck, settings
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
-from rosbags.rosbag1 import Writer as Writer1
-from rosbags.rosbag2 import StoragePlugin
-from rosbags.rosbag2 import Writer as Writer2
 
 from peoplepose.errors import PeopleposeError
 from peoplepose.io.importers import import_uc3m
 from peoplepose.io.info import describe
-from peoplepose.io.msgs import Encoding, typestore
 from peoplepose.io.recording import open_recording
 from peoplepose.synth import write_recording
 
@@ -120,91 +115,6 @@ def recompress(src: Path, out: Path, compression: CompressionType, chunk_size: i
     return out
 
 
-def bag_messages(encoding: Encoding) -> list[tuple[str, str, int, Any]]:
-    """(topic, type, log time, message) of 3 small RGB-D frames with CameraInfo."""
-    t = typestore(encoding).types
-    rng = np.random.default_rng(3)
-    h, w = 12, 16
-    out = []
-    for i in range(3):
-        stamp = 10**9 + i * 100_000_000
-        hdr: dict[str, Any] = {
-            "stamp": t["builtin_interfaces/msg/Time"](sec=stamp // 10**9, nanosec=stamp % 10**9),
-            "frame_id": "cam",
-        }
-        if encoding is Encoding.ROS1:
-            hdr["seq"] = i
-        header = t["std_msgs/msg/Header"](**hdr)
-        image = t["sensor_msgs/msg/Image"]
-        rgb = image(
-            header=header,
-            height=h,
-            width=w,
-            encoding="rgb8",
-            is_bigendian=0,
-            step=w * 3,
-            data=rng.integers(0, 256, h * w * 3, dtype=np.uint8),
-        )
-        depth_mm = rng.integers(500, 4000, h * w).astype(np.uint16)
-        depth = image(
-            header=header,
-            height=h,
-            width=w,
-            encoding="16UC1",
-            is_bigendian=0,
-            step=w * 2,
-            data=depth_mm.view(np.uint8),
-        )
-        k = np.array([20.0, 0, 7.5, 0, 20.0, 5.5, 0, 0, 1])
-        fields = {"D": np.zeros(5), "K": k, "R": np.eye(3).ravel(), "P": np.zeros(12)}
-        if encoding is Encoding.CDR:
-            fields = {name.lower(): value for name, value in fields.items()}
-        roi = t["sensor_msgs/msg/RegionOfInterest"](
-            x_offset=0, y_offset=0, height=0, width=0, do_rectify=False
-        )
-        info = t["sensor_msgs/msg/CameraInfo"](
-            header=header,
-            height=h,
-            width=w,
-            distortion_model="plumb_bob",
-            binning_x=0,
-            binning_y=0,
-            roi=roi,
-            **fields,
-        )
-        out += [
-            ("/cam/rgb/image", "sensor_msgs/msg/Image", stamp, rgb),
-            ("/cam/depth/image_raw", "sensor_msgs/msg/Image", stamp + 1000, depth),
-            ("/cam/depth/camera_info", "sensor_msgs/msg/CameraInfo", stamp + 2000, info),
-        ]
-    return out
-
-
-def write_bag(path: Path, kind: str) -> Path:
-    """A small RGB-D bag written by rosbags: 'ros1', 'ros2-sqlite3' or 'ros2-mcap'."""
-    encoding = Encoding.ROS1 if kind == "ros1" else Encoding.CDR
-    store = typestore(encoding)
-    writer: Any
-    if kind == "ros1":
-        writer = Writer1(path)
-        writer.set_compression(Writer1.CompressionFormat.LZ4)
-    else:
-        plugin = StoragePlugin.MCAP if kind == "ros2-mcap" else StoragePlugin.SQLITE3
-        writer = Writer2(path, version=9, storage_plugin=plugin)
-    with writer:
-        conns: dict[str, Any] = {}
-        for topic, typename, log_time, msg in bag_messages(encoding):
-            if topic not in conns:
-                conns[topic] = writer.add_connection(topic, typename, typestore=store)
-            data = (
-                store.serialize_ros1(msg, typename)
-                if kind == "ros1"
-                else store.serialize_cdr(msg, typename)
-            )
-            writer.write(conns[topic], log_time, data)
-    return path
-
-
 def make_seeds(root: Path) -> dict[str, Path]:
     """Every seed, by name: generated ones written under ``root``, real ones read in place."""
     seeds: dict[str, Path] = {}
@@ -222,9 +132,9 @@ def make_seeds(root: Path) -> dict[str, Path]:
     ):
         shutil.copy(SHARED / "uc3m" / "depth" / part, uc3m / part)
     seeds["uc3m"] = import_uc3m(uc3m, root / "uc3m.mcap")
-    seeds["bag_ros1"] = write_bag(root / "small.bag", "ros1")
-    seeds["bag_ros2_sqlite"] = write_bag(root / "small_sqlite", "ros2-sqlite3")
-    seeds["bag_ros2_mcap"] = write_bag(root / "small_ros2mcap", "ros2-mcap")
+    seeds["bag_ros1"] = write_bag(root / "small.bag", "ros1", frames=3, lz4=True)
+    seeds["bag_ros2_sqlite"] = write_bag(root / "small_sqlite", "ros2-sqlite3", frames=3, lz4=True)
+    seeds["bag_ros2_mcap"] = write_bag(root / "small_ros2mcap", "ros2-mcap", frames=3, lz4=True)
     for rel in REAL_FILES:
         if (SHARED / rel).is_file():
             seeds[Path(rel).stem] = (SHARED / rel).resolve()
