@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import os
 import shutil
 from pathlib import Path
 
 import pyarrow.parquet as pq
 import pytest
+from dying import always_dies, dies_on_first_try
 from outputs import assert_verified, file_hashes, run_outputs, table_rows
 
 from peoplepose.cli import main
@@ -16,9 +16,7 @@ from peoplepose.errors import ParameterError
 from peoplepose.frame import Frame
 from peoplepose.jobs.backends import parallel_backend
 from peoplepose.jobs.manifest import Manifest
-from peoplepose.jobs.plan import Unit
 from peoplepose.jobs.runner import run
-from peoplepose.jobs.schedule import UnitOutcome, run_unit
 from peoplepose.people import PeoplePoseList
 from peoplepose.pipeline.settings import RunSettings
 
@@ -96,34 +94,6 @@ def test_a_detector_failing_on_one_frame_keeps_the_rest(
     summary = {(r["recording"], r["method"]): r for r in result.summary.to_pylist()}
     assert summary[("lab", "ppm")]["status"] == "partial"
     assert_verified(recordings[:1], tmp_path)
-
-
-def marker(part_dir: Path, unit: Unit) -> Path:
-    """A file beside the run folder counting the attempts at a unit."""
-    return part_dir.parents[2] / f"{unit.stem}.{unit.tag}.attempts"
-
-
-def count_attempt(part_dir: Path, unit: Unit) -> int:
-    """Count one more attempt at ``unit``; returns how many there were."""
-    path = marker(part_dir, unit)
-    attempts = int(path.read_text()) + 1 if path.exists() else 1
-    path.write_text(str(attempts))
-    return attempts
-
-
-def dies_on_first_try(unit: Unit, settings: RunSettings, part_dir: Path) -> UnitOutcome:
-    """Kill the worker the first time the last slice of ``long`` runs."""
-    if unit.stem == "long" and unit.start_ns is not None and count_attempt(part_dir, unit) == 1:
-        os._exit(3)
-    return run_unit(unit, settings, part_dir)
-
-
-def always_dies(unit: Unit, settings: RunSettings, part_dir: Path) -> UnitOutcome:
-    """Kill the worker every time the first slice of ``long`` runs."""
-    if unit.stem == "long" and unit.start_ns is None:
-        count_attempt(part_dir, unit)
-        os._exit(3)
-    return run_unit(unit, settings, part_dir)
 
 
 def test_a_dying_worker_is_retried_and_nothing_counts_twice(

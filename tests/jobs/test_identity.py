@@ -6,6 +6,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from dying import dies_on_first_try
 from outputs import assert_verified, run_outputs
 
 from peoplepose.jobs.runner import run
@@ -104,3 +105,31 @@ def test_tracked_outputs_depend_on_slice_frames_not_on_jobs(
         m for m in run_outputs(tmp_path / "one", ["long"])["long.mcap"] if m[0] == "/people/fusion"
     ]
     assert len(fusion) == 48
+
+
+@pytest.mark.slow
+def test_a_dask_worker_killed_mid_slice_is_recovered_and_nothing_counts_twice(
+    recordings: list[Path], long_recording: Path, tmp_path: Path, dask_scheduler: str
+) -> None:
+    inputs = [recordings[0], long_recording]
+    stems = [p.stem for p in inputs]
+    out = tmp_path / "out"
+    result = run(
+        inputs,
+        out,
+        FAST,
+        backend="dask",
+        scheduler=dask_scheduler,
+        quiet=True,
+        slice_frames=24,
+        report=False,
+        work=dies_on_first_try,
+    )
+    assert not result.failures
+    assert sorted(p.read_text() for p in tmp_path.glob("*.attempts")) == ["2"]
+    reference = run(
+        inputs, tmp_path / "ref", FAST, jobs=1, quiet=True, slice_frames=24, report=False
+    )
+    assert not reference.failures
+    assert run_outputs(out, stems) == run_outputs(tmp_path / "ref", stems)
+    assert_verified(inputs, out)
