@@ -358,7 +358,7 @@ class TableWriter:
     exception removes the temporary files.
     """
 
-    def __init__(self, out_dir: Path, stem: str, flush_rows: int = 50_000) -> None:
+    def __init__(self, out_dir: Path, stem: str, flush_rows: int = 4_096) -> None:
         if flush_rows < 1:
             raise ValueError(f"flush_rows must be >= 1, but got {flush_rows}")
         self.paths = {k: Path(out_dir) / k / f"{stem}.parquet" for k in ("detections", "frames")}
