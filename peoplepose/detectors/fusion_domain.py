@@ -26,6 +26,7 @@ class FrameDomain:
     height: int
     clamp_m: float
     down: F64
+    view: tuple[int, int, int, int] = (0, 0, 0, 0)
 
     @classmethod
     def of(cls, frame: Frame, clamp_m: float) -> FrameDomain:
@@ -37,7 +38,8 @@ class FrameDomain:
         frac = plane.inlier_fraction if plane else 0.0
         down = -np.asarray(plane.normal) if plane else np.array([0.0, 1.0, 0.0])
         cam = frame.camera
-        return cls(plane is not None, frac, cam.width, cam.height, clamp_m, down)
+        view = depth_view(frame) if frame.depth is not None else (0, 0, cam.width, cam.height)
+        return cls(plane is not None, frac, cam.width, cam.height, clamp_m, down, view)
 
     def floor_weight(self, p: FusionParams) -> float:
         """1 when enough floor is visible for tabletop and ppm, else ``off_floor_weight``."""
@@ -46,15 +48,45 @@ class FrameDomain:
         )
 
     def whole_body(self, box: tuple[int, int, int, int], p: FusionParams) -> bool:
-        """True when a body box (x, y, w, h) does not touch the top or bottom of the image."""
+        """True when a body box (x, y, w, h) does not touch the top or bottom of the depth."""
+        return box[3] > 0 and not self.cut_top(box, p) and not self.cut_bottom(box, p)
+
+    def cut_side(self, box: tuple[int, int, int, int], p: FusionParams) -> bool:
+        """True when a box reaches the left or right edge of the depth in view."""
+        x, _, w, _ = box
+        x0, _, x1, _ = self.view
+        return w > 0 and (x <= x0 + p.border_px or x + w >= x1 - p.border_px)
+
+    def cut_top(self, box: tuple[int, int, int, int], p: FusionParams) -> bool:
+        """True when a box reaches the top edge of the depth in view."""
         _, y, _, h = box
-        return h > 0 and y > p.border_px and y + h < self.height - p.border_px
+        return h > 0 and y <= self.view[1] + p.border_px
+
+    def cut_bottom(self, box: tuple[int, int, int, int], p: FusionParams) -> bool:
+        """True when a box reaches the bottom edge of the depth in view."""
+        _, y, _, h = box
+        return h > 0 and y + h >= self.view[3] - p.border_px
+
+
+def depth_view(frame: Frame, step: int = 4) -> tuple[int, int, int, int]:
+    """The part of the image with depth, (x0, y0, x1, y1): a sensor leaves bands without any
+    (a Kinect's leftmost columns), and a body reaching such a band is cut by it."""
+    valid = np.isfinite(geo.depth_of(frame)[::step, ::step])
+    cols, rows = np.flatnonzero(valid.any(0)), np.flatnonzero(valid.any(1))
+    h, w = frame.shape
+    if cols.size == 0:
+        return 0, 0, w, h
+    x0, x1 = int(cols[0]) * step, min(int(cols[-1]) * step + step, w)
+    return x0, int(rows[0]) * step, x1, min(int(rows[-1]) * step + step, h)
 
 
 def human_blob(pose: PeoplePose, domain: FrameDomain, p: FusionParams) -> bool:
     """True when a depth blob's box (its width/height/thickness attributes) is human-sized.
 
-    A blob cut by the left or right image edge is only part of its person: no width minimum.
+    Its width is the wider of its two floor extents (a person seen side-on shows its depth,
+    not its shoulders). A blob cut by the left or right edge of the depth in view is only
+    part of its person: no width minimum; one cut by the top edge has its head out of view,
+    so its top is only a lower bound: no height minimum.
     """
     try:
         width = float(pose.attributes["width_m"])
@@ -62,9 +94,12 @@ def human_blob(pose: PeoplePose, domain: FrameDomain, p: FusionParams) -> bool:
         thickness = float(pose.attributes["thickness_m"])
     except (KeyError, ValueError):
         return False
-    x, _, w, _ = pose.bbox
-    if w > 0 and (x <= p.border_px or x + w >= domain.width - p.border_px):
+    box = pose.bbox
+    width = max(width, thickness)
+    if domain.cut_side(box, p):
         width = max(width, p.min_width_m)
+    if domain.cut_top(box, p):
+        height = max(height, p.min_height_m)
     return human_box(p).fits(width, height, thickness)
 
 
