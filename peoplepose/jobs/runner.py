@@ -39,7 +39,7 @@ class RunResult:
 
 
 def assemble_unit(
-    plan: RecordingPlan, settings: RunSettings, parts: list[SlicePart], out_dir: Path
+    plan: RecordingPlan, parts: list[SlicePart], out_dir: Path
 ) -> tuple[str, RecordingOutputs | None, str | None]:
     """Assemble one recording's outputs in a worker."""
     try:
@@ -159,7 +159,7 @@ def run(
             and plan.stem not in failures
             and manifest.recordings[plan.stem]["status"] != "ok"
         ]
-        outputs = assemble_all(ready, settings, manifest, out_dir, n_jobs, failures)
+        outputs = assemble_all(ready, manifest, out_dir, n_jobs, failures)
     if part_root.is_dir() and not any(part_root.iterdir()):
         part_root.rmdir()
     result = finish(out_dir, plans, manifest, failures, report, settings.gate_m)
@@ -169,7 +169,6 @@ def run(
 
 def assemble_all(
     ready: Sequence[RecordingPlan],
-    settings: RunSettings,
     manifest: Manifest,
     out_dir: Path,
     n_jobs: int,
@@ -182,7 +181,6 @@ def assemble_all(
     tasks = [
         delayed(assemble_unit)(
             plan,
-            settings,
             [
                 SlicePart.from_record(manifest.recordings[plan.stem]["units"][u.key])
                 for u in plan.units
