@@ -21,7 +21,7 @@ def dask_scheduler() -> Iterator[str]:
     """A real dask.distributed LocalCluster of two single-thread worker processes."""
     distributed = pytest.importorskip("distributed")
     cluster = distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
     )
     try:
         yield cluster.scheduler_address
