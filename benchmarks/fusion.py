@@ -6,8 +6,10 @@ both as stills (reset before every frame: hog and face scan the whole frame ever
 as streams (each frame repeated ``--stream`` times: whole-frame scans every n-th frame only).
 ``--stages`` prints per-stage CPU times; ``--profile`` prints fusion's top cProfile entries.
 ``--accuracy`` prints F1 (TP/FP/FN) per real set, scored as independent stills (fusion is
-reset before each frame), and per synthetic preset, scored as sequences, for fusion and every
-single base detector, with the official scoring at 0.5 m.
+reset before each frame), and per synthetic preset, scored as sequences the way a user runs
+them: the demo's recordings (its scenes, frame counts and seeds, 640x480 at 30 fps) rendered
+again for each base seed of ``--seeds`` (0 is the demo itself), totals over the seeds, for
+fusion and every single base detector, with the official scoring at 0.5 m.
 """
 
 from __future__ import annotations
@@ -27,13 +29,14 @@ from pathlib import Path  # noqa: E402
 
 import cv2  # noqa: E402
 
+from peoplepose.demo import DEMO_SCENES  # noqa: E402
 from peoplepose.detectors.base import make_detector  # noqa: E402
 from peoplepose.detectors.fusion import DEFAULT_CANNY  # noqa: E402
 from peoplepose.frame import Frame  # noqa: E402
 from peoplepose.io.uc3m import read_frames, to_frame  # noqa: E402
 from peoplepose.metrics.counts import Totals, score_frame  # noqa: E402
 from peoplepose.metrics.truth import frame_truth  # noqa: E402
-from peoplepose.synth import SCENES, render_frames  # noqa: E402
+from peoplepose.synth import render_frames  # noqa: E402
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "uc3m"
 BASE = ("tabletop", "ppm", "hog", "face")
@@ -74,20 +77,27 @@ def _row(label: str, totals: dict[str, Totals]) -> None:
     print(f"| {label:12} | {cells}")
 
 
-def accuracy(frames: int, seed: int, fps: float) -> None:
-    """Print the F1 (TP/FP/FN) tables: real sets as stills, synthetic presets as sequences."""
+def accuracy(seeds: list[int], fps: float) -> None:
+    """Print the F1 (TP/FP/FN) tables: real sets as stills, the demo's synthetic recordings
+    as sequences (preset ``i`` of the demo list rendered with seed ``base + i`` for every
+    base seed), each preset's totals over the seeds, and fusion's gap to the best single one."""
     names = ("fusion", *BASE)
     print("| set          | " + "  ".join(f"{n:>20}" for n in names))
     for folder in ("depth", "height"):
         data = real_frames(folder)
         _row(folder, {n: score(n, data, stills=True) for n in names})
     union = {n: Totals() for n in names}
-    for scene in SCENES:
-        data = synth_frames(scene, frames, seed, fps)
-        totals = {n: score(n, data, stills=False) for n in names}
+    for index, (scene, frames) in enumerate(DEMO_SCENES):
+        totals = {n: Totals() for n in names}
+        for base in seeds:
+            data = synth_frames(scene, frames, base + index, fps)
+            for n in names:
+                totals[n].merge(score(n, data, stills=False))
         for n, t in totals.items():
             union[n].merge(t)
+        best = max((totals[n].f1 or 0.0) for n in BASE)
         _row(scene, totals)
+        print(f"|   fusion - best single: {(totals['fusion'].f1 or 0.0) - best:+.3f}")
     _row("synth union", union)
 
 
@@ -188,21 +198,23 @@ def profile(top: int) -> None:
 def main() -> int:
     """Speed by default; ``--accuracy`` and ``--profile`` add their tables."""
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--runs", type=int, default=3, help="speed runs (the best is kept)")
+    parser.add_argument("--runs", type=int, default=3, help="speed runs (the best is kept; 0: none)")
     parser.add_argument("--accuracy", action="store_true", help="print the F1 tables")
     parser.add_argument("--profile", type=int, default=0, help="print this many cProfile rows")
     parser.add_argument("--stream", type=int, default=30, help="frames per real still stream")
     parser.add_argument("--stages", action="store_true", help="print per-stage CPU times")
-    parser.add_argument("--frames", type=int, default=24, help="frames per synthetic preset")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the synthetic scenes")
-    parser.add_argument("--fps", type=float, default=10.0, help="frame rate of the synthetic ones")
+    parser.add_argument(
+        "--seeds", default="0,6,12", help="base seeds of the demo's recordings (0: the demo's)"
+    )
+    parser.add_argument("--fps", type=float, default=30.0, help="frame rate of the synthetic ones")
     args = parser.parse_args()
     cv2.setNumThreads(1)
-    speed(args.runs, args.stream)
+    if args.runs > 0:
+        speed(args.runs, args.stream)
     if args.stages:
         stages(args.runs)
     if args.accuracy:
-        accuracy(args.frames, args.seed, args.fps)
+        accuracy([int(s) for s in args.seeds.split(",")], args.fps)
     if args.profile:
         profile(args.profile)
     return 0
