@@ -198,7 +198,7 @@ def profile(top: int) -> None:
 def main() -> int:
     """Speed by default; ``--accuracy`` and ``--profile`` add their tables."""
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--runs", type=int, default=3, help="speed runs (the best is kept; 0: none)")
+    parser.add_argument("--runs", type=int, default=3, help="speed runs, best kept (0: none)")
     parser.add_argument("--accuracy", action="store_true", help="print the F1 tables")
     parser.add_argument("--profile", type=int, default=0, help="print this many cProfile rows")
     parser.add_argument("--stream", type=int, default=30, help="frames per real still stream")
