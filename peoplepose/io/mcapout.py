@@ -7,7 +7,7 @@ import os
 import tempfile
 from pathlib import Path
 from types import TracebackType
-from typing import IO
+from typing import IO, Self
 
 from mcap.writer import CompressionType, Writer
 
@@ -48,7 +48,34 @@ def temporary_path(final: Path) -> Path:
     return Path(name)
 
 
-class AtomicMcapWriter:
+class AtomicOutput:
+    """An output that appears only when complete: ``close()`` on success, ``abort()`` on an
+    exception leaving the ``with`` block."""
+
+    def close(self) -> object:
+        """Finish the output and move it into place."""
+        raise NotImplementedError
+
+    def abort(self) -> None:
+        """Drop the unfinished output."""
+        raise NotImplementedError
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()
+
+
+class AtomicMcapWriter(AtomicOutput):
     """An MCAP writer for one output file; nothing appears at ``path`` until ``close()``.
 
     Schemas are registered once per (name, encoding, text) and channels once per topic.
@@ -149,17 +176,3 @@ class AtomicMcapWriter:
         with contextlib.suppress(OSError):
             self._handle.close()
         self._tmp.unlink(missing_ok=True)
-
-    def __enter__(self) -> AtomicMcapWriter:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        if exc_type is None:
-            self.close()
-        else:
-            self.abort()

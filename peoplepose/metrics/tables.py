@@ -13,7 +13,6 @@ import json
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from types import TracebackType
 from typing import Any
 
 import pyarrow as pa
@@ -21,7 +20,7 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from peoplepose.errors import OutputError, PeopleposeError
-from peoplepose.io.mcapout import atomic_replace, temporary_path
+from peoplepose.io.mcapout import AtomicOutput, atomic_replace, temporary_path
 from peoplepose.metrics.counts import FrameScore, Totals
 from peoplepose.metrics.track_scores import combine_scores
 from peoplepose.metrics.tracking import TrackingScores
@@ -350,7 +349,7 @@ class _PartWriter:
         self.tmp.unlink(missing_ok=True)
 
 
-class TableWriter:
+class TableWriter(AtomicOutput):
     """The detections, frames and truth tables of one recording, in bounded memory.
 
     Rows are buffered and written as a row group every ``flush_rows`` rows; nothing appears
@@ -404,20 +403,6 @@ class TableWriter:
     def _abort_parts(self) -> None:
         for part in self._parts.values():
             part.abort()
-
-    def __enter__(self) -> TableWriter:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        if exc_type is None:
-            self.close()
-        else:
-            self.abort()
 
 
 def _frames_input(frames_tables: Sequence[Path] | pa.Table) -> pa.Table:
