@@ -108,7 +108,8 @@ class FusionDetector:
             scaled = base.params.min_bin_points * (step / base.params.step_px) ** 2
             return load_source(name, replace(base.params, step_px=step, min_bin_points=scaled))
         if name == "hog":
-            return load_source(name, replace(base.params, resize=p.full_hog_resize))
+            full = replace(base.params, resize=p.full_hog_resize, scale=p.full_hog_scale)
+            return load_source(name, full)
         if name == "face":
             return load_source(name, replace(base.params, image_width_px=p.full_face_width_px))
         return base
