@@ -46,6 +46,19 @@ class Channel:
     schema_data: bytes
     times: npt.NDArray[np.int64]
 
+    def message(self, log_time_ns: int, publish_time_ns: int, data: bytes) -> RawMessage:
+        """One stored message of this channel."""
+        return RawMessage(
+            self.topic,
+            log_time_ns,
+            publish_time_ns,
+            data,
+            self.message_encoding,
+            self.schema_name,
+            self.schema_encoding,
+            self.schema_data,
+        )
+
 
 class Source(Protocol):
     """What every recording format offers."""
@@ -175,16 +188,8 @@ class McapSource:
             for _, channel, message in self._reader.iter_messages(
                 topics=wanted, starting_at=start_ns, ending_before=end_ns, log_time_order=True
             ):
-                c = info[channel.topic]
-                yield RawMessage(
-                    channel.topic,
-                    message.log_time,
-                    message.publish_time,
-                    message.data,
-                    c.message_encoding,
-                    c.schema_name,
-                    c.schema_encoding,
-                    c.schema_data,
+                yield info[channel.topic].message(
+                    message.log_time, message.publish_time, message.data
                 )
         except _FOREIGN_ERRORS as err:
             raise _wrap(self.path, err) from err
@@ -212,17 +217,7 @@ class _BagSource:
             return
         try:
             for conn, timestamp, data in self._reader.messages(conns, start_ns, end_ns):
-                c = self.channels[conn.topic]
-                yield RawMessage(
-                    conn.topic,
-                    timestamp,
-                    timestamp,
-                    bytes(data),
-                    c.message_encoding,
-                    c.schema_name,
-                    c.schema_encoding,
-                    c.schema_data,
-                )
+                yield self.channels[conn.topic].message(timestamp, timestamp, bytes(data))
         except _FOREIGN_ERRORS as err:
             raise _wrap(self.path, err) from err
 
@@ -335,17 +330,7 @@ class Rosbag2Source(_BagSource):
                 if channels is None:
                     yield RawMessage(topic, timestamp, timestamp, data, "cdr", "", "", b"")
                     continue
-                c = channels[topic]
-                yield RawMessage(
-                    topic,
-                    timestamp,
-                    timestamp,
-                    data,
-                    c.message_encoding,
-                    c.schema_name,
-                    c.schema_encoding,
-                    c.schema_data,
-                )
+                yield channels[topic].message(timestamp, timestamp, data)
         except _FOREIGN_ERRORS as err:
             raise _wrap(self.path, err) from err
 
