@@ -21,7 +21,7 @@ import pyarrow.parquet as pq
 
 from peoplepose.errors import OutputError, PeopleposeError
 from peoplepose.io.mcapout import AtomicOutput, atomic_replace, temporary_path
-from peoplepose.metrics.counts import FrameScore, Totals
+from peoplepose.metrics.counts import FrameScore, Totals, score_frame
 from peoplepose.metrics.track_scores import combine_scores
 from peoplepose.metrics.tracking import TrackingScores
 from peoplepose.metrics.truth import Truth
@@ -382,6 +382,38 @@ class TableWriter(AtomicOutput):
     def add_truth(self, rows: Iterable[Row]) -> None:
         """Add truth rows (see ``truth_rows``)."""
         self._parts["truth"].add(rows)
+
+    def add_result(
+        self,
+        recording: str,
+        frame_index: int,
+        stamp_ns: int,
+        people: PeoplePoseList,
+        truth: Truth | None,
+        runtime_ms: float,
+        gate_m: float,
+        error: str | None = None,
+    ) -> None:
+        """One method's people on one frame: scored against ``truth`` when the method ran and
+        the frame has truth, then its detection rows and its frame row."""
+        score = None
+        if truth is not None and people.available:
+            score = score_frame(truth.positions, people.positions(), gate_m)
+        self.add_detections(detection_rows(recording, frame_index, stamp_ns, people))
+        self.add_frame(
+            frame_row(
+                recording,
+                frame_index,
+                stamp_ns,
+                people.method,
+                people,
+                score,
+                runtime_ms,
+                None if truth is None else truth.source,
+                error,
+                n_truth=None if truth is None else len(truth.positions),
+            )
+        )
 
     def close(self) -> dict[str, Path]:
         """Write what is left and rename every table into place; returns their paths."""

@@ -24,8 +24,7 @@ from peoplepose.frame import Frame
 from peoplepose.io.mcapout import AtomicMcapWriter
 from peoplepose.io.msgs import IMAGE_ANNOTATIONS, PEOPLE_POSE_LIST, pose_list_to_msg, serialize
 from peoplepose.io.recording import Recording, open_recording
-from peoplepose.metrics.counts import score_frame
-from peoplepose.metrics.tables import TableWriter, detection_rows, frame_row, truth_rows
+from peoplepose.metrics.tables import TableWriter, truth_rows
 from peoplepose.metrics.truth import frame_truth
 from peoplepose.people import PeoplePoseList
 from peoplepose.pipeline.annotations import annotations_msg
@@ -189,23 +188,15 @@ def detect_slice(
                             encoding,
                         ),
                     )
-                    score = None
-                    if truth is not None and people.available:
-                        score = score_frame(truth.positions, people.positions(), settings.gate_m)
-                    tables.add_detections(detection_rows(stem, frame.index, frame.stamp_ns, people))
-                    tables.add_frame(
-                        frame_row(
-                            stem,
-                            frame.index,
-                            frame.stamp_ns,
-                            detector.name,
-                            people,
-                            score,
-                            runtime_ms,
-                            None if truth is None else truth.source,
-                            error,
-                            n_truth=None if truth is None else len(truth.positions),
-                        )
+                    tables.add_result(
+                        stem,
+                        frame.index,
+                        frame.stamp_ns,
+                        people,
+                        truth,
+                        runtime_ms,
+                        settings.gate_m,
+                        error,
                     )
                     part.frame_errors += error is not None
                 ordered.flush_through(log_time)

@@ -11,11 +11,8 @@ from peoplepose.frame import Frame
 from peoplepose.io.mcapout import AtomicMcapWriter
 from peoplepose.io.msgs import PEOPLE_POSE_LIST, Encoding, serialize, serialize_pose_list, typestore
 from peoplepose.io.uc3m import read_frame, to_frame
-from peoplepose.metrics.counts import score_frame
 from peoplepose.metrics.tables import (
     TableWriter,
-    detection_rows,
-    frame_row,
     summarize,
     truth_rows,
     write_table,
@@ -122,24 +119,8 @@ def build_run(out_dir: Path, gate_m: float = 0.5) -> Path:
                     people = detect(method, frame)
                     data = serialize_pose_list(people, Encoding.CDR)
                     mcap.write(channels[method], frame.stamp_ns, data)
-                    score = (
-                        score_frame(truth.positions, people.positions(), gate_m)
-                        if people.available
-                        else None
-                    )
-                    tables.add_detections(detection_rows(stem, frame.index, frame.stamp_ns, people))
-                    tables.add_frame(
-                        frame_row(
-                            stem,
-                            frame.index,
-                            frame.stamp_ns,
-                            method,
-                            people,
-                            score,
-                            12.5,
-                            truth.source,
-                            n_truth=len(truth.ids),
-                        )
+                    tables.add_result(
+                        stem, frame.index, frame.stamp_ns, people, truth, 12.5, gate_m
                     )
         frames_tables.append(out_dir / "frames" / f"{stem}.parquet")
     statuses = {"lab": ("ok", None), "broken": ("failed", "broken.mcap: truncated")}
