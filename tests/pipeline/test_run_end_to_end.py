@@ -146,42 +146,9 @@ def test_report_command_rebuilds_the_report(run_dir: Path) -> None:
 
 def test_gate_changes_the_scores(uc3m_depth_mcap: Path, tmp_path: Path) -> None:
     tight, loose = tmp_path / "tight", tmp_path / "loose"
-    assert (
-        main(
-            [
-                "run",
-                str(uc3m_depth_mcap),
-                "--out",
-                str(tight),
-                "--jobs",
-                "1",
-                "--quiet",
-                "--detectors",
-                "ppm",
-                "--gate-m",
-                "0.01",
-            ]
-        )
-        == 0
-    )
-    assert (
-        main(
-            [
-                "run",
-                str(uc3m_depth_mcap),
-                "--out",
-                str(loose),
-                "--jobs",
-                "1",
-                "--quiet",
-                "--detectors",
-                "ppm",
-                "--gate-m",
-                "inf",
-            ]
-        )
-        == 0
-    )
+    for out, gate in ((tight, "0.01"), (loose, "inf")):
+        argv = ["run", str(uc3m_depth_mcap), "--out", str(out), "--jobs", "1", "--quiet"]
+        assert main([*argv, "--detectors", "ppm", "--gate-m", gate]) == 0
 
     def tp(folder: Path) -> int:
         rows = pq.read_table(folder / "summary.parquet").to_pylist()
