@@ -19,6 +19,7 @@ from typing import Any
 from mcap.writer import CompressionType
 
 from peoplepose.detectors import REGISTRY, Detector, make_detector
+from peoplepose.detectors.poses import unavailable
 from peoplepose.errors import ParameterError, StreamError
 from peoplepose.frame import Frame
 from peoplepose.io.mcapout import AtomicMcapWriter
@@ -122,10 +123,7 @@ def run_detector(detector: Detector, frame: Frame) -> tuple[PeoplePoseList, floa
         where = traceback.extract_tb(err.__traceback__)[-1]
         error = f"{type(err).__name__}: {err} ({Path(where.filename).name}:{where.lineno})"
         log.warning("frame %d: detector %s failed: %s", frame.index, detector.name, error)
-        empty = PeoplePoseList(
-            method=detector.name, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id, available=False
-        )
-        return empty, elapsed, error
+        return unavailable(detector.name, frame), elapsed, error
     return people, (time.perf_counter() - started) * 1000.0, None
 
 
