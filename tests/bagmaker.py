@@ -93,12 +93,14 @@ def write_bag(
     info_size: tuple[int, int] = SIZE,
     frames: int = FRAMES,
     lz4: bool = False,
+    items: list[Any] | None = None,
 ) -> Path:
     """A bag of ``kind`` (ros1, ros2-sqlite3, ros2-mcap) with ``frames`` RGB-D frames
-    (at most FRAMES); ``lz4`` compresses a ROS 1 bag's chunks."""
+    (at most FRAMES), or with ``items`` from ``messages``; ``lz4`` compresses a ROS 1 bag's
+    chunks."""
     encoding = Encoding.ROS1 if kind == "ros1" else Encoding.CDR
     store = typestore(encoding)
-    items = messages(encoding, variant, info_size, frames)
+    items = messages(encoding, variant, info_size, frames) if items is None else items
     if kind == "ros1":
         writer: Any = Writer1(path)
         if lz4:

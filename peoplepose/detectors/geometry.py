@@ -12,7 +12,6 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 import numpy.typing as npt
-import open3d as o3d
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
@@ -271,6 +270,8 @@ def _fit_open3d(
     iterations: int,
     seed: int,
 ) -> GroundPlane | None:
+    import open3d as o3d  # only this method needs it; importing it costs ~0.5 s a process
+
     o3d.utility.random.seed(seed)
     rejected = []
     for _ in range(MAX_PLANES):

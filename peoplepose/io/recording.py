@@ -26,6 +26,7 @@ from rosbags.typesys.store import Typestore
 from peoplepose.errors import DecodeError, RecordingError, StreamError
 from peoplepose.frame import CameraModel, Frame
 from peoplepose.io.discovery import CAMERA_INFO, COMPRESSED, IMAGE, choose_roles
+from peoplepose.io.fastimage import parse_image
 from peoplepose.io.images import decode_image
 from peoplepose.io.msgs import Encoding, pose_list_from_msg, typestore
 from peoplepose.io.raw import RawMessage, StreamInfo
@@ -116,6 +117,13 @@ def _schema_typestore(
     return store
 
 
+def _standard_image(store: Typestore, encoding: Encoding) -> bool:
+    """Whether ``store`` defines sensor_msgs Image (and its Header) as ROS does."""
+    standard = typestore(encoding)
+    names = (IMAGE, "std_msgs/msg/Header")
+    return all(store.fielddefs.get(n) == standard.fielddefs[n] for n in names)
+
+
 class Recording:
     """An open recording: its streams, the role chosen for each, Frames and raw messages."""
 
@@ -136,7 +144,7 @@ class Recording:
             [c for c in channels.values() if c.msgtype in (IMAGE, COMPRESSED, CAMERA_INFO)],
             self.encoding,
         )
-        image_encodings = {t: self._first_encoding(c) for t, c in channels.items()}
+        image_encodings = self._first_encodings(channels)
         table = {t: (c.msgtype, image_encodings[t], len(c.times)) for t, c in channels.items()}
         chosen = choose_roles(self.path, table, overrides)
         role_of = {topic: role for role, topic in chosen.items()}
@@ -158,6 +166,7 @@ class Recording:
             sync_tolerance_ns if sync_tolerance_ns is not None else self._tolerance()
         )
         self._first_camera: CameraModel | None = None
+        self._last_camera: tuple[tuple[bytes, bytes, tuple[int, ...]], CameraModel] | None = None
         if "depth" in self.roles and "info" not in self.roles:
             log.warning("%s: no CameraInfo stream, using the Kinect defaults", self.path)
 
@@ -182,7 +191,12 @@ class Recording:
             else:
                 decode = store.deserialize_cdr
             msgtype = channel.msgtype
-            self._decoders[topic] = lambda data: decode(data, msgtype)
+            if msgtype == IMAGE and _standard_image(store, self.encoding):
+                self._decoders[topic] = lambda data: parse_image(data, self.encoding) or decode(
+                    data, msgtype
+                )
+            else:
+                self._decoders[topic] = lambda data: decode(data, msgtype)
         return self._decoders[topic]
 
     def decode(self, topic: str, data: bytes) -> Any:
@@ -196,17 +210,30 @@ class Recording:
             msg = f"message cannot be decoded ({type(err).__name__}: {err})"
             raise DecodeError(self.path, msg, topic) from err
 
-    def _first_encoding(self, channel: Channel) -> str | None:
-        if channel.msgtype not in (IMAGE, COMPRESSED) or channel.message_encoding not in (
-            Encoding.CDR.value,
-            Encoding.ROS1.value,
-        ):
-            return None
-        first = next(self._source.read([channel.topic], None, None), None)
-        if first is None:
-            return None
-        message = self.decode(channel.topic, first.data)
-        return str(message.format if channel.msgtype == COMPRESSED else message.encoding)
+    def _first_encodings(self, channels: dict[str, Channel]) -> dict[str, str | None]:
+        """The encoding (or format) of the first message of each image topic; topics whose
+        first messages lie together (usually in the first chunk) are read in one pass."""
+        images = sorted(
+            (int(c.times[0]), t)
+            for t, c in channels.items()
+            if c.msgtype in (IMAGE, COMPRESSED)
+            and c.message_encoding in (Encoding.CDR.value, Encoding.ROS1.value)
+            and len(c.times)
+        )
+        found: dict[str, str | None] = dict.fromkeys(channels)
+        first = {t: time for time, t in images}
+        for start, topic in images:
+            if found[topic] is not None:
+                continue
+            wanted = [t for t in first if found[t] is None and first[t] >= start]
+            for raw in self._source.read(wanted, start, None):
+                if found[raw.topic] is None and raw.log_time_ns == first[raw.topic]:
+                    message = self.decode(raw.topic, raw.data)
+                    compressed = channels[raw.topic].msgtype == COMPRESSED
+                    found[raw.topic] = str(message.format if compressed else message.encoding)
+                if found[topic] is not None:
+                    break
+        return found
 
     def _tolerance(self) -> int:
         depth = self.roles.get("depth")
@@ -355,6 +382,14 @@ class Recording:
         return self._first_camera
 
     def _camera_model(self, data: bytes, shape: tuple[int, ...]) -> CameraModel:
+        """The model of one CameraInfo payload; the last one is kept, keyed by its bytes past
+        the header stamp (bytes 4-12 in CDR, 0-12 with the sequence number in ROS 1)."""
+        key = (bytes(data[:4]) if self.encoding is Encoding.CDR else b"", data[12:], shape)
+        if self._last_camera is None or self._last_camera[0] != key:
+            self._last_camera = (key, self._decode_camera_model(data, shape))
+        return self._last_camera[1]
+
+    def _decode_camera_model(self, data: bytes, shape: tuple[int, ...]) -> CameraModel:
         topic = self.roles["info"].topic
         msg = self.decode(topic, data)
         k = np.asarray(msg.K if hasattr(msg, "K") else msg.k, dtype=np.float64)

@@ -7,6 +7,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import cv2
 from joblib import Parallel, delayed
 
 from peoplepose.errors import describe_failure
@@ -50,11 +51,27 @@ def run_unit(unit: Unit, settings: RunSettings, part_dir: Path) -> UnitOutcome:
     return UnitOutcome(unit.key, part, None)
 
 
-def run_marked(work: Work, unit: Unit, settings: RunSettings, part_dir: Path) -> UnitOutcome:
-    """Mark ``unit`` as started (its progress file), then run ``work`` on it."""
+def threads_per_unit(n_jobs: int, units: int) -> int:
+    """OpenCV threads for each unit: ``n_jobs`` cores shared by the units that run at once.
+
+    ``--jobs N`` means N cores: N busy workers get one thread each, and when there are fewer
+    units than cores the spare cores go to the units' own OpenCV threads.
+    """
+    return max(1, n_jobs // max(1, min(n_jobs, units)))
+
+
+def run_marked(
+    work: Work, unit: Unit, settings: RunSettings, part_dir: Path, threads: int = 1
+) -> UnitOutcome:
+    """Mark ``unit`` as started (its progress file), then run ``work`` on ``threads`` threads."""
     part_dir.mkdir(parents=True, exist_ok=True)
     progress_path(part_dir, unit).write_text("0")
-    return work(unit, settings, part_dir)
+    before = cv2.getNumThreads()
+    cv2.setNumThreads(threads)
+    try:
+        return work(unit, settings, part_dir)
+    finally:
+        cv2.setNumThreads(before)
 
 
 def schedule(
@@ -81,9 +98,11 @@ def schedule(
         for unit in current:
             progress_path(part_root / unit.stem, unit).unlink(missing_ok=True)
         parallel = Parallel(n_jobs=n_jobs, return_as="generator_unordered")
+        threads = threads_per_unit(n_jobs, len(current))
         try:
             for outcome in parallel(
-                delayed(run_marked)(work, unit, settings, part_root / unit.stem) for unit in current
+                delayed(run_marked)(work, unit, settings, part_root / unit.stem, threads)
+                for unit in current
             ):
                 record(by_key.pop(outcome.key), outcome)
         except lost as err:

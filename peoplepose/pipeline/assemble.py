@@ -66,7 +66,10 @@ def concat_mcaps(files: Sequence[Path], out: Path) -> Path:
 
 
 def concat_tables(parts: Sequence[SlicePart], kind: str, out: Path) -> Path:
-    """One table of a recording from its slices' part tables, in slice order."""
+    """One table of a recording from its slices' part tables, in slice order (a single part
+    is renamed into place)."""
+    if len(parts) == 1 and kind in parts[0].tables:
+        return parts[0].tables[kind].replace(out)
     schema = TABLE_SCHEMAS[kind]
     tables = [
         pq.read_table(part.tables[kind], schema=schema) for part in parts if kind in part.tables

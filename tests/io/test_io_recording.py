@@ -193,3 +193,23 @@ def test_recording_is_read_in_place(uc3m_depth_mcap: Path, tmp_path: Path) -> No
     with open_recording(copy) as rec:
         list(rec.frames())
     assert copy.read_bytes() == before
+
+
+@pytest.mark.parametrize("kind", ["ros1", "ros2-mcap"])
+def test_camera_info_that_changes_mid_recording_is_followed(tmp_path: Path, kind: str) -> None:
+    from bagmaker import messages, write_bag
+
+    from peoplepose.io.msgs import Encoding
+
+    encoding = Encoding.ROS1 if kind == "ros1" else Encoding.CDR
+    items = messages(encoding, "rgb8")
+    infos = [msg for topic, _, _, msg in items if topic.endswith("camera_info")]
+    field = "K" if encoding is Encoding.ROS1 else "k"
+    for info in infos[2:]:
+        k = getattr(info, field).copy()
+        k[0] = k[4] = 80.0
+        setattr(info, field, k)
+    path = write_bag(tmp_path / "bag", kind, items=items)
+    with open_recording(path) as rec:
+        focals = [frame.camera.fx for frame in rec.frames()]
+    assert focals == [50.0, 50.0, 80.0, 80.0]
