@@ -1,0 +1,22 @@
+"""A unit function that notes how many OpenCV threads its worker was given."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+
+from peoplepose.jobs.plan import Unit
+from peoplepose.jobs.schedule import UnitOutcome, run_unit
+from peoplepose.pipeline.settings import RunSettings
+
+
+def threads_file(part_dir: Path, unit: Unit) -> Path:
+    """Where the unit's thread count goes: beside the run folder."""
+    return part_dir.parents[2] / f"{unit.stem}.{unit.tag}.threads"
+
+
+def notes_threads(unit: Unit, settings: RunSettings, part_dir: Path) -> UnitOutcome:
+    """Write cv2.getNumThreads() as the unit starts, then run it."""
+    threads_file(part_dir, unit).write_text(str(cv2.getNumThreads()))
+    return run_unit(unit, settings, part_dir)
