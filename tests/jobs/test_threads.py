@@ -6,6 +6,7 @@ from pathlib import Path
 
 import cv2
 import pytest
+from outputs import run_outputs
 from threads_work import notes_threads
 
 from peoplepose.jobs.runner import run
@@ -48,3 +49,17 @@ def test_a_lone_unit_gets_every_core_of_the_run(tmp_path: Path, recordings: list
     out.parent.mkdir()
     run(recordings[:1], out, SETTINGS, jobs=2, quiet=True, report=False, work=notes_threads)
     assert noted(out.parent) == {"lab": 2}
+
+
+def test_outputs_do_not_depend_on_the_threads_a_unit_gets(
+    tmp_path: Path, recordings: list[Path]
+) -> None:
+    settings = RunSettings(detectors=("hog", "face", "fusion"))
+    for jobs in (1, 2):
+        out = tmp_path / f"jobs{jobs}" / "out"
+        out.parent.mkdir()
+        run(recordings[:1], out, settings, jobs=jobs, quiet=True, report=False, work=notes_threads)
+        assert noted(out.parent) == {"lab": jobs}
+    assert run_outputs(tmp_path / "jobs1" / "out", ["lab"]) == run_outputs(
+        tmp_path / "jobs2" / "out", ["lab"]
+    )
