@@ -224,11 +224,27 @@ class FusionDetector:
     def _rgb(
         self, name: str, frame: Frame, proposals: list[Group], domain: FrameDomain, full: bool
     ) -> tuple[list[Hit], list[Box]]:
-        """Run an RGB detector around the proposals (or on the whole frame when ``full``)."""
+        """Run an RGB detector around the proposals; when ``full``, on the whole frame, then
+        around the proposals it missed (its coarse pass misses small, far people)."""
+        h, w = frame.shape
+        if not full:
+            return self._rois(name, frame, proposals, domain)
+        whole = self._hits(name, self.detectors[name].detect(frame), domain)
+        gate = self.params.group_gate_m
+        missed = [
+            g
+            for g in proposals
+            if all(np.linalg.norm(hit.position - g.position()) > gate for hit in whole)
+        ]
+        hits, boxes = self._rois(name, frame, missed, domain)
+        return whole + hits, [(0, 0, w, h), *boxes]
+
+    def _rois(
+        self, name: str, frame: Frame, proposals: list[Group], domain: FrameDomain
+    ) -> tuple[list[Hit], list[Box]]:
+        """Run an RGB detector on the image regions of the proposals."""
         p = self.params
         h, w = frame.shape
-        if full:
-            return self._hits(name, self.detectors[name].detect(frame), domain), [(0, 0, w, h)]
         hits: list[Hit] = []
         boxes: list[Box] = []
         for group in proposals:
@@ -249,7 +265,9 @@ class FusionDetector:
                 )
                 weight = 1.0
             else:
-                found = hog_in_box(frame, box, p.roi_hog_height_px, p.hog_scale)
+                found = hog_in_box(
+                    frame, box, p.roi_hog_height_px, p.hog_scale, p.roi_hog_min_score
+                )
                 weight = 1.0 if domain.whole_body(body, p) else 0.5
             boxes.append(box)
             if found is not None:
@@ -287,7 +305,7 @@ class FusionDetector:
         previous = set(range(len(self.tracker.tracks)))
         tracks = self.tracker.update(positions, sigmas, assigned)
         for group, confidence, track in zip(groups, confidences, tracks, strict=True):
-            track.score = max(confidence, p.track_decay_frac * track.score)
+            track.score = max(confidence, p.track_hold_frac * track.score)
             if confidence >= p.min_confidence or (
                 track.confirmed and track.score >= p.min_confidence
             ):

@@ -59,6 +59,9 @@ class FusionParams(Params):
         0.5, "proposals the depth alone gives this confidence skip hog and face", 0, 1.01
     )
     roi_hog_height_px: int = param(160, "proposal boxes are scaled to this height for hog", 128)
+    roi_hog_min_score: float = param(
+        1.25, "SVM score a HOG window on a proposal needs to confirm it", -10.0, 10.0
+    )
     roi_face_px: int = param(30, "head regions are scaled so a face there is this wide", 20, 200)
     head_frac: float = param(0.4, "top fraction of a proposal box searched for its face", 0.1, 1)
     face_size_slack: float = param(1.6, "faces from 1/slack to slack x the expected size", 1, 5)
@@ -71,6 +74,9 @@ class FusionParams(Params):
     confirm_hits: int = param(3, "hits that confirm a track", 1, 100)
     timeout_s: float = param(1.0, "a track unseen this long is dropped", 0.0, 60.0)
     track_decay_frac: float = param(0.8, "a coasting track's confidence factor per frame", 0, 1)
+    track_hold_frac: float = param(
+        0.95, "a track's confidence factor per frame while a weaker detection still sees it", 0, 1
+    )
     coast_depth_m: float = param(0.35, "depth at a coasting track must be this close to it", 0, 5)
     nominal_dt_s: float = param(1 / 30, "frame interval when the stamps do not advance", 0.001, 10)
 
