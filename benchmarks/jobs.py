@@ -1,7 +1,9 @@
 """Batch-run benchmark: parallel speed-up, the pipeline's own cost, and peak memory.
 
-Run ``python benchmarks/jobs.py [--cache DIR] [--long-frames 3000]``; the synthetic inputs
-are generated once into the cache folder. Prints one table; not a timed test.
+Run ``python benchmarks/jobs.py [--cache DIR] [--long-frames 3000] [--repeat 3]``; the
+synthetic inputs are generated once into the cache folder. Each timing is the median of
+``--repeat`` runs, the runs being compared taken in turn. ``--jobs 1`` is one core (OpenCV on
+one thread), so the speed-ups are those of adding cores. Prints one table; not a timed test.
 """
 
 from __future__ import annotations
@@ -9,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import shutil
+import statistics
 import subprocess
 import sys
 import time
@@ -108,6 +111,15 @@ def timed_run(paths: list[Path], out: Path, settings: RunSettings, jobs: int) ->
     return timed(go)
 
 
+def medians(runs: dict[str, Callable[[], float]], repeat: int) -> dict[str, float]:
+    """The median time of each run, the runs taken in turn ``repeat`` times."""
+    times: dict[str, list[float]] = {name: [] for name in runs}
+    for _ in range(repeat):
+        for name, action in runs.items():
+            times[name].append(action())
+    return {name: statistics.median(values) for name, values in times.items()}
+
+
 def raw_iteration(paths: list[Path]) -> float:
     """Wall time of iterating every raw message of ``paths`` with the mcap reader."""
 
@@ -138,6 +150,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--cache", type=Path, default=Path("/tmp/peoplepose-bench"))
     parser.add_argument("--long-frames", type=int, default=3000)
+    parser.add_argument("--repeat", type=int, default=3, help="runs per timing (median)")
     args = parser.parse_args()
     many, long, short = inputs(args.cache, args.long_frames)
     work = args.cache / "out"
@@ -145,8 +158,20 @@ def main() -> int:
     default = RunSettings()
     frames = MANY * MANY_FRAMES
 
-    one = timed_run(many, work, default, 1)
-    two = timed_run(many, work, default, 2)
+    tracked = RunSettings(detectors=("multimask", "ppm", "tabletop"))
+    register_none()
+    found = medians(
+        {
+            "one": lambda: timed_run(many, work, default, 1),
+            "two": lambda: timed_run(many, work, default, 2),
+            "long_one": lambda: timed_run([long], work, tracked, 1),
+            "long_two": lambda: timed_run([long], work, tracked, 2),
+            "nothing": lambda: timed_run(many, work, RunSettings(detectors=("none",)), 1),
+            "raw": lambda: raw_iteration(many),
+        },
+        args.repeat,
+    )
+    one, two, nothing, raw = found["one"], found["two"], found["nothing"], found["raw"]
     rows.append(
         (
             f"{MANY} recordings x {MANY_FRAMES} frames, default detectors, 1 worker",
@@ -155,29 +180,21 @@ def main() -> int:
         )
     )
     rows.append(("  same, 2 workers", f"{two:.1f} s", f"speed-up {one / two:.2f}x (target 1.8)"))
-
-    tracked = RunSettings(detectors=("multimask", "ppm", "tabletop"))
-    long_one = timed_run([long], work, tracked, 1)
-    long_two = timed_run([long], work, tracked, 2)
     rows.append(
         (
             f"1 recording x {args.long_frames} frames {LONG_SIZE['width']}x"
             f"{LONG_SIZE['height']}, multimask+ppm+tabletop, 500-frame slices, 1 worker",
-            f"{long_one:.1f} s",
-            f"{args.long_frames / long_one:.1f} fps",
+            f"{found['long_one']:.1f} s",
+            f"{args.long_frames / found['long_one']:.1f} fps",
         )
     )
     rows.append(
         (
             "  same, 2 workers",
-            f"{long_two:.1f} s",
-            f"speed-up {long_one / long_two:.2f}x (target 1.7)",
+            f"{found['long_two']:.1f} s",
+            f"speed-up {found['long_one'] / found['long_two']:.2f}x (target 1.7)",
         )
     )
-
-    register_none()
-    nothing = timed_run(many, work, RunSettings(detectors=("none",)), 1)
-    raw = raw_iteration(many)
     rows.append(
         (
             "pipeline own cost (do-nothing detector), 1 worker",
