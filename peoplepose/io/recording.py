@@ -192,8 +192,8 @@ class Recording:
                 decode = store.deserialize_cdr
             msgtype = channel.msgtype
             if msgtype == IMAGE and _standard_image(store, self.encoding):
-                self._decoders[topic] = lambda data: parse_image(data, self.encoding) or decode(
-                    data, msgtype
+                self._decoders[topic] = lambda data: (
+                    parse_image(data, self.encoding) or decode(data, msgtype)
                 )
             else:
                 self._decoders[topic] = lambda data: decode(data, msgtype)
