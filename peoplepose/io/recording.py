@@ -244,6 +244,10 @@ class Recording:
             return DEFAULT_TOLERANCE_NS
         return max(1, int(np.median(np.diff(times)) // 2))
 
+    def stored_channels(self) -> list[Channel]:
+        """Every stored topic with its wire format and schema, sorted by topic."""
+        return [self._source.channels[topic] for topic in sorted(self._source.channels)]
+
     def time_range(self) -> tuple[int, int]:
         """First and last log time of the recording, ns."""
         used = [s for s in self.streams if s.count]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,11 +13,13 @@ from mcap.exceptions import McapError
 from mcap.reader import make_reader
 
 from peoplepose.errors import RecordingError
+from peoplepose.io.mcapconcat import IncompatiblePartsError, concat_chunks
 from peoplepose.io.mcapout import PROFILE, AtomicMcapWriter
 from peoplepose.io.msgs import Encoding
 from peoplepose.metrics.tables import TABLE_SCHEMAS, write_table
 from peoplepose.pipeline.detect import PART_COMPRESSION, SlicePart
 
+log = logging.getLogger(__name__)
 TABLE_KINDS = ("detections", "frames", "truth")
 ENCODING_OF_PROFILE = {profile: encoding for encoding, profile in PROFILE.items()}
 
@@ -38,6 +41,16 @@ def _part_files(parts: Sequence[SlicePart]) -> list[Path]:
 
 
 def concat_mcaps(files: Sequence[Path], out: Path) -> Path:
+    """One MCAP from parts that cover consecutive time ranges: their chunks copied as stored,
+    or, for parts whose channel ids disagree, their messages copied one by one."""
+    try:
+        return concat_chunks(files, out)
+    except IncompatiblePartsError as err:
+        log.warning("%s; copying the parts message by message", err)
+    return concat_messages(files, out)
+
+
+def concat_messages(files: Sequence[Path], out: Path) -> Path:
     """One MCAP from parts, their messages copied in file order (each part is in log-time
     order and the parts cover consecutive time ranges)."""
     with files[0].open("rb") as handle:

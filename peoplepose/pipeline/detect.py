@@ -157,6 +157,7 @@ def detect_slice(
         tables = TableWriter(part_dir, f"{stem}.{tag}")
         with AtomicMcapWriter(part.mcap, encoding, PART_COMPRESSION) as writer, tables:
             ordered = OrderedWriter(writer)
+            ordered.declare_inputs(recording.stored_channels())
             channels = {
                 d.name: (
                     writer.typed_channel(people_topic(d.name), PEOPLE_POSE_LIST),

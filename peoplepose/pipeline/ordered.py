@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import heapq
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from peoplepose.io.mcapout import AtomicMcapWriter
 from peoplepose.io.raw import RawMessage
+from peoplepose.io.sources import Channel
 
 INPUT, PEOPLE = 0, 1
 
@@ -36,12 +38,33 @@ class OrderedWriter:
         self._heap: list[_Item] = []
         self._seq = 0
 
+    def declare_inputs(self, channels: Iterable[Channel]) -> None:
+        """Register the input channels before any message, so that every slice of a recording
+        gives them the same ids (its parts can then be put together chunk by chunk)."""
+        for channel in channels:
+            self._input_channel(
+                channel.topic,
+                channel.message_encoding,
+                channel.schema_name,
+                channel.schema_encoding,
+                channel.schema_data,
+            )
+
+    def _input_channel(
+        self, topic: str, encoding: str, schema_name: str, schema_encoding: str, schema: bytes
+    ) -> int:
+        schema_id = self.writer.schema(schema_name, schema_encoding, schema)
+        return self.writer.channel(topic, encoding, schema_id)
+
     def add_input(self, message: RawMessage) -> None:
         """Queue one input message, unchanged."""
-        schema = self.writer.schema(
-            message.schema_name, message.schema_encoding, message.schema_data
+        channel = self._input_channel(
+            message.topic,
+            message.message_encoding,
+            message.schema_name,
+            message.schema_encoding,
+            message.schema_data,
         )
-        channel = self.writer.channel(message.topic, message.message_encoding, schema)
         self._push(message.log_time_ns, INPUT, channel, message.publish_time_ns, message.data)
 
     def add(self, channel: int, log_time_ns: int, data: bytes) -> None:
