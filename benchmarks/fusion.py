@@ -22,6 +22,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import argparse  # noqa: E402
 import cProfile  # noqa: E402
 import pstats  # noqa: E402
+import statistics  # noqa: E402
 import time  # noqa: E402
 from collections.abc import Iterable  # noqa: E402
 from dataclasses import replace  # noqa: E402
@@ -127,7 +128,7 @@ def stream(frames: list[Frame], length: int) -> list[Frame]:
 
 
 def speed(runs: int, length: int) -> None:
-    """Print ms/frame (wall, best of ``runs``, and CPU) and fps per real set: fusion on stills
+    """Print ms/frame (wall and CPU, medians of ``runs``) and fps per real set: fusion on stills
     (reset before every frame, so hog and face also scan the whole frame every frame), fusion
     on streams of ``length`` frames (whole-frame scans every ``full_frame_every_n``-th frame;
     the issue's target), and the four base detectors one after another."""
@@ -139,7 +140,9 @@ def speed(runs: int, length: int) -> None:
             ("+".join(BASE), BASE, frames, True),
         )
         for label, names, data, stills in cases:
-            wall, cpu = min(_run(names, data, stills) for _ in range(runs))
+            times = [_run(names, data, stills) for _ in range(runs)]
+            wall = statistics.median(t[0] for t in times)
+            cpu = statistics.median(t[1] for t in times)
             print(
                 f"{folder:6} {label:24} {wall:6.1f} ms/frame {1000 / wall:5.1f} fps"
                 f"  (CPU {cpu:5.1f} ms, {1000 / cpu:5.1f} fps)"
@@ -198,7 +201,7 @@ def profile(top: int) -> None:
 def main() -> int:
     """Speed by default; ``--accuracy`` and ``--profile`` add their tables."""
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--runs", type=int, default=3, help="speed runs, best kept (0: none)")
+    parser.add_argument("--runs", type=int, default=3, help="speed runs, medians kept (0: none)")
     parser.add_argument("--accuracy", action="store_true", help="print the F1 tables")
     parser.add_argument("--profile", type=int, default=0, help="print this many cProfile rows")
     parser.add_argument("--stream", type=int, default=30, help="frames per real still stream")

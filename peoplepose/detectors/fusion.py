@@ -108,7 +108,12 @@ class FusionDetector:
             scaled = base.params.min_bin_points * (step / base.params.step_px) ** 2
             return load_source(name, replace(base.params, step_px=step, min_bin_points=scaled))
         if name == "hog":
-            full = replace(base.params, resize=p.full_hog_resize, scale=p.full_hog_scale)
+            full = replace(
+                base.params,
+                resize=p.full_hog_resize,
+                scale=p.full_hog_scale,
+                exact_pyramid=p.full_hog_exact,
+            )
             return load_source(name, full)
         if name == "face":
             return load_source(name, replace(base.params, image_width_px=p.full_face_width_px))

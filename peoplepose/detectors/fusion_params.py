@@ -69,6 +69,9 @@ class FusionParams(Params):
     depth_step_px: int = param(2, "tabletop and ppm run on every n-th depth pixel", 1, 8)
     full_hog_resize: float = param(0.5, "image resize of the whole-frame hog pass", 0.1, 2.0)
     full_hog_scale: float = param(1.1, "HOG pyramid step of the whole-frame hog pass", 1.01, 2)
+    full_hog_exact: bool = param(
+        False, "whole-frame hog pyramid with the bit-exact bilinear (False: the SIMD one)"
+    )
     full_face_width_px: int = param(320, "image width of the whole-frame face pass", 32, 4096)
     track_gate_m: float = param(0.6, "a person moves less than this between frames", 0.0, 5.0)
     confirm_hits: int = param(3, "hits that confirm a track", 1, 100)

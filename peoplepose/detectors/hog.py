@@ -36,6 +36,9 @@ class HogParams(Params):
     min_person_m: float = param(1.0, "standing_rows: shortest person searched", 0.3, 3.0)
     max_person_m: float = param(2.1, "standing_rows: tallest person searched", 0.3, 3.0)
     row_slack_frac: float = param(0.2, "standing_rows: slack of the rows (window heights)", 0, 2)
+    exact_pyramid: bool = param(
+        True, "scale the pyramid with OpenCV's bit-exact bilinear (False: the faster SIMD one)"
+    )
     cluster_m: float = param(0.10, "Euclidean clustering distance of the box's points", 0.01, 1.0)
     human_size: bool = param(True, "require the biggest cluster to have human dimensions")
     min_width_m: float = param(0.2, "human-size check: narrowest cluster", 0.0, 5.0)
@@ -76,8 +79,9 @@ class HogDetector:
         h, w = frame.shape
         size = (max(64, round(w * p.resize)), max(128, round(h * p.resize)))
         small = cv2.resize(frame.rgb, size, interpolation=cv2.INTER_AREA)
+        bands = self._bands(frame, size)
         boxes, weights = scan(
-            self._hog, small, p.scale, p.win_stride_px, p.hit_threshold, self._bands(frame, size)
+            self._hog, small, p.scale, p.win_stride_px, p.hit_threshold, bands, p.exact_pyramid
         )
         sx, sy = w / size[0], h / size[1]
         for (bx, by, bw, bh), weight in zip(boxes, np.ravel(weights), strict=True):

@@ -141,9 +141,14 @@ def scan(
     stride: int,
     hit_threshold: float,
     bands: list[Band | None] | None,
+    exact: bool = True,
 ) -> tuple[I64, F64]:
     """HOG windows over the pyramid of ``image``, each level restricted to its band (None in
-    ``bands``: level skipped; ``bands`` None: every level whole), grouped as OpenCV does."""
+    ``bands``: level skipped; ``bands`` None: every level whole), grouped as OpenCV does.
+
+    ``exact`` scales the levels with OpenCV's bit-exact bilinear, as detectMultiScale does;
+    otherwise with the SIMD bilinear (about 4x faster; pixels differ by a grey level or so).
+    """
     height, width = image.shape[:2]
     scales = level_scales((width, height), scale)
     rects: list[I64] = []
@@ -156,7 +161,9 @@ def scan(
         level = (
             image
             if size == (width, height)
-            else cv2.resize(image, size, interpolation=cv2.INTER_LINEAR_EXACT)
+            else cv2.resize(
+                image, size, interpolation=cv2.INTER_LINEAR_EXACT if exact else cv2.INTER_LINEAR
+            )
         )
         row0, row1 = 0, size[1]
         if band is not None:  # window tops in [lo, hi] (level rows), on the stride grid
