@@ -40,3 +40,12 @@ def test_fusion_reports_the_far_walker_that_only_ppm_and_hog_see() -> None:
         totals.add(score_frame(truth.positions, fusion.detect(frame).positions(), 0.5))
     assert totals.fp == 0
     assert totals.tp >= 5  # frames 7-11 (was 0 of 12: tabletop's silence and no HOG check)
+
+
+def test_a_still_checks_the_proposals_the_whole_frame_hog_pass_missed() -> None:
+    frame = synth_frame("lab", 12, 8)  # first frame after reset: whole-frame passes run
+    truth = frame_truth(frame)
+    assert truth is not None
+    out = FusionDetector().detect(frame)
+    assert score_frame(truth.positions, out.positions(), 0.5).tp == 1
+    assert set(out.poses[0].attributes["sources"].split(",")) == {"ppm", "hog"}
