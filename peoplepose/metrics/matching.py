@@ -44,6 +44,13 @@ def match(truth: npt.ArrayLike, detections: npt.ArrayLike, gate_m: float = 0.5) 
         msg = f"gate_m must be >= 0 (or inf), but got {gate_m}"
         raise ValueError(msg)
     t, d = _points(truth, "truth"), _points(detections, "detections")
+    if not len(t) or not len(d):
+        return Match(
+            pairs=np.zeros((0, 2), np.int64),
+            distances=np.zeros(0, np.float64),
+            unmatched_truth=np.arange(len(t), dtype=np.int64),
+            unmatched_det=np.arange(len(d), dtype=np.int64),
+        )
     distance = np.linalg.norm(t[:, None, :] - d[None, :, :], axis=2)
     finite = np.isfinite(distance)
     inside = finite & (distance <= gate_m)

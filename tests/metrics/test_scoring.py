@@ -50,6 +50,15 @@ def test_no_people_and_no_detections_is_one_tn() -> None:
     assert (score.tp, score.fp, score.fn, score.tn) == (0, 0, 0, 1)
 
 
+def test_people_without_detections_are_fn() -> None:
+    truth = np.array([[0.0, 0.0, 2.0], [1.0, 0.0, 3.0]])
+    result = match(truth, np.zeros((0, 3)))
+    assert result.pairs.shape == (0, 2) and result.unmatched_truth.tolist() == [0, 1]
+    assert result.unmatched_det.tolist() == [] and result.distances.size == 0
+    score = score_frame(truth, np.zeros((0, 3)))
+    assert (score.tp, score.fp, score.fn, score.tn) == (0, 0, 2, 0)
+
+
 def test_detection_without_people_is_fp_not_tn() -> None:
     score = score_frame(np.zeros((0, 3)), NEAR)
     assert (score.tp, score.fp, score.fn, score.tn) == (0, 1, 0, 0)
