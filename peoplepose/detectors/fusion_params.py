@@ -68,7 +68,7 @@ class FusionParams(Params):
     hog_scale: float = param(1.05, "HOG pyramid step on a proposal crop", 1.01, 2.0)
     depth_step_px: int = param(2, "tabletop and ppm run on every n-th depth pixel", 1, 8)
     full_hog_resize: float = param(0.5, "image resize of the whole-frame hog pass", 0.1, 2.0)
-    full_hog_scale: float = param(1.1, "HOG pyramid step of the whole-frame hog pass", 1.01, 2)
+    full_hog_scale: float = param(1.15, "HOG pyramid step of the whole-frame hog pass", 1.01, 2)
     full_hog_exact: bool = param(
         False, "whole-frame hog pyramid with the bit-exact bilinear (False: the SIMD one)"
     )
