@@ -9,13 +9,19 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO, Self
 
-from mcap.writer import CompressionType, Writer
+from mcap.writer import CompressionType
 
 from peoplepose.errors import OutputError
+from peoplepose.io.mcapwriter import McapWriter, StoredChunk
 from peoplepose.io.msgs import Encoding, schema_name, schema_text
 
 PROFILE = {Encoding.CDR: "ros2", Encoding.ROS1: "ros1"}
 SCHEMA_ENCODING = {Encoding.CDR: "ros2msg", Encoding.ROS1: "ros1msg"}
+COMPRESSION_NAME = {
+    CompressionType.LZ4: "lz4",
+    CompressionType.ZSTD: "zstd",
+    CompressionType.NONE: "",
+}
 
 
 def atomic_replace(tmp: Path, final: Path) -> None:
@@ -97,17 +103,17 @@ class AtomicMcapWriter(AtomicOutput):
             self._handle: IO[bytes] = self._tmp.open("wb")
         except OSError as err:
             raise OutputError(f"{self.path}: cannot write: {err.strerror or err}") from err
-        self._writer = Writer(self._handle, compression=compression)
+        self._writer = McapWriter(self._handle, COMPRESSION_NAME[compression])
         self._writer.start(profile=PROFILE[encoding], library="peoplepose")
         self._schemas: dict[tuple[str, str, bytes], int] = {}
         self._channels: dict[tuple[str, str, int], int] = {}
         self._closed = False
 
-    def schema(self, name: str, encoding: str, data: bytes) -> int:
-        """The id of a schema record, registering it on first use."""
+    def schema(self, name: str, encoding: str, data: bytes, schema_id: int | None = None) -> int:
+        """The id of a schema record, registering it on first use (as ``schema_id`` if given)."""
         key = (name, encoding, data)
         if key not in self._schemas:
-            self._schemas[key] = self._writer.register_schema(name, encoding, data)
+            self._schemas[key] = self._writer.add_schema(name, encoding, data, schema_id)
         return self._schemas[key]
 
     def channel(
@@ -116,12 +122,13 @@ class AtomicMcapWriter(AtomicOutput):
         message_encoding: str,
         schema_id: int,
         metadata: dict[str, str] | None = None,
+        channel_id: int | None = None,
     ) -> int:
-        """The id of a channel, registering it on first use."""
+        """The id of a channel, registering it on first use (as ``channel_id`` if given)."""
         key = (topic, message_encoding, schema_id)
         if key not in self._channels:
-            self._channels[key] = self._writer.register_channel(
-                topic, message_encoding, schema_id, metadata or {}
+            self._channels[key] = self._writer.add_channel(
+                topic, message_encoding, schema_id, metadata or {}, channel_id
             )
         return self._channels[key]
 
@@ -155,12 +162,20 @@ class AtomicMcapWriter(AtomicOutput):
             self.abort()
             raise OutputError(f"{self.path}: write failed: {err.strerror or err}") from err
 
+    def copy_chunk(self, stored: StoredChunk) -> None:
+        """Append a chunk of the input as it is stored; its channel ids must be this file's."""
+        try:
+            self._writer.copy_chunk(stored)
+        except OSError as err:
+            self.abort()
+            raise OutputError(f"{self.path}: write failed: {err.strerror or err}") from err
+
     def close(self) -> None:
         """Finish the file and rename it into place."""
         if self._closed:
             return
         try:
-            self._writer.finish()  # type: ignore[no-untyped-call]
+            self._writer.finish()
             self._handle.close()
             atomic_replace(self._tmp, self.path)
         except OSError as err:

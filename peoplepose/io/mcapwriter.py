@@ -1,0 +1,277 @@
+"""A chunked MCAP writer that can also copy chunks from another MCAP file as they are stored.
+
+``mcap.writer.Writer`` compresses every message again. This writer builds its own chunks
+the same way (lz4 or zstd, CRCs, message indexes) and, with ``copy_chunk``, appends a stored
+chunk record and its message indexes byte for byte, so an input's messages are copied without
+being decompressed and compressed again. Schemas and channels are written in the data section
+(outside chunks) and may be given the ids they have in the file being copied.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import struct
+import zlib
+from collections import defaultdict
+from collections.abc import Sequence
+from typing import IO
+
+import lz4.frame
+import zstandard
+from mcap._chunk_builder import ChunkBuilder
+from mcap.data_stream import RecordBuilder
+from mcap.opcode import Opcode
+from mcap.records import (
+    Channel,
+    Chunk,
+    ChunkIndex,
+    DataEnd,
+    Footer,
+    Header,
+    McapRecord,
+    Message,
+    Schema,
+    Statistics,
+    SummaryOffset,
+)
+
+MAGIC = b"\x89MCAP0\r\n"
+CHUNK_BYTES = 1 << 20
+COMPRESSORS = {"lz4": lz4.frame.compress, "zstd": zstandard.compress, "": bytes}
+
+
+@dataclasses.dataclass(frozen=True)
+class StoredChunk:
+    """A chunk record of an MCAP file, its message index records and what it holds."""
+
+    record: bytes
+    message_indexes: bytes
+    index: ChunkIndex
+    counts: dict[int, int] = dataclasses.field(default_factory=dict)
+
+
+def read_stored_chunk(handle: IO[bytes], index: ChunkIndex) -> StoredChunk:
+    """The chunk record ``index`` points at in ``handle``, with its message index records;
+    the messages per channel are counted from those indexes."""
+    handle.seek(index.chunk_start_offset)
+    record = handle.read(index.chunk_length)
+    indexes = b""
+    if index.message_index_offsets:
+        handle.seek(min(index.message_index_offsets.values()))
+        indexes = handle.read(index.message_index_length)
+    if len(record) != index.chunk_length or len(indexes) != index.message_index_length:
+        raise EOFError(f"chunk at {index.chunk_start_offset} runs past the end of the file")
+    counts: dict[int, int] = {}
+    position = 0
+    while position + 15 <= len(indexes):
+        (length,) = struct.unpack_from("<Q", indexes, position + 1)
+        channel_id, size = struct.unpack_from("<HI", indexes, position + 9)
+        counts[channel_id] = counts.get(channel_id, 0) + size // 16
+        position += 9 + length
+    return StoredChunk(record, indexes, index, counts)
+
+
+def _emit(builder: RecordBuilder, out: IO[bytes]) -> None:
+    out.write(builder.end())  # type: ignore[no-untyped-call]
+
+
+def _group(
+    builder: RecordBuilder, start: int, opcode: Opcode, records: Sequence[McapRecord]
+) -> SummaryOffset:
+    begin = builder.count
+    for record in records:
+        record.write(builder)
+    length = builder.count - begin
+    return SummaryOffset(group_opcode=opcode, group_start=start + begin, group_length=length)
+
+
+class McapWriter:
+    """Writes one MCAP stream: ``start``, schemas, channels, messages and chunks, ``finish``."""
+
+    def __init__(self, out: IO[bytes], compression: str = "lz4") -> None:
+        if compression not in COMPRESSORS:
+            raise ValueError(f"compression must be one of {sorted(COMPRESSORS)}")
+        self._out = out
+        self._compress = COMPRESSORS[compression]
+        self._compression = compression
+        self._builder = RecordBuilder()
+        self._chunk = ChunkBuilder()
+        self.schemas: dict[int, Schema] = {}
+        self.channels: dict[int, Channel] = {}
+        self._chunks: list[ChunkIndex] = []
+        self._counts: defaultdict[int, int] = defaultdict(int)
+        self._messages = 0
+        self._start_time: int | None = None
+        self._end_time = 0
+
+    def start(self, profile: str, library: str) -> None:
+        """Write the magic and the header."""
+        self._out.write(MAGIC)
+        Header(profile=profile, library=library).write(self._builder)
+        _emit(self._builder, self._out)
+
+    def add_schema(
+        self, name: str, encoding: str, data: bytes, schema_id: int | None = None
+    ) -> int:
+        """Write a schema record; its id is ``schema_id`` or the next free one."""
+        schema_id = schema_id if schema_id is not None else max(self.schemas, default=0) + 1
+        schema = Schema(id=schema_id, name=name, encoding=encoding, data=data)
+        self.schemas[schema_id] = schema
+        schema.write(self._builder)
+        _emit(self._builder, self._out)
+        return schema_id
+
+    def add_channel(
+        self,
+        topic: str,
+        message_encoding: str,
+        schema_id: int,
+        metadata: dict[str, str],
+        channel_id: int | None = None,
+    ) -> int:
+        """Write a channel record; its id is ``channel_id`` or the next free one."""
+        channel_id = channel_id if channel_id is not None else max(self.channels, default=0) + 1
+        channel = Channel(
+            id=channel_id,
+            topic=topic,
+            message_encoding=message_encoding,
+            schema_id=schema_id,
+            metadata=metadata,
+        )
+        self.channels[channel_id] = channel
+        channel.write(self._builder)
+        _emit(self._builder, self._out)
+        return channel_id
+
+    def _span(self, start: int, end: int) -> None:
+        self._start_time = start if self._start_time is None else min(self._start_time, start)
+        self._end_time = max(self._end_time, end)
+
+    def add_message(
+        self, channel_id: int, log_time: int, data: bytes, publish_time: int, sequence: int
+    ) -> None:
+        """Add one message to the chunk being built; a full chunk is written out."""
+        message = Message(
+            channel_id=channel_id,
+            log_time=log_time,
+            data=data,
+            publish_time=publish_time,
+            sequence=sequence,
+        )
+        self._chunk.add_message(message)
+        self._counts[channel_id] += 1
+        self._messages += 1
+        self._span(log_time, log_time)
+        if self._chunk.count > CHUNK_BYTES:
+            self.flush_chunk()
+
+    def flush_chunk(self) -> None:
+        """Write the chunk being built (if it holds a message) and its message indexes."""
+        chunk = self._chunk
+        if chunk.num_messages == 0:
+            return
+        data: bytes = chunk.end()  # type: ignore[no-untyped-call]
+        record = Chunk(
+            compression=self._compression,
+            data=self._compress(data),
+            message_start_time=chunk.message_start_time,
+            message_end_time=chunk.message_end_time,
+            uncompressed_crc=zlib.crc32(data),
+            uncompressed_size=len(data),
+        )
+        record.write(self._builder)
+        chunk_bytes: bytes = self._builder.end()  # type: ignore[no-untyped-call]
+        for index in chunk.message_indices.values():
+            index.write(self._builder)
+        indexes: bytes = self._builder.end()  # type: ignore[no-untyped-call]
+        offsets = {}
+        position = 0
+        for channel_id, index in chunk.message_indices.items():
+            offsets[channel_id] = position
+            position += 1 + 8 + 2 + 4 + 16 * len(index.records)
+        summary = ChunkIndex(
+            message_start_time=record.message_start_time,
+            message_end_time=record.message_end_time,
+            chunk_start_offset=0,
+            chunk_length=len(chunk_bytes),
+            message_index_offsets=offsets,
+            message_index_length=len(indexes),
+            compression=record.compression,
+            compressed_size=len(record.data),
+            uncompressed_size=record.uncompressed_size,
+        )
+        chunk.reset()  # type: ignore[no-untyped-call]
+        self._append(chunk_bytes, indexes, summary)
+
+    def _append(self, record: bytes, indexes: bytes, index: ChunkIndex) -> None:
+        """Write a chunk record and its message indexes; ``index`` offsets are relative."""
+        start = self._out.tell()
+        self._out.write(record)
+        self._out.write(indexes)
+        self._chunks.append(
+            ChunkIndex(
+                message_start_time=index.message_start_time,
+                message_end_time=index.message_end_time,
+                chunk_start_offset=start,
+                chunk_length=len(record),
+                message_index_offsets={
+                    cid: start + len(record) + offset
+                    for cid, offset in index.message_index_offsets.items()
+                },
+                message_index_length=len(indexes),
+                compression=index.compression,
+                compressed_size=index.compressed_size,
+                uncompressed_size=index.uncompressed_size,
+            )
+        )
+
+    def copy_chunk(self, stored: StoredChunk) -> None:
+        """Write the chunk being built, then ``stored`` byte for byte."""
+        self.flush_chunk()
+        index = stored.index
+        first = min(index.message_index_offsets.values(), default=0)
+        relative = {cid: off - first for cid, off in index.message_index_offsets.items()}
+        moved = dataclasses.replace(index, message_index_offsets=relative)
+        self._append(stored.record, stored.message_indexes, moved)
+        for channel_id, count in stored.counts.items():
+            self._counts[channel_id] += count
+            self._messages += count
+        if stored.counts:
+            self._span(index.message_start_time, index.message_end_time)
+
+    def finish(self) -> None:
+        """Write the last chunk, the summary section, the footer and the closing magic."""
+        self.flush_chunk()
+        DataEnd(0).write(self._builder)
+        _emit(self._builder, self._out)
+        statistics = Statistics(
+            message_count=self._messages,
+            schema_count=len(self.schemas),
+            channel_count=len(self.channels),
+            attachment_count=0,
+            metadata_count=0,
+            chunk_count=len(self._chunks),
+            message_start_time=self._start_time or 0,
+            message_end_time=self._end_time,
+            channel_message_counts=dict(self._counts),
+        )
+        start = self._out.tell()
+        builder = self._builder
+        groups = [
+            _group(builder, start, Opcode.SCHEMA, list(self.schemas.values())),
+            _group(builder, start, Opcode.CHANNEL, list(self.channels.values())),
+            _group(builder, start, Opcode.STATISTICS, [statistics]),
+            _group(builder, start, Opcode.CHUNK_INDEX, self._chunks),
+        ]
+        offsets_start = start + builder.count
+        for group in groups:
+            group.write(builder)
+        summary: bytes = builder.end()  # type: ignore[no-untyped-call]
+        crc = zlib.crc32(summary)
+        crc = zlib.crc32(struct.pack("<BQQQ", Opcode.FOOTER, 20, start, offsets_start), crc)
+        self._out.write(summary)
+        Footer(summary_start=start, summary_offset_start=offsets_start, summary_crc=crc).write(
+            builder
+        )
+        _emit(builder, self._out)
+        self._out.write(MAGIC)
