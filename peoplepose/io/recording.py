@@ -28,9 +28,10 @@ from peoplepose.frame import CameraModel, Frame
 from peoplepose.io.discovery import CAMERA_INFO, COMPRESSED, IMAGE, choose_roles
 from peoplepose.io.fastimage import parse_image
 from peoplepose.io.images import decode_image
+from peoplepose.io.mcapwriter import StoredChunk
 from peoplepose.io.msgs import Encoding, pose_list_from_msg, typestore
 from peoplepose.io.raw import RawMessage, StreamInfo
-from peoplepose.io.sources import Channel, Source, open_source
+from peoplepose.io.sources import Channel, McapSource, Source, open_source
 from peoplepose.people import PeoplePoseList
 
 __all__ = ["RawMessage", "Recording", "StreamInfo", "open_recording"]
@@ -259,22 +260,51 @@ class Recording:
         """Every message with log time in [start_ns, end_ns), in log-time order, as stored."""
         return self._source.read(None, start_ns, end_ns)
 
+    @property
+    def copies_chunks(self) -> bool:
+        """Whether ``frames`` can hand whole stored chunks to a ``chunk_tap``."""
+        source = self._source
+        return isinstance(source, McapSource) and source.copyable_chunks is not None
+
     def frames(
         self,
         start_ns: int | None = None,
         end_ns: int | None = None,
         tap: Callable[[RawMessage], None] | None = None,
+        chunk_tap: Callable[[StoredChunk], None] | None = None,
     ) -> Iterator[Frame]:
         """Synchronised Frames whose depth message log time is in [start_ns, end_ns).
 
         ``tap``, when given, receives every stored message of that range, of every topic, in
         log-time order as it is read: one pass both copies a recording and yields its frames.
+        With ``chunk_tap`` too (and ``copies_chunks``), a stored chunk lying wholly in the range
+        goes to ``chunk_tap`` before its messages are read, and they skip ``tap``.
         """
         depth = self.roles.get("depth")
         if depth is None:
             topics = ", ".join(s.topic for s in self.streams) or "none"
             raise StreamError(self.path, f"no depth stream (topics: {topics})")
-        return self._frames(depth.topic, start_ns, end_ns, tap)
+        return self._frames(depth.topic, start_ns, end_ns, tap, chunk_tap)
+
+    def _stored(
+        self,
+        topics: list[str] | None,
+        window: tuple[int | None, int | None],
+        copy: tuple[int | None, int | None],
+        chunk_tap: Callable[[StoredChunk], None] | None,
+    ) -> Iterator[tuple[RawMessage, bool]]:
+        """Stored messages in ``window`` in log-time order, each with whether its chunk went to
+        ``chunk_tap`` (chunks lying wholly in ``copy``)."""
+        source = self._source
+        if chunk_tap is None or not isinstance(source, McapSource) or not self.copies_chunks:
+            for raw in source.read(topics, *window):
+                yield raw, False
+            return
+        for stored, messages in source.read_chunks(*window, *copy):
+            if stored is not None:
+                chunk_tap(stored)
+            for raw in messages:
+                yield raw, stored is not None
 
     def _frames(
         self,
@@ -282,6 +312,7 @@ class Recording:
         start: int | None,
         end: int | None,
         tap: Callable[[RawMessage], None] | None,
+        chunk_tap: Callable[[StoredChunk], None] | None,
     ) -> Iterator[Frame]:
         margin = self.tolerance_ns + SYNC_MARGIN_NS
         role_of = {s.topic: role for role, s in self.roles.items()}
@@ -293,12 +324,15 @@ class Recording:
         read_end = None if end is None else end + margin
         pending: deque[_Pending] = deque()
         recent: dict[str, deque[_Candidate]] = {r: deque() for r in _SECONDARY}
-        for raw in self._source.read(None if tap else list(role_of), read_start, read_end):
+        stored = self._stored(
+            None if tap else list(role_of), (read_start, read_end), (start, end), chunk_tap
+        )
+        for raw, copied in stored:
             now = raw.log_time_ns
             while pending and pending[0].candidate.log_time + margin < now:
                 yield self._finish(pending.popleft())
             in_range = (start is None or now >= start) and (end is None or now < end)
-            if tap is not None and in_range:
+            if tap is not None and in_range and not copied:
                 tap(raw)
             role = role_of.get(raw.topic)
             if role is None:

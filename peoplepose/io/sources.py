@@ -7,6 +7,8 @@ file's own bytes (MCAP magic, ``#ROSBAG V2.0``, a folder with ``metadata.yaml``)
 from __future__ import annotations
 
 import heapq
+import io
+import itertools
 import struct
 from collections.abc import Callable, Collection, Iterator, Mapping
 from dataclasses import dataclass
@@ -15,13 +17,17 @@ from typing import IO, Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
+from mcap.data_stream import ReadDataStream
 from mcap.reader import SeekingReader
+from mcap.records import Chunk, ChunkIndex, Message
+from mcap.stream_reader import breakup_chunk
 from rosbags.rosbag1 import Reader as Rosbag1Reader
 from rosbags.rosbag2 import Reader as Rosbag2Reader
 from rosbags.typesys.msg import denormalize_msgtype, normalize_msgtype
 
 from peoplepose.errors import PeopleposeError, RecordingError
 from peoplepose.io.mcapcheck import BoundedFile, check_records
+from peoplepose.io.mcapwriter import StoredChunk, read_stored_chunk
 from peoplepose.io.msgs import Encoding, typestore
 from peoplepose.io.raw import RawMessage
 
@@ -45,6 +51,8 @@ class Channel:
     schema_encoding: str
     schema_data: bytes
     times: npt.NDArray[np.int64]
+    channel_id: int | None = None
+    schema_id: int | None = None
 
     def message(self, log_time_ns: int, publish_time_ns: int, data: bytes) -> RawMessage:
         """One stored message of this channel."""
@@ -123,7 +131,8 @@ class McapSource:
         self._size = size
         chunk_offsets = check_records(self._file, self.path, size)
         self._file.seek(0)
-        self._reader = SeekingReader(BoundedFile(self._file, size))  # type: ignore[arg-type]
+        self._bounded = BoundedFile(self._file, size)
+        self._reader = SeekingReader(self._bounded)  # type: ignore[arg-type]
         summary = self._reader.get_summary()
         if summary is None:
             raise RecordingError(self.path, "MCAP has no summary section (re-index it)")
@@ -149,7 +158,10 @@ class McapSource:
                 schema_encoding=schema.encoding if schema else "",
                 schema_data=bytes(schema.data) if schema else b"",
                 times=_times(times.get(cid, [])),
+                channel_id=cid,
+                schema_id=channel.schema_id,
             )
+        self.copyable_chunks = self._copyable_chunks()
 
     def _message_times(self) -> dict[int, list[int] | npt.NDArray[np.int64]]:
         """Log times per channel id from the message index records, no chunk decompressed."""
@@ -177,6 +189,70 @@ class McapSource:
                 parts.setdefault(cid, []).append(pairs[0::2].astype(np.int64))
                 pos += 9 + length
         return {cid: np.concatenate(arrays) for cid, arrays in parts.items()}
+
+    def _copyable_chunks(self) -> list[ChunkIndex] | None:
+        """The chunk indexes in file order when their chunks can be copied one by one in log-time
+        order: no two overlap in time and each topic has one channel. None otherwise."""
+        summary = self._summary
+        if len(self.channels) != len(summary.channels) or not summary.chunk_indexes:
+            return None
+        chunks = sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
+        for before, after in itertools.pairwise(chunks):
+            if before.message_end_time > after.message_start_time:
+                return None
+        return chunks
+
+    def read_chunks(
+        self, start_ns: int | None, end_ns: int | None, copy_start: int | None, copy_end: int | None
+    ) -> Iterator[tuple[StoredChunk | None, list[RawMessage]]]:
+        """Per chunk in file order, its messages in [start, end) in log-time order, with the
+        stored chunk itself when it lies wholly in [copy_start, copy_end) (else None).
+
+        Only for files whose ``copyable_chunks`` is not None.
+        """
+        assert self.copyable_chunks is not None
+        by_id = {c.channel_id: c for c in self.channels.values()}
+        try:
+            for index in self.copyable_chunks:
+                if (end_ns is not None and index.message_start_time >= end_ns) or (
+                    start_ns is not None and index.message_end_time < start_ns
+                ):
+                    continue
+                stored = read_stored_chunk(self._bounded, index)
+                messages = self._chunk_messages(stored, by_id, start_ns, end_ns)
+                inside = (copy_start is None or index.message_start_time >= copy_start) and (
+                    copy_end is None or index.message_end_time < copy_end
+                )
+                yield (stored if inside else None), messages
+        except RecordingError:
+            raise
+        except _FOREIGN_ERRORS as err:
+            raise _wrap(self.path, err) from err
+
+    def _chunk_messages(
+        self,
+        stored: StoredChunk,
+        by_id: Mapping[int | None, Channel],
+        start_ns: int | None,
+        end_ns: int | None,
+    ) -> list[RawMessage]:
+        chunk = Chunk.read(ReadDataStream(io.BytesIO(stored.record[9:])))
+        found: list[RawMessage] = []
+        for record in breakup_chunk(chunk):
+            if not isinstance(record, Message):
+                continue
+            channel = by_id.get(record.channel_id)
+            if channel is None:
+                msg = (
+                    f"a chunk holds a message of channel {record.channel_id}, which is not declared"
+                )
+                raise RecordingError(self.path, msg)
+            if (start_ns is None or record.log_time >= start_ns) and (
+                end_ns is None or record.log_time < end_ns
+            ):
+                found.append(channel.message(record.log_time, record.publish_time, record.data))
+        found.sort(key=lambda m: m.log_time_ns)
+        return found
 
     def read(
         self, topics: Collection[str] | None, start_ns: int | None, end_ns: int | None

@@ -157,7 +157,8 @@ def detect_slice(
         tables = TableWriter(part_dir, f"{stem}.{tag}")
         with AtomicMcapWriter(part.mcap, encoding, PART_COMPRESSION) as writer, tables:
             ordered = OrderedWriter(writer)
-            ordered.declare_inputs(recording.stored_channels())
+            copy = recording.copies_chunks
+            ordered.declare_inputs(recording.stored_channels(), keep_ids=copy)
             channels = {
                 d.name: (
                     writer.typed_channel(people_topic(d.name), PEOPLE_POSE_LIST),
@@ -165,7 +166,8 @@ def detect_slice(
                 )
                 for d in detectors
             }
-            for frame in recording.frames(start_ns, end_ns, tap=ordered.add_input):
+            chunk_tap = ordered.add_chunk if copy else None
+            for frame in recording.frames(start_ns, end_ns, ordered.add_input, chunk_tap):
                 log_time = _frame_log_time(frame)
                 truth = frame_truth(frame)
                 if truth is not None:

@@ -7,6 +7,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from peoplepose.io.mcapout import AtomicMcapWriter
+from peoplepose.io.mcapwriter import StoredChunk
 from peoplepose.io.raw import RawMessage
 from peoplepose.io.sources import Channel
 
@@ -37,18 +38,40 @@ class OrderedWriter:
         self.writer = writer
         self._heap: list[_Item] = []
         self._seq = 0
+        self._topics: dict[str, int] = {}
 
-    def declare_inputs(self, channels: Iterable[Channel]) -> None:
+    def declare_inputs(self, channels: Iterable[Channel], keep_ids: bool = False) -> None:
         """Register the input channels before any message, so that every slice of a recording
-        gives them the same ids (its parts can then be put together chunk by chunk)."""
+        gives them the same ids (its parts can then be put together chunk by chunk);
+        ``keep_ids`` gives them their ids in the input, for copying its chunks as stored."""
         for channel in channels:
-            self._input_channel(
-                channel.topic,
-                channel.message_encoding,
-                channel.schema_name,
-                channel.schema_encoding,
-                channel.schema_data,
+            if not keep_ids:
+                self._input_channel(
+                    channel.topic,
+                    channel.message_encoding,
+                    channel.schema_name,
+                    channel.schema_encoding,
+                    channel.schema_data,
+                )
+                continue
+            schema_id = channel.schema_id or 0
+            if schema_id:
+                self.writer.schema(
+                    channel.schema_name, channel.schema_encoding, channel.schema_data, schema_id
+                )
+            self._topics[channel.topic] = self.writer.channel(
+                channel.topic, channel.message_encoding, schema_id, channel_id=channel.channel_id
             )
+
+    def add_chunk(self, stored: StoredChunk) -> None:
+        """Write a stored input chunk as it is, after every queued message that must precede
+        it: inputs logged up to its first message and people logged before it."""
+        start = stored.index.message_start_time
+        heap = self._heap
+        while heap and (heap[0].log_time_ns, heap[0].kind) < (start, PEOPLE):
+            item = heapq.heappop(heap)
+            self.writer.write(item.channel, item.log_time_ns, item.data, item.publish_time_ns)
+        self.writer.copy_chunk(stored)
 
     def _input_channel(
         self, topic: str, encoding: str, schema_name: str, schema_encoding: str, schema: bytes
@@ -58,7 +81,7 @@ class OrderedWriter:
 
     def add_input(self, message: RawMessage) -> None:
         """Queue one input message, unchanged."""
-        channel = self._input_channel(
+        channel = self._topics.get(message.topic) or self._input_channel(
             message.topic,
             message.message_encoding,
             message.schema_name,
