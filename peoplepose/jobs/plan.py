@@ -22,13 +22,15 @@ SLICE_FRAMES = 500
 
 @dataclass(frozen=True)
 class Unit:
-    """One work unit: a recording, or the frames of it logged in [start_ns, end_ns)."""
+    """One work unit: a recording, or the frames of it logged in [start_ns, end_ns);
+    ``size_bytes`` is its share of the recording's bytes, an estimate of its cost."""
 
     path: Path
     stem: str
     start_ns: int | None
     end_ns: int | None
     frames: int
+    size_bytes: int = 0
 
     @property
     def key(self) -> str:
@@ -74,6 +76,12 @@ def file_fingerprint(path: Path) -> str:
     return digest.hexdigest()[:24]
 
 
+def recording_bytes(path: Path) -> int:
+    """The bytes of a recording's file (or of every file of a bag folder)."""
+    files = [p for p in path.rglob("*") if p.is_file()] if path.is_dir() else [path]
+    return sum(file.stat().st_size for file in files)
+
+
 def slice_bounds(first_ns: int, last_ns: int, count: int) -> list[tuple[int | None, int | None]]:
     """``count`` consecutive log-time ranges covering [first_ns, last_ns]."""
     if count <= 1:
@@ -112,9 +120,11 @@ def plan_recording(
     count = slice_count(frames, slice_frames)
     bounds = slice_bounds(first_ns, last_ns, count)
     share = frames / len(bounds)
+    size = recording_bytes(path)
+    counts = [round(share * (i + 1)) - round(share * i) for i in range(len(bounds))]
     units = tuple(
-        Unit(path, stem, start, end, round(share * (i + 1)) - round(share * i))
-        for i, (start, end) in enumerate(bounds)
+        Unit(path, stem, start, end, n, size * n // max(1, frames))
+        for (start, end), n in zip(bounds, counts, strict=True)
     )
     return RecordingPlan(path, stem, fingerprint, units)
 

@@ -85,13 +85,15 @@ def schedule(
 ) -> None:
     """Run every unit and ``record`` each outcome as it arrives, in the calling process.
 
+    The biggest units go first, so that the small ones fill the workers' last gaps.
+
     When a worker dies, the units of that batch that had started are each run alone, so the
     one that kills its worker is known; it is tried ``retries`` more times, then reported.
     Units that had not started go back to the shared batch, untouched.
     """
     lost = lost_worker_errors()
     attempts: Counter[str] = Counter()
-    batch, alone = list(units), deque[Unit]()
+    batch, alone = sorted(units, key=lambda u: -u.size_bytes), deque[Unit]()
     while batch or alone:
         current, batch = (batch, []) if batch else ([alone.popleft()], [])
         by_key = {unit.key: unit for unit in current}

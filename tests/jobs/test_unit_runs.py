@@ -1,4 +1,4 @@
-"""``--jobs N`` means N cores: the OpenCV threads each unit gets, on real runs."""
+"""How units are run: the OpenCV threads each gets (``--jobs N`` means N cores), their turn."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ from pathlib import Path
 
 import cv2
 import pytest
+from noting_work import notes_threads, notes_turn
 from outputs import run_outputs
-from threads_work import notes_threads
 
 from peoplepose.jobs.runner import run
 from peoplepose.jobs.schedule import threads_per_unit
@@ -63,3 +63,12 @@ def test_outputs_do_not_depend_on_the_threads_a_unit_gets(
     assert run_outputs(tmp_path / "jobs1" / "out", ["lab"]) == run_outputs(
         tmp_path / "jobs2" / "out", ["lab"]
     )
+
+
+def test_the_biggest_units_go_first(tmp_path: Path, recordings: list[Path]) -> None:
+    out = tmp_path / "run" / "out"
+    out.parent.mkdir()
+    smallest_first = sorted(recordings, key=lambda p: p.stat().st_size)
+    run(smallest_first, out, SETTINGS, jobs=1, quiet=True, report=False, work=notes_turn)
+    turns = (out.parent / "turns.txt").read_text().split()
+    assert turns == [p.stem for p in reversed(smallest_first)]
