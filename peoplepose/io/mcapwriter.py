@@ -14,7 +14,7 @@ import struct
 import zlib
 from collections import defaultdict
 from collections.abc import Sequence
-from typing import IO
+from typing import IO, Protocol
 
 import lz4.frame
 import zstandard
@@ -50,7 +50,15 @@ class StoredChunk:
     counts: dict[int, int] = dataclasses.field(default_factory=dict)
 
 
-def read_stored_chunk(handle: IO[bytes], index: ChunkIndex) -> StoredChunk:
+class Seekable(Protocol):
+    """What reading a stored chunk needs of a file."""
+
+    def read(self, n: int = -1, /) -> bytes: ...
+
+    def seek(self, offset: int, whence: int = 0, /) -> int: ...
+
+
+def read_stored_chunk(handle: Seekable, index: ChunkIndex) -> StoredChunk:
     """The chunk record ``index`` points at in ``handle``, with its message index records;
     the messages per channel are counted from those indexes."""
     handle.seek(index.chunk_start_offset)
