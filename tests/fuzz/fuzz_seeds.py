@@ -20,6 +20,7 @@ from mcap.writer import CompressionType, Writer
 from peoplepose.errors import PeopleposeError
 from peoplepose.io.importers import import_uc3m
 from peoplepose.io.info import describe
+from peoplepose.io.mcapwriter import StoredChunk
 from peoplepose.io.recording import open_recording
 from peoplepose.synth import write_recording
 
@@ -84,6 +85,10 @@ def exercise(path: Path) -> int:
                     for frame in rec.frames():
                         assert frame.depth.ndim == 2
                         count += 1
+                    if rec.copies_chunks:
+                        chunks: list[StoredChunk] = []
+                        for frame in rec.frames(tap=lambda _: None, chunk_tap=chunks.append):
+                            assert frame.depth.ndim == 2
                 for _ in rec.messages():
                     count += 1
     except PeopleposeError as err:
