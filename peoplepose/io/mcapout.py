@@ -110,10 +110,16 @@ class AtomicMcapWriter(AtomicOutput):
         self._closed = False
 
     def schema(self, name: str, encoding: str, data: bytes, schema_id: int | None = None) -> int:
-        """The id of a schema record, registering it on first use (as ``schema_id`` if given)."""
+        """The id of a schema record, registering it on first use; with ``schema_id``, the
+        schema is registered under that id even if an equal one has another id."""
         key = (name, encoding, data)
+        if schema_id is not None:
+            if schema_id not in self._writer.schemas:
+                self._writer.add_schema(name, encoding, data, schema_id)
+            self._schemas.setdefault(key, schema_id)
+            return schema_id
         if key not in self._schemas:
-            self._schemas[key] = self._writer.add_schema(name, encoding, data, schema_id)
+            self._schemas[key] = self._writer.add_schema(name, encoding, data)
         return self._schemas[key]
 
     def channel(
