@@ -108,3 +108,35 @@ def test_chunk_copy_writes_what_the_message_copy_writes(recording: Path, tmp_pat
     assert by_chunk.mcap is not None and by_message.mcap is not None
     assert messages(by_chunk.mcap) == messages(by_message.mcap)
     assert len(messages(by_chunk.mcap)) == 5 * 20 + 4 * 20
+
+
+def test_a_schema_repeated_per_topic_keeps_each_id(recording: Path, tmp_path: Path) -> None:
+    """Inputs that register an equal schema once per topic: every copied channel still finds
+    its own schema id in the output."""
+    per_topic = tmp_path / "per_topic.mcap"
+    with recording.open("rb") as handle, per_topic.open("wb") as sink:
+        writer = Writer(sink, chunk_size=50_000)
+        writer.start(profile="ros2", library="test")
+        ids: dict[str, int] = {}
+        for schema, channel, message in make_reader(handle).iter_messages():
+            assert schema is not None
+            if channel.topic not in ids:
+                sid = writer.register_schema(schema.name, schema.encoding, schema.data)
+                ids[channel.topic] = writer.register_channel(channel.topic, "cdr", sid)
+            writer.add_message(
+                ids[channel.topic], message.log_time, message.data, message.publish_time
+            )
+        writer.finish()  # type: ignore[no-untyped-call]
+    with open_recording(per_topic) as opened:
+        assert opened.copies_chunks
+    part = detect_slice(per_topic, "rec", SETTINGS, tmp_path)
+    assert part.mcap is not None
+    with part.mcap.open("rb") as handle:
+        summary = make_reader(handle).get_summary()
+    assert summary is not None
+    assert all(c.schema_id in summary.schemas for c in summary.channels.values())
+    assert [
+        m
+        for m in messages(part.mcap)
+        if not m[0].startswith("/people/m") and not m[0].startswith("/people/p")
+    ] == messages(per_topic)
