@@ -60,7 +60,7 @@ class Seekable(Protocol):
 
 def read_stored_chunk(handle: Seekable, index: ChunkIndex) -> StoredChunk:
     """The chunk record ``index`` points at in ``handle``, with its message index records;
-    the messages per channel are counted from those indexes."""
+    the messages per channel are counted from those indexes (none when it has none)."""
     handle.seek(index.chunk_start_offset)
     record = handle.read(index.chunk_length)
     indexes = b""

@@ -6,6 +6,7 @@ file's own bytes (MCAP magic, ``#ROSBAG V2.0``, a folder with ``metadata.yaml``)
 
 from __future__ import annotations
 
+import dataclasses
 import heapq
 import io
 import itertools
@@ -219,7 +220,8 @@ class McapSource:
                 ):
                     continue
                 stored = read_stored_chunk(self._bounded, index)
-                messages = self._chunk_messages(stored, by_id, start_ns, end_ns)
+                messages, counts = self._chunk_messages(stored, by_id, start_ns, end_ns)
+                stored = dataclasses.replace(stored, counts=counts)
                 inside = (copy_start is None or index.message_start_time >= copy_start) and (
                     copy_end is None or index.message_end_time < copy_end
                 )
@@ -235,12 +237,16 @@ class McapSource:
         by_id: Mapping[int | None, Channel],
         start_ns: int | None,
         end_ns: int | None,
-    ) -> list[RawMessage]:
+    ) -> tuple[list[RawMessage], dict[int, int]]:
+        """The chunk's messages in [start, end) in log-time order, and its message count per
+        channel id (all of them, whatever the range)."""
         chunk = Chunk.read(ReadDataStream(io.BytesIO(stored.record[9:])))
         found: list[RawMessage] = []
+        counts: dict[int, int] = {}
         for record in breakup_chunk(chunk):
             if not isinstance(record, Message):
                 continue
+            counts[record.channel_id] = counts.get(record.channel_id, 0) + 1
             channel = by_id.get(record.channel_id)
             if channel is None:
                 msg = (
@@ -252,7 +258,7 @@ class McapSource:
             ):
                 found.append(channel.message(record.log_time, record.publish_time, record.data))
         found.sort(key=lambda m: m.log_time_ns)
-        return found
+        return found, counts
 
     def read(
         self, topics: Collection[str] | None, start_ns: int | None, end_ns: int | None

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 from mcap.reader import make_reader
-from mcap.writer import Writer
+from mcap.writer import IndexType, Writer
 
 from peoplepose.io.recording import open_recording
 from peoplepose.pipeline.detect import detect_slice
@@ -24,6 +24,11 @@ def messages(path: Path) -> list[tuple[str, int, int, bytes]]:
             (channel.topic, message.log_time, message.publish_time, message.data)
             for _, channel, message in make_reader(handle, validate_crcs=True).iter_messages()
         ]
+
+
+def without_people(found: list[tuple[str, int, int, bytes]]) -> list[tuple[str, int, int, bytes]]:
+    """The messages that are not this package's people lists and annotations."""
+    return [m for m in found if not m[0].startswith(("/people/multimask", "/people/ppm"))]
 
 
 def chunk_records(path: Path) -> list[bytes]:
@@ -90,11 +95,7 @@ def test_the_inputs_chunks_are_in_the_output_byte_for_byte(recording: Path, tmp_
         assert after.channels[cid].topic == channel.topic
     found = messages(part.mcap)
     assert after.statistics.message_count == len(found)
-    assert [
-        m
-        for m in found
-        if not m[0].startswith("/people/multimask") and not m[0].startswith("/people/ppm")
-    ] == messages(recording)
+    assert without_people(found) == messages(recording)
 
 
 def test_chunk_copy_writes_what_the_message_copy_writes(recording: Path, tmp_path: Path) -> None:
@@ -110,12 +111,10 @@ def test_chunk_copy_writes_what_the_message_copy_writes(recording: Path, tmp_pat
     assert len(messages(by_chunk.mcap)) == 5 * 20 + 4 * 20
 
 
-def test_a_schema_repeated_per_topic_keeps_each_id(recording: Path, tmp_path: Path) -> None:
-    """Inputs that register an equal schema once per topic: every copied channel still finds
-    its own schema id in the output."""
-    per_topic = tmp_path / "per_topic.mcap"
-    with recording.open("rb") as handle, per_topic.open("wb") as sink:
-        writer = Writer(sink, chunk_size=50_000)
+def rewritten(source: Path, out: Path, index_types: IndexType = IndexType.ALL) -> Path:
+    """The messages of ``source`` in small chunks, one schema record per topic."""
+    with source.open("rb") as handle, out.open("wb") as sink:
+        writer = Writer(sink, chunk_size=50_000, index_types=index_types)
         writer.start(profile="ros2", library="test")
         ids: dict[str, int] = {}
         for schema, channel, message in make_reader(handle).iter_messages():
@@ -127,6 +126,13 @@ def test_a_schema_repeated_per_topic_keeps_each_id(recording: Path, tmp_path: Pa
                 ids[channel.topic], message.log_time, message.data, message.publish_time
             )
         writer.finish()  # type: ignore[no-untyped-call]
+    return out
+
+
+def test_a_schema_repeated_per_topic_keeps_each_id(recording: Path, tmp_path: Path) -> None:
+    """Inputs that register an equal schema once per topic: every copied channel still finds
+    its own schema id in the output."""
+    per_topic = rewritten(recording, tmp_path / "per_topic.mcap")
     with open_recording(per_topic) as opened:
         assert opened.copies_chunks
     part = detect_slice(per_topic, "rec", SETTINGS, tmp_path)
@@ -135,8 +141,19 @@ def test_a_schema_repeated_per_topic_keeps_each_id(recording: Path, tmp_path: Pa
         summary = make_reader(handle).get_summary()
     assert summary is not None
     assert all(c.schema_id in summary.schemas for c in summary.channels.values())
-    assert [
-        m
-        for m in messages(part.mcap)
-        if not m[0].startswith("/people/m") and not m[0].startswith("/people/p")
-    ] == messages(per_topic)
+    assert without_people(messages(part.mcap)) == messages(per_topic)
+
+
+def test_chunks_without_message_indexes_are_counted(recording: Path, tmp_path: Path) -> None:
+    bare = rewritten(recording, tmp_path / "bare.mcap", IndexType.CHUNK)
+    part = detect_slice(bare, "rec", SETTINGS, tmp_path)
+    assert part.mcap is not None
+    with part.mcap.open("rb") as handle:
+        summary = make_reader(handle).get_summary()
+    assert summary is not None and summary.statistics is not None
+    found = messages(part.mcap)
+    assert without_people(found) == messages(bare)
+    assert summary.statistics.message_count == len(found) == 5 * 20 + 4 * 20
+    by_channel = summary.statistics.channel_message_counts.items()
+    counts = {summary.channels[c].topic: n for c, n in by_channel}
+    assert counts == dict.fromkeys({m[0] for m in found}, 20)
