@@ -18,7 +18,8 @@ F64 = npt.NDArray[np.float64]
 
 @dataclass(frozen=True)
 class FrameDomain:
-    """What the frame tells about the detectors' domains: the floor, the image, the clamp."""
+    """What the frame tells about the detectors' domains: the floor, the image, the clamp,
+    the camera's height above the floor (NaN without a floor)."""
 
     floor_found: bool
     floor_frac: float
@@ -27,6 +28,7 @@ class FrameDomain:
     clamp_m: float
     down: F64
     view: tuple[int, int, int, int] = (0, 0, 0, 0)
+    camera_m: float = float("nan")
 
     @classmethod
     def of(cls, frame: Frame, clamp_m: float) -> FrameDomain:
@@ -39,13 +41,20 @@ class FrameDomain:
         down = -np.asarray(plane.normal) if plane else np.array([0.0, 1.0, 0.0])
         cam = frame.camera
         view = depth_view(frame) if frame.depth is not None else (0, 0, cam.width, cam.height)
-        return cls(plane is not None, frac, cam.width, cam.height, clamp_m, down, view)
+        height = plane.camera_height_m if plane else float("nan")
+        return cls(plane is not None, frac, cam.width, cam.height, clamp_m, down, view, height)
 
     def floor_weight(self, p: FusionParams) -> float:
         """1 when enough floor is visible for tabletop and ppm, else ``off_floor_weight``."""
         return (
             1.0 if self.floor_found and self.floor_frac >= p.min_floor_frac else p.off_floor_weight
         )
+
+    def tabletop_near_m(self, p: FusionParams) -> float:
+        """How far tabletop's blobs are cut cleanly from what stands near them: farther from a
+        camera near the floor, which sees a far body against the walls above the furniture."""
+        low = self.camera_m < p.low_camera_m
+        return max(p.tabletop_near_m, p.low_camera_near_m) if low else p.tabletop_near_m
 
     def whole_body(self, box: tuple[int, int, int, int], p: FusionParams) -> bool:
         """True when a body box (x, y, w, h) does not touch the top or bottom of the depth."""
@@ -109,7 +118,7 @@ def domain_weight(source: str, pose: PeoplePose, domain: FrameDomain, p: FusionP
     if source == "tabletop":
         if z > domain.clamp_m - p.clamp_margin_m:
             return 0.0
-        near = 1.0 if z <= p.tabletop_near_m else p.far_weight
+        near = 1.0 if z <= domain.tabletop_near_m(p) else p.far_weight
         shape = 1.0 if human_blob(pose, domain, p) else p.shape_weight
         return domain.floor_weight(p) * near * shape
     if source == "ppm":

@@ -36,6 +36,8 @@ class FusionParams(Params):
     tabletop_near_m: float = param(
         3.5, "tabletop blobs are cut cleanly from the background up to this depth", 0, 20
     )
+    low_camera_m: float = param(0.7, "a camera below this height looks up at people", 0, 5)
+    low_camera_near_m: float = param(4.0, "tabletop_near_m of a camera below low_camera_m", 0, 20)
     far_weight: float = param(0.5, "weight of a tabletop blob beyond tabletop_near_m", 0, 1)
     shape_weight: float = param(0.5, "weight of a tabletop blob without a human box", 0, 1)
     min_width_m: float = param(0.3, "narrowest human tabletop blob (shoulders)", 0, 5)

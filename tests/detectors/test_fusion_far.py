@@ -1,14 +1,16 @@
 """fusion beyond tabletop_near_m: a human-sized tabletop blob there (weight 0.4, nobody else
-in the depth sees it) is checked by HOG, which confirms the person it is."""
+in the depth sees it) is checked by HOG, which confirms the person it is; from a camera near
+the floor, tabletop's blobs count in full farther away."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from peoplepose.detectors.fusion import FusionDetector
+from peoplepose.detectors.fusion_domain import FrameDomain
 from peoplepose.detectors.fusion_params import FusionParams
 from peoplepose.people import PeoplePoseList
-from peoplepose.synth import render_frames
+from peoplepose.synth import render_frames, synth_frame
 
 # living_room, seed 19: a person standing 3.7 m away, half hidden by the furniture; tabletop
 # sees a human-sized blob (far: weight 0.8 x 0.5), ppm does not, HOG on the blob scores 2.6-3
@@ -32,3 +34,30 @@ def test_hog_confirms_a_far_person_only_a_far_tabletop_blob_proposes() -> None:
         frame.cache.clear()
     before = FusionDetector(FusionParams(roi_min_support=0.45))  # far blobs were not checked
     assert _seen([before.detect(frame) for frame in frames]) == 0
+
+
+# low_robot, seed 33: a walker 3.8 m away at the right edge of the image, seen only by tabletop
+# (a human-sized blob 3.66 m away); the camera 0.3-0.4 m above the floor looks up at them
+EDGE_WALKER_X0 = 2.07
+
+
+def test_a_camera_near_the_floor_trusts_tabletop_blobs_farther() -> None:
+    frames = [f.to_frame() for f in render_frames("low_robot", 5, 33, 30.0)]
+    low = FrameDomain.of(frames[0], 10.0)
+    level = FrameDomain.of(synth_frame("lab", 0, 0), 10.0)
+    p = FusionParams()
+    assert low.camera_m < p.low_camera_m < level.camera_m
+    assert low.tabletop_near_m(p) == p.low_camera_near_m > level.tabletop_near_m(p)
+
+    def seen(params: FusionParams) -> int:
+        fusion = FusionDetector(params)
+        count = 0
+        for k, frame in enumerate(frames):
+            frame.cache.clear()
+            walker = np.array([EDGE_WALKER_X0 + 0.035 * k, 0.45, 3.79])
+            positions = fusion.detect(frame).positions().reshape(-1, 3)
+            count += len(positions) > 0 and np.linalg.norm(positions - walker, axis=1).min() < 0.5
+        return count
+
+    assert seen(p) == len(frames)
+    assert seen(FusionParams(low_camera_near_m=p.tabletop_near_m)) == 0
