@@ -15,8 +15,8 @@ from mcap.reader import SeekingReader
 from mcap.records import Channel, Header, Schema
 from mcap.summary import Summary
 
-from peoplepose.errors import OutputError, RecordingError
-from peoplepose.io.mcapout import atomic_replace, temporary_path
+from peoplepose.errors import RecordingError
+from peoplepose.io.mcapout import atomic_path
 from peoplepose.io.mcapwriter import McapWriter, read_stored_chunk
 
 
@@ -53,36 +53,27 @@ def concat_chunks(files: Sequence[Path], out: Path) -> Path:
     for path, (_, summary) in zip(files, summaries, strict=True):
         _merge(schemas, summary.schemas, path)
         _merge(channels, summary.channels, path)
-    tmp = temporary_path(out)
-    try:
-        with tmp.open("wb") as dst:
-            writer = McapWriter(dst)
-            header = summaries[0][0]
-            writer.start(header.profile, header.library)
-            for schema in schemas.values():
-                writer.add_schema(schema.name, schema.encoding, schema.data, schema.id)
-            for channel in channels.values():
-                writer.add_channel(
-                    channel.topic,
-                    channel.message_encoding,
-                    channel.schema_id,
-                    channel.metadata,
-                    channel.id,
-                )
-            for path, (_, summary) in zip(files, summaries, strict=True):
-                with path.open("rb") as src:
-                    for index in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
-                        try:
-                            stored = read_stored_chunk(src, index)
-                        except EOFError as err:
-                            raise RecordingError(path, f"slice part cannot be read: {err}") from err
-                        writer.copy_chunk(stored)
-            writer.finish()
-        atomic_replace(tmp, out)
-    except OSError as err:
-        tmp.unlink(missing_ok=True)
-        raise OutputError(f"{out}: write failed: {err.strerror or err}") from err
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    with atomic_path(out) as tmp, tmp.open("wb") as dst:
+        writer = McapWriter(dst)
+        header = summaries[0][0]
+        writer.start(header.profile, header.library)
+        for schema in schemas.values():
+            writer.add_schema(schema.name, schema.encoding, schema.data, schema.id)
+        for channel in channels.values():
+            writer.add_channel(
+                channel.topic,
+                channel.message_encoding,
+                channel.schema_id,
+                channel.metadata,
+                channel.id,
+            )
+        for path, (_, summary) in zip(files, summaries, strict=True):
+            with path.open("rb") as src:
+                for index in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
+                    try:
+                        stored = read_stored_chunk(src, index)
+                    except EOFError as err:
+                        raise RecordingError(path, f"slice part cannot be read: {err}") from err
+                    writer.copy_chunk(stored)
+        writer.finish()
     return out

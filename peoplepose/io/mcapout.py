@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import os
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 from types import TracebackType
 from typing import IO, Self
@@ -52,6 +53,23 @@ def temporary_path(final: Path) -> Path:
     finally:
         os.close(fd)
     return Path(name)
+
+
+@contextlib.contextmanager
+def atomic_path(final: Path) -> Iterator[Path]:
+    """A temporary path beside ``final`` to write to: renamed over ``final`` (after an fsync)
+    when the block ends normally, removed when it raises; an OSError becomes an OutputError
+    naming ``final``."""
+    tmp = temporary_path(final)
+    try:
+        yield tmp
+        atomic_replace(tmp, final)
+    except OSError as err:
+        tmp.unlink(missing_ok=True)
+        raise OutputError(f"{final}: write failed: {err.strerror or err}") from err
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 class AtomicOutput:

@@ -7,8 +7,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from peoplepose.errors import OutputError
-from peoplepose.io.mcapout import atomic_replace, temporary_path
+from peoplepose.io.mcapout import atomic_path
 
 MANIFEST = "manifest.json"
 VERSION = 1
@@ -49,12 +48,6 @@ class Manifest:
 
     def save(self) -> None:
         """Write the manifest under a temporary name and rename it into place."""
-        tmp = temporary_path(self.path)
         data = {"version": VERSION, "settings": self.settings, "recordings": self.recordings}
-        try:
+        with atomic_path(self.path) as tmp:
             tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
-            atomic_replace(tmp, self.path)
-        except OSError as err:
-            tmp.unlink(missing_ok=True)
-            msg = f"{self.path}: cannot write the run manifest: {err.strerror or err}"
-            raise OutputError(msg) from err

@@ -13,8 +13,8 @@ import numpy.typing as npt
 import pyarrow as pa
 import pyarrow.compute as pc
 
-from peoplepose.errors import OutputError, PeopleposeError
-from peoplepose.io.mcapout import atomic_replace, temporary_path
+from peoplepose.errors import PeopleposeError
+from peoplepose.io.mcapout import atomic_path
 from peoplepose.metrics.figures import (
     PAPER_ACCURACY,
     accuracy_chart,
@@ -349,10 +349,6 @@ def write_report(out_dir: Path) -> Path:
 
 
 def _write_text(path: Path, text: str) -> Path:
-    try:
-        tmp = temporary_path(path)
+    with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
-        atomic_replace(tmp, path)
-    except OSError as err:
-        raise OutputError(f"{path}: cannot write: {err.strerror or err}") from err
     return path

@@ -20,7 +20,7 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from peoplepose.errors import OutputError, PeopleposeError
-from peoplepose.io.mcapout import AtomicOutput, atomic_replace, temporary_path
+from peoplepose.io.mcapout import AtomicOutput, atomic_path, atomic_replace, temporary_path
 from peoplepose.metrics.counts import FrameScore, Totals, score_frame
 from peoplepose.metrics.track_scores import combine_scores
 from peoplepose.metrics.tracking import TrackingScores
@@ -264,18 +264,10 @@ def write_table(table: pa.Table, path: Path) -> None:
     name = (table.schema.metadata or {}).get(TABLE_KEY, path.stem.encode()).decode()
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = temporary_path(path)
     except OSError as err:
         raise OutputError(f"{path}: cannot write: {err.strerror or err}") from err
-    try:
+    with atomic_path(path) as tmp:
         pq.write_table(_with_version(table, name), tmp)
-        atomic_replace(tmp, path)
-    except OSError as err:
-        tmp.unlink(missing_ok=True)
-        raise OutputError(f"{path}: write failed: {err.strerror or err}") from err
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
 
 
 def read_table(path: Path, kind: str) -> pa.Table:

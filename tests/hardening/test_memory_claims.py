@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import zstandard
-from mcap.reader import make_reader
-from mcap.writer import CompressionType, Writer
+from mcap.writer import CompressionType
+from mcaptools import rewritten
 
 from peoplepose.io.discovery import IMAGE
 from peoplepose.io.msgs import Encoding, serialize, typestore
@@ -25,19 +25,13 @@ DEPTH = "/camera/depth/image_raw"
 
 def rewrite(src: Path, out: Path, depth_payload: bytes) -> Path:
     """``src`` copied uncompressed with every depth message replaced by ``depth_payload``."""
-    with src.open("rb") as handle, out.open("wb") as sink:
-        writer = Writer(sink, compression=CompressionType.NONE)
-        writer.start(profile="ros2", library="test")
-        ids: dict[str, int] = {}
-        for schema, channel, message in make_reader(handle).iter_messages():
-            assert schema is not None
-            if channel.topic not in ids:
-                sid = writer.register_schema(schema.name, schema.encoding, schema.data)
-                ids[channel.topic] = writer.register_channel(channel.topic, "cdr", sid)
-            data = depth_payload if channel.topic == DEPTH else message.data
-            writer.add_message(ids[channel.topic], message.log_time, data, message.publish_time)
-        writer.finish()
-    return out
+    return rewritten(
+        src,
+        out,
+        chunk_size=1 << 20,
+        compression=CompressionType.NONE,
+        payload=lambda topic, data: depth_payload if topic == DEPTH else data,
+    )
 
 
 def huge_image(height: int, step: int) -> bytes:

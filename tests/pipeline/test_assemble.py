@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 from mcap.reader import make_reader
 from mcap.writer import Writer
+from mcaptools import messages
 
 from peoplepose.errors import RecordingError
 from peoplepose.io.mcapconcat import IncompatiblePartsError, concat_chunks
@@ -20,15 +21,6 @@ from peoplepose.pipeline.settings import RunSettings
 from peoplepose.synth import write_recording
 
 SETTINGS = RunSettings(detectors=("multimask", "ppm"))
-
-
-def messages(path: Path) -> list[tuple[str, int, int, bytes]]:
-    """(topic, log time, publish time, data) of every message, in log-time order, CRCs checked."""
-    with path.open("rb") as handle:
-        return [
-            (channel.topic, message.log_time, message.publish_time, message.data)
-            for _, channel, message in make_reader(handle, validate_crcs=True).iter_messages()
-        ]
 
 
 def summary_crc_holds(path: Path) -> bool:

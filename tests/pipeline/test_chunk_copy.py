@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 from mcap.reader import make_reader
 from mcap.writer import IndexType, Writer
+from mcaptools import Message, messages, rewritten
 
 from peoplepose.io.recording import open_recording
 from peoplepose.pipeline.detect import detect_slice
@@ -17,16 +18,7 @@ from peoplepose.synth import write_recording
 SETTINGS = RunSettings(detectors=("multimask", "ppm"))
 
 
-def messages(path: Path) -> list[tuple[str, int, int, bytes]]:
-    """(topic, log time, publish time, data) of every message, in log-time order, CRCs checked."""
-    with path.open("rb") as handle:
-        return [
-            (channel.topic, message.log_time, message.publish_time, message.data)
-            for _, channel, message in make_reader(handle, validate_crcs=True).iter_messages()
-        ]
-
-
-def without_people(found: list[tuple[str, int, int, bytes]]) -> list[tuple[str, int, int, bytes]]:
+def without_people(found: list[Message]) -> list[Message]:
     """The messages that are not this package's people lists and annotations."""
     return [m for m in found if not m[0].startswith(("/people/multimask", "/people/ppm"))]
 
@@ -111,24 +103,6 @@ def test_chunk_copy_writes_what_the_message_copy_writes(recording: Path, tmp_pat
     assert len(messages(by_chunk.mcap)) == 5 * 20 + 4 * 20
 
 
-def rewritten(source: Path, out: Path, index_types: IndexType = IndexType.ALL) -> Path:
-    """The messages of ``source`` in small chunks, one schema record per topic."""
-    with source.open("rb") as handle, out.open("wb") as sink:
-        writer = Writer(sink, chunk_size=50_000, index_types=index_types)
-        writer.start(profile="ros2", library="test")
-        ids: dict[str, int] = {}
-        for schema, channel, message in make_reader(handle).iter_messages():
-            assert schema is not None
-            if channel.topic not in ids:
-                sid = writer.register_schema(schema.name, schema.encoding, schema.data)
-                ids[channel.topic] = writer.register_channel(channel.topic, "cdr", sid)
-            writer.add_message(
-                ids[channel.topic], message.log_time, message.data, message.publish_time
-            )
-        writer.finish()  # type: ignore[no-untyped-call]
-    return out
-
-
 def test_a_schema_repeated_per_topic_keeps_each_id(recording: Path, tmp_path: Path) -> None:
     """Inputs that register an equal schema once per topic: every copied channel still finds
     its own schema id in the output."""
@@ -145,7 +119,7 @@ def test_a_schema_repeated_per_topic_keeps_each_id(recording: Path, tmp_path: Pa
 
 
 def test_chunks_without_message_indexes_are_counted(recording: Path, tmp_path: Path) -> None:
-    bare = rewritten(recording, tmp_path / "bare.mcap", IndexType.CHUNK)
+    bare = rewritten(recording, tmp_path / "bare.mcap", index_types=IndexType.CHUNK)
     part = detect_slice(bare, "rec", SETTINGS, tmp_path)
     assert part.mcap is not None
     with part.mcap.open("rb") as handle:
