@@ -254,11 +254,13 @@ class FusionDetector:
         boxes: list[Box] = []
         for group in proposals:
             body = group.best().pose.bbox
-            if body[2] == 0 or group.support() < p.roi_min_support:
-                continue
-            box = grown(body, p.roi_margin_frac, w, h)
             position = group.position()
             z = float(position[2])
+            # beyond tabletop's near range distance alone weighs its blobs by far_weight
+            far = p.far_weight if z > domain.tabletop_near_m(p) else 1.0
+            if body[2] == 0 or group.support() < p.roi_min_support * far:
+                continue
+            box = grown(body, p.roi_margin_frac, w, h)
             if name == "face":
                 if z > p.face_max_depth_m:
                     continue

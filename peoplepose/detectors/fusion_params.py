@@ -57,7 +57,7 @@ class FusionParams(Params):
     roi_margin_frac: float = param(0.2, "proposal box margin for hog and face, of its size", 0, 2)
     full_frame_every_n: int = param(10, "hog and face also run on the whole frame every n-th", 0)
     roi_min_support: float = param(
-        0.4, "depth support a proposal needs for hog and face (a far human tabletop blob's)", 0, 1
+        0.45, "depth support a proposal needs for hog and face (x far_weight when far)", 0, 1
     )
     roi_max_confidence: float = param(
         0.5, "proposals the depth alone gives this confidence skip hog and face", 0, 1.01

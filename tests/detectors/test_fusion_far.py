@@ -27,12 +27,11 @@ def _seen(outs: list[PeoplePoseList]) -> int:
 
 def test_hog_confirms_a_far_person_only_a_far_tabletop_blob_proposes() -> None:
     frames = [f.to_frame() for f in render_frames("living_room", 5, 19, 30.0)]
-    assert FusionParams().roi_min_support <= 0.4
     now = FusionDetector()
     assert _seen([now.detect(frame) for frame in frames]) >= 4
     for frame in frames:
         frame.cache.clear()
-    before = FusionDetector(FusionParams(roi_min_support=0.45))  # far blobs were not checked
+    before = FusionDetector(FusionParams(roi_min_support=0.9))  # the blob is not checked
     assert _seen([before.detect(frame) for frame in frames]) == 0
 
 
