@@ -17,7 +17,7 @@ from mcap.summary import Summary
 
 from peoplepose.errors import RecordingError
 from peoplepose.io.mcapout import atomic_path
-from peoplepose.io.mcapwriter import McapWriter, read_stored_chunk
+from peoplepose.io.mcapwriter import McapWriter, StoredChunk, index_counts, read_chunk_bytes
 
 
 class IncompatiblePartsError(RecordingError):
@@ -71,9 +71,9 @@ def concat_chunks(files: Sequence[Path], out: Path) -> Path:
             with path.open("rb") as src:
                 for index in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
                     try:
-                        stored = read_stored_chunk(src, index)
+                        record, indexes = read_chunk_bytes(src, index)
                     except EOFError as err:
                         raise RecordingError(path, f"slice part cannot be read: {err}") from err
-                    writer.copy_chunk(stored)
+                    writer.copy_chunk(StoredChunk(record, indexes, index, index_counts(indexes)))
         writer.finish()
     return out

@@ -47,7 +47,7 @@ class StoredChunk:
     record: bytes
     message_indexes: bytes
     index: ChunkIndex
-    counts: dict[int, int] = dataclasses.field(default_factory=dict)
+    counts: dict[int, int]
 
 
 class Seekable(Protocol):
@@ -58,9 +58,8 @@ class Seekable(Protocol):
     def seek(self, offset: int, whence: int = 0, /) -> int: ...
 
 
-def read_stored_chunk(handle: Seekable, index: ChunkIndex) -> StoredChunk:
-    """The chunk record ``index`` points at in ``handle``, with its message index records;
-    the messages per channel are counted from those indexes (none when it has none)."""
+def read_chunk_bytes(handle: Seekable, index: ChunkIndex) -> tuple[bytes, bytes]:
+    """The chunk record ``index`` points at in ``handle``, and its message index records."""
     handle.seek(index.chunk_start_offset)
     record = handle.read(index.chunk_length)
     indexes = b""
@@ -69,6 +68,11 @@ def read_stored_chunk(handle: Seekable, index: ChunkIndex) -> StoredChunk:
         indexes = handle.read(index.message_index_length)
     if len(record) != index.chunk_length or len(indexes) != index.message_index_length:
         raise EOFError(f"chunk at {index.chunk_start_offset} runs past the end of the file")
+    return record, indexes
+
+
+def index_counts(indexes: bytes) -> dict[int, int]:
+    """Messages per channel id, counted from a chunk's message index records."""
     counts: dict[int, int] = {}
     position = 0
     while position + 15 <= len(indexes):
@@ -76,7 +80,7 @@ def read_stored_chunk(handle: Seekable, index: ChunkIndex) -> StoredChunk:
         channel_id, size = struct.unpack_from("<HI", indexes, position + 9)
         counts[channel_id] = counts.get(channel_id, 0) + size // 16
         position += 9 + length
-    return StoredChunk(record, indexes, index, counts)
+    return counts
 
 
 def _emit(builder: RecordBuilder, out: IO[bytes]) -> None:

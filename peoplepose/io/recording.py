@@ -296,10 +296,11 @@ class Recording:
         """Stored messages in ``window`` in log-time order, each with whether its chunk went to
         ``chunk_tap`` (chunks lying wholly in ``copy``)."""
         source = self._source
-        if chunk_tap is None or not isinstance(source, McapSource) or not self.copies_chunks:
+        if chunk_tap is None or not self.copies_chunks:
             for raw in source.read(topics, *window):
                 yield raw, False
             return
+        assert isinstance(source, McapSource)
         for stored, messages in source.read_chunks(*window, *copy):
             if stored is not None:
                 chunk_tap(stored)

@@ -6,7 +6,6 @@ file's own bytes (MCAP magic, ``#ROSBAG V2.0``, a folder with ``metadata.yaml``)
 
 from __future__ import annotations
 
-import dataclasses
 import heapq
 import io
 import itertools
@@ -28,7 +27,7 @@ from rosbags.typesys.msg import denormalize_msgtype, normalize_msgtype
 
 from peoplepose.errors import PeopleposeError, RecordingError
 from peoplepose.io.mcapcheck import BoundedFile, check_records
-from peoplepose.io.mcapwriter import StoredChunk, read_stored_chunk
+from peoplepose.io.mcapwriter import StoredChunk, read_chunk_bytes
 from peoplepose.io.msgs import Encoding, typestore
 from peoplepose.io.raw import RawMessage
 
@@ -219,13 +218,13 @@ class McapSource:
                     start_ns is not None and index.message_end_time < start_ns
                 ):
                     continue
-                stored = read_stored_chunk(self._bounded, index)
-                messages, counts = self._chunk_messages(stored, by_id, start_ns, end_ns)
-                stored = dataclasses.replace(stored, counts=counts)
+                record, indexes = read_chunk_bytes(self._bounded, index)
+                messages, counts = self._chunk_messages(record, by_id, start_ns, end_ns)
                 inside = (copy_start is None or index.message_start_time >= copy_start) and (
                     copy_end is None or index.message_end_time < copy_end
                 )
-                yield (stored if inside else None), messages
+                stored = StoredChunk(record, indexes, index, counts) if inside else None
+                yield stored, messages
         except RecordingError:
             raise
         except _FOREIGN_ERRORS as err:
@@ -233,14 +232,14 @@ class McapSource:
 
     def _chunk_messages(
         self,
-        stored: StoredChunk,
+        chunk_record: bytes,
         by_id: Mapping[int | None, Channel],
         start_ns: int | None,
         end_ns: int | None,
     ) -> tuple[list[RawMessage], dict[int, int]]:
-        """The chunk's messages in [start, end) in log-time order, and its message count per
-        channel id (all of them, whatever the range)."""
-        chunk = Chunk.read(ReadDataStream(io.BytesIO(stored.record[9:])))
+        """The messages of a stored chunk record in [start, end) in log-time order, and its
+        message count per channel id (all of them, whatever the range)."""
+        chunk = Chunk.read(ReadDataStream(io.BytesIO(chunk_record[9:])))
         found: list[RawMessage] = []
         counts: dict[int, int] = {}
         for record in breakup_chunk(chunk):

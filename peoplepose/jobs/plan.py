@@ -61,11 +61,15 @@ class RecordingPlan:
         return sum(unit.frames for unit in self.units)
 
 
+def recording_files(path: Path) -> list[Path]:
+    """The file of a recording, or every file of a bag folder, sorted."""
+    return sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]
+
+
 def file_fingerprint(path: Path) -> str:
     """Size, modification time and a hash of the head and tail of every file of a recording."""
     digest = hashlib.sha256()
-    files = sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]
-    for file in files:
+    for file in recording_files(path):
         stat = file.stat()
         digest.update(f"{file.name}:{stat.st_size}:{stat.st_mtime_ns}".encode())
         with file.open("rb") as handle:
@@ -78,8 +82,7 @@ def file_fingerprint(path: Path) -> str:
 
 def recording_bytes(path: Path) -> int:
     """The bytes of a recording's file (or of every file of a bag folder)."""
-    files = [p for p in path.rglob("*") if p.is_file()] if path.is_dir() else [path]
-    return sum(file.stat().st_size for file in files)
+    return sum(file.stat().st_size for file in recording_files(path))
 
 
 def slice_bounds(first_ns: int, last_ns: int, count: int) -> list[tuple[int | None, int | None]]:

@@ -46,7 +46,7 @@ class OrderedWriter:
         ``keep_ids`` gives them their ids in the input, for copying its chunks as stored."""
         for channel in channels:
             if not keep_ids:
-                self._input_channel(
+                self._topics[channel.topic] = self._input_channel(
                     channel.topic,
                     channel.message_encoding,
                     channel.schema_name,
