@@ -193,14 +193,11 @@ class McapWriter:
         )
         record.write(self._builder)
         chunk_bytes: bytes = self._builder.end()  # type: ignore[no-untyped-call]
-        for index in chunk.message_indices.values():
+        offsets = {}
+        for channel_id, index in chunk.message_indices.items():
+            offsets[channel_id] = self._builder.count
             index.write(self._builder)
         indexes: bytes = self._builder.end()  # type: ignore[no-untyped-call]
-        offsets = {}
-        position = 0
-        for channel_id, index in chunk.message_indices.items():
-            offsets[channel_id] = position
-            position += 1 + 8 + 2 + 4 + 16 * len(index.records)
         summary = ChunkIndex(
             message_start_time=record.message_start_time,
             message_end_time=record.message_end_time,
