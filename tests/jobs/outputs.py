@@ -14,6 +14,22 @@ from peoplepose.pipeline.verify import verify
 KINDS = ("detections", "frames", "truth")
 
 
+def run_args(inputs: list[Path], out: Path, *extra: str) -> list[str]:
+    """``peoplepose run`` arguments of the jobs tests: 2 jobs, quiet, multimask and ppm."""
+    return [
+        "run",
+        *map(str, inputs),
+        "--out",
+        str(out),
+        "--jobs",
+        "2",
+        "--quiet",
+        "--detectors",
+        "multimask,ppm",
+        *extra,
+    ]
+
+
 def mcap_messages(path: Path) -> list[tuple[str, int, bytes]]:
     """Every message of an MCAP file as (topic, log time, data), in file order."""
     with path.open("rb") as handle:

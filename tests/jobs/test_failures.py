@@ -8,7 +8,7 @@ from pathlib import Path
 import pyarrow.parquet as pq
 import pytest
 from dying import always_dies, dies_on_first_try
-from outputs import assert_verified, file_hashes, run_outputs, table_rows
+from outputs import assert_verified, file_hashes, run_args, run_outputs, table_rows
 
 from peoplepose.cli import main
 from peoplepose.detectors.ppm import PpmDetector
@@ -36,17 +36,7 @@ def test_bad_recordings_fail_alone_and_exit_1(
     inputs = sorted(folder.iterdir())
     before = file_hashes(inputs)
     out = tmp_path / "out"
-    argv = [
-        "run",
-        *map(str, inputs),
-        "--out",
-        str(out),
-        "--jobs",
-        "2",
-        "--quiet",
-        "--detectors",
-        "multimask,ppm",
-    ]
+    argv = run_args(inputs, out)
     assert main(argv) == 1
     err = capsys.readouterr().err
     assert "2 recording(s) failed" in err

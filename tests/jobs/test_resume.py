@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
-from outputs import assert_verified, leftovers, run_outputs
+from outputs import assert_verified, leftovers, run_args, run_outputs
 
 from peoplepose.jobs.runner import run
 from peoplepose.pipeline.settings import RunSettings
@@ -85,22 +85,7 @@ def test_killed_run_resumes_to_the_uninterrupted_outputs(
     inputs = [recordings[0], long_recording]
     stems = [p.stem for p in inputs]
     out = tmp_path / "killed"
-    command = [
-        sys.executable,
-        "-m",
-        "peoplepose",
-        "run",
-        *map(str, inputs),
-        "--out",
-        str(out),
-        "--jobs",
-        "2",
-        "--quiet",
-        "--detectors",
-        "multimask,ppm",
-        "--slice-frames",
-        "6",
-    ]
+    command = [sys.executable, "-m", "peoplepose", *run_args(inputs, out, "--slice-frames", "6")]
     process = subprocess.Popen(
         command,
         cwd=REPO,
