@@ -22,19 +22,18 @@ import pyarrow.parquet as pq
 from peoplepose.frame import CameraModel
 from peoplepose.io.mcapout import AtomicMcapWriter
 from peoplepose.io.msgs import Encoding
+from peoplepose.io.sensormsgs import (
+    CAMERA_INFO,
+    IMAGE,
+    camera_info_message,
+    image_message,
+    pinhole_info,
+)
 from peoplepose.jobs.runner import run
 from peoplepose.pipeline.settings import RunSettings
 from peoplepose.pipeline.verify import verify
 from peoplepose.synth import write_recording
-from peoplepose.synth.recording import (
-    CAMERA_INFO,
-    DEPTH_TOPIC,
-    IMAGE,
-    INFO_TOPIC,
-    RGB_TOPIC,
-    camera_info_message,
-    image_message,
-)
+from peoplepose.synth.recording import DEPTH_TOPIC, FRAME_ID, INFO_TOPIC, RGB_TOPIC
 
 SETTINGS = RunSettings(detectors=("ppm",))
 
@@ -98,9 +97,11 @@ def long_recording(path: Path, frames: int, width: int = 80, height: int = 60) -
         }
         for i in range(frames):
             stamp = 1_700_000_000_000_000_000 + i * 33_333_333
-            writer.write(ids[INFO_TOPIC], stamp, camera_info_message(camera, stamp))
-            writer.write(ids[RGB_TOPIC], stamp, image_message(rgb, "rgb8", stamp))
-            writer.write(ids[DEPTH_TOPIC], stamp, image_message(depth, "16UC1", stamp))
+            writer.write(
+                ids[INFO_TOPIC], stamp, camera_info_message(pinhole_info(camera), stamp, FRAME_ID)
+            )
+            writer.write(ids[RGB_TOPIC], stamp, image_message(rgb, "rgb8", stamp, FRAME_ID))
+            writer.write(ids[DEPTH_TOPIC], stamp, image_message(depth, "16UC1", stamp, FRAME_ID))
     return path
 
 

@@ -133,7 +133,8 @@ def deserialize(data: bytes | memoryview, typename: str, encoding: Encoding) -> 
     return store.deserialize_cdr(data, typename)
 
 
-def _header(store: Typestore, stamp_ns: int, frame_id: str) -> Any:
+def make_header(store: Typestore, stamp_ns: int, frame_id: str) -> Any:
+    """A std_msgs/Header of ``store`` (with seq 0 where the type has one)."""
     stamp = store.types["builtin_interfaces/msg/Time"](
         sec=int(stamp_ns // 1_000_000_000), nanosec=int(stamp_ns % 1_000_000_000)
     )
@@ -191,7 +192,7 @@ def _crop(image: Any) -> npt.NDArray[Any] | None:
 def pose_list_to_msg(people: PeoplePoseList, encoding: Encoding) -> Any:
     """A PeoplePoseList as a rosbags message object of the given wire format."""
     store = typestore(encoding)
-    header = _header(store, people.stamp_ns, people.frame_id)
+    header = make_header(store, people.stamp_ns, people.frame_id)
     pose_type = store.types["geometry_msgs/msg/Pose"]
     point_type = store.types["geometry_msgs/msg/Point"]
     quat_type = store.types["geometry_msgs/msg/Quaternion"]

@@ -9,7 +9,8 @@ import pytest
 
 from peoplepose.frame import Frame
 from peoplepose.io.mcapout import AtomicMcapWriter
-from peoplepose.io.msgs import PEOPLE_POSE_LIST, Encoding, serialize, serialize_pose_list, typestore
+from peoplepose.io.msgs import PEOPLE_POSE_LIST, Encoding, serialize_pose_list
+from peoplepose.io.sensormsgs import image_message
 from peoplepose.io.uc3m import read_frame, to_frame
 from peoplepose.metrics.tables import (
     TableWriter,
@@ -77,26 +78,6 @@ def detect(method: str, frame: Frame) -> PeoplePoseList:
     return people
 
 
-def _image_message(frame: Frame) -> bytes:
-    assert frame.rgb is not None
-    store = typestore(Encoding.CDR)
-    stamp = store.types["builtin_interfaces/msg/Time"](
-        sec=frame.stamp_ns // 1_000_000_000, nanosec=frame.stamp_ns % 1_000_000_000
-    )
-    header = store.types["std_msgs/msg/Header"](stamp=stamp, frame_id="camera")
-    height, width = frame.rgb.shape[:2]
-    image = store.types["sensor_msgs/msg/Image"](
-        header=header,
-        height=height,
-        width=width,
-        encoding="rgb8",
-        is_bigendian=0,
-        step=width * 3,
-        data=frame.rgb.reshape(-1),
-    )
-    return serialize(image, "sensor_msgs/msg/Image", Encoding.CDR)
-
-
 METHODS = ("multimask", "hog", "face")
 
 
@@ -111,7 +92,10 @@ def build_run(out_dir: Path, gate_m: float = 0.5) -> Path:
             rgb = mcap.typed_channel(RGB_TOPIC, "sensor_msgs/msg/Image")
             channels = {m: mcap.typed_channel(f"/people/{m}", PEOPLE_POSE_LIST) for m in METHODS}
             for frame in _frames(names):
-                mcap.write(rgb, frame.stamp_ns, _image_message(frame))
+                assert frame.rgb is not None
+                mcap.write(
+                    rgb, frame.stamp_ns, image_message(frame.rgb, "rgb8", frame.stamp_ns, "camera")
+                )
                 truth = frame_truth(frame)
                 assert truth is not None
                 tables.add_truth(truth_rows(stem, frame.index, frame.stamp_ns, truth))
