@@ -12,6 +12,7 @@ import struct
 from dataclasses import dataclass
 
 from peoplepose.io.msgs import Encoding
+from peoplepose.io.raw import Payload
 
 _U32_LE, _U32_BE = struct.Struct("<I"), struct.Struct(">I")
 
@@ -75,7 +76,7 @@ class _Cursor:
         return bytes(raw).decode()
 
 
-def parse_image(data: bytes, encoding: Encoding) -> ImageView | None:
+def parse_image(data: Payload, encoding: Encoding) -> ImageView | None:
     """The Image in ``data``, or None when it is not the standard layout."""
     view = memoryview(data)
     try:

@@ -15,6 +15,7 @@ from mcap.writer import CompressionType
 from peoplepose.errors import OutputError
 from peoplepose.io.mcapwriter import McapWriter, StoredChunk
 from peoplepose.io.msgs import Encoding, schema_name, schema_text
+from peoplepose.io.raw import Payload
 
 PROFILE = {Encoding.CDR: "ros2", Encoding.ROS1: "ros1"}
 SCHEMA_ENCODING = {Encoding.CDR: "ros2msg", Encoding.ROS1: "ros1msg"}
@@ -169,7 +170,7 @@ class AtomicMcapWriter(AtomicOutput):
         self,
         channel_id: int,
         log_time_ns: int,
-        data: bytes,
+        data: Payload,
         publish_time_ns: int | None = None,
         sequence: int = 0,
     ) -> None:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import struct
+import typing
 import zlib
 from collections import defaultdict
 from collections.abc import Sequence
@@ -34,6 +35,8 @@ from mcap.records import (
     Statistics,
     SummaryOffset,
 )
+
+from peoplepose.io.raw import Payload
 
 MAGIC = b"\x89MCAP0\r\n"
 CHUNK_BYTES = 1 << 20
@@ -160,13 +163,13 @@ class McapWriter:
         self._end_time = max(self._end_time, end)
 
     def add_message(
-        self, channel_id: int, log_time: int, data: bytes, publish_time: int, sequence: int
+        self, channel_id: int, log_time: int, data: Payload, publish_time: int, sequence: int
     ) -> None:
         """Add one message to the chunk being built; a full chunk is written out."""
         message = Message(
             channel_id=channel_id,
             log_time=log_time,
-            data=data,
+            data=typing.cast(bytes, data),  # the record builder writes any buffer
             publish_time=publish_time,
             sequence=sequence,
         )

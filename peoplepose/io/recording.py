@@ -30,7 +30,7 @@ from peoplepose.io.fastimage import parse_image
 from peoplepose.io.images import decode_image
 from peoplepose.io.mcapwriter import StoredChunk
 from peoplepose.io.msgs import Encoding, pose_list_from_msg, typestore
-from peoplepose.io.raw import RawMessage, StreamInfo
+from peoplepose.io.raw import Payload, RawMessage, StreamInfo
 from peoplepose.io.sources import Channel, McapSource, Source, open_source
 from peoplepose.people import PeoplePoseList
 
@@ -45,7 +45,7 @@ MAX_MESSAGE_BYTES = 512 * 2**20
 _SECONDARY = ("rgb", "labels", "info", "ground_truth")
 
 
-def _unpack(data: bytes, path: Path, topic: str) -> bytes:
+def _unpack(data: Payload, path: Path, topic: str) -> Payload:
     """Undo rosbag2's message-level zstd compression, when the payload has it."""
     if data[:4] != ZSTD_MAGIC:
         return data
@@ -59,7 +59,7 @@ def _unpack(data: bytes, path: Path, topic: str) -> bytes:
         raise DecodeError(path, f"zstd payload cannot be decompressed: {err}", topic) from err
 
 
-def _header_stamp(data: bytes, encoding: Encoding, path: Path, topic: str) -> int:
+def _header_stamp(data: Payload, encoding: Encoding, path: Path, topic: str) -> int:
     """The header stamp of a message whose first field is std_msgs/Header, without decoding."""
     if len(data) < 12:
         raise DecodeError(path, f"message of {len(data)} bytes is too short for a header", topic)
@@ -72,7 +72,7 @@ def _header_stamp(data: bytes, encoding: Encoding, path: Path, topic: str) -> in
 class _Candidate:
     stamp: int
     log_time: int
-    data: bytes
+    data: Payload
 
 
 @dataclass
@@ -140,7 +140,7 @@ class Recording:
         if not any(len(c.times) for c in channels.values()):
             raise RecordingError(self.path, "empty recording: it holds no messages")
         self.encoding = self._encoding(channels)
-        self._decoders: dict[str, Callable[[bytes], Any]] = {}
+        self._decoders: dict[str, Callable[[Payload], Any]] = {}
         self._store = _file_typestore(
             [c for c in channels.values() if c.msgtype in (IMAGE, COMPRESSED, CAMERA_INFO)],
             self.encoding,
@@ -178,7 +178,7 @@ class Recording:
                 return enc
         raise RecordingError(self.path, f"unknown message encoding {sorted(found)[0]!r}")
 
-    def _decoder(self, topic: str) -> Callable[[bytes], Any]:
+    def _decoder(self, topic: str) -> Callable[[Payload], Any]:
         if topic not in self._decoders:
             channel = self._source.channels[topic]
             store = self._store
@@ -194,13 +194,13 @@ class Recording:
             msgtype = channel.msgtype
             if msgtype == IMAGE and _standard_image(store, self.encoding):
                 self._decoders[topic] = lambda data: (
-                    parse_image(data, self.encoding) or decode(data, msgtype)
+                    parse_image(data, self.encoding) or decode(bytes(data), msgtype)
                 )
             else:
-                self._decoders[topic] = lambda data: decode(data, msgtype)
+                self._decoders[topic] = lambda data: decode(bytes(data), msgtype)
         return self._decoders[topic]
 
-    def decode(self, topic: str, data: bytes) -> Any:
+    def decode(self, topic: str, data: Payload) -> Any:
         """Deserialise one stored payload of ``topic`` (message-level zstd undone)."""
         payload = _unpack(data, self.path, topic)
         try:
@@ -420,15 +420,15 @@ class Recording:
             self._first_camera = self._camera_model(first.data, shape)
         return self._first_camera
 
-    def _camera_model(self, data: bytes, shape: tuple[int, ...]) -> CameraModel:
+    def _camera_model(self, data: Payload, shape: tuple[int, ...]) -> CameraModel:
         """The model of one CameraInfo payload; the last one is kept, keyed by its bytes past
         the header stamp (bytes 4-12 in CDR, 0-12 with the sequence number in ROS 1)."""
-        key = (bytes(data[:4]) if self.encoding is Encoding.CDR else b"", data[12:], shape)
+        key = (bytes(data[:4]) if self.encoding is Encoding.CDR else b"", bytes(data[12:]), shape)
         if self._last_camera is None or self._last_camera[0] != key:
             self._last_camera = (key, self._decode_camera_model(data, shape))
         return self._last_camera[1]
 
-    def _decode_camera_model(self, data: bytes, shape: tuple[int, ...]) -> CameraModel:
+    def _decode_camera_model(self, data: Payload, shape: tuple[int, ...]) -> CameraModel:
         topic = self.roles["info"].topic
         msg = self.decode(topic, data)
         k = np.asarray(msg.K if hasattr(msg, "K") else msg.k, dtype=np.float64)

@@ -7,7 +7,6 @@ file's own bytes (MCAP magic, ``#ROSBAG V2.0``, a folder with ``metadata.yaml``)
 from __future__ import annotations
 
 import heapq
-import io
 import itertools
 import struct
 from collections.abc import Callable, Collection, Iterator, Mapping
@@ -17,19 +16,18 @@ from typing import IO, Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
-from mcap.data_stream import ReadDataStream
 from mcap.reader import SeekingReader
-from mcap.records import Chunk, ChunkIndex, Message
-from mcap.stream_reader import breakup_chunk
+from mcap.records import ChunkIndex
 from rosbags.rosbag1 import Reader as Rosbag1Reader
 from rosbags.rosbag2 import Reader as Rosbag2Reader
 from rosbags.typesys.msg import denormalize_msgtype, normalize_msgtype
 
 from peoplepose.errors import PeopleposeError, RecordingError
 from peoplepose.io.mcapcheck import BoundedFile, check_records
+from peoplepose.io.mcapchunk import chunk_messages
 from peoplepose.io.mcapwriter import StoredChunk, read_chunk_bytes
 from peoplepose.io.msgs import Encoding, typestore
-from peoplepose.io.raw import RawMessage
+from peoplepose.io.raw import Payload, RawMessage
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 ROSBAG1_MAGIC = b"#ROSBAG V2.0\n"
@@ -54,7 +52,7 @@ class Channel:
     channel_id: int | None = None
     schema_id: int | None = None
 
-    def message(self, log_time_ns: int, publish_time_ns: int, data: bytes) -> RawMessage:
+    def message(self, log_time_ns: int, publish_time_ns: int, data: Payload) -> RawMessage:
         """One stored message of this channel."""
         return RawMessage(
             self.topic,
@@ -239,18 +237,14 @@ class McapSource:
     ) -> tuple[list[RawMessage], dict[int, int]]:
         """The messages of a stored chunk record in [start, end) in log-time order, and its
         message count per channel id (all of them, whatever the range)."""
-        chunk = Chunk.read(ReadDataStream(io.BytesIO(chunk_record[9:])))
         found: list[RawMessage] = []
         counts: dict[int, int] = {}
-        for record in breakup_chunk(chunk):
-            if not isinstance(record, Message):
-                continue
-            counts[record.channel_id] = counts.get(record.channel_id, 0) + 1
-            channel = by_id.get(record.channel_id)
+        for record in chunk_messages(chunk_record):
+            channel_id = record.channel_id
+            counts[channel_id] = counts.get(channel_id, 0) + 1
+            channel = by_id.get(channel_id)
             if channel is None:
-                msg = (
-                    f"a chunk holds a message of channel {record.channel_id}, which is not declared"
-                )
+                msg = f"a chunk holds a message of channel {channel_id}, which is not declared"
                 raise RecordingError(self.path, msg)
             if (start_ns is None or record.log_time >= start_ns) and (
                 end_ns is None or record.log_time < end_ns

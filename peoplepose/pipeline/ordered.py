@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 from peoplepose.io.mcapout import AtomicMcapWriter
 from peoplepose.io.mcapwriter import StoredChunk
-from peoplepose.io.raw import RawMessage
+from peoplepose.io.raw import Payload, RawMessage
 from peoplepose.io.sources import Channel
 
 INPUT, PEOPLE = 0, 1
@@ -21,7 +21,7 @@ class _Item:
     seq: int
     channel: int = field(compare=False)
     publish_time_ns: int = field(compare=False)
-    data: bytes = field(compare=False)
+    data: Payload = field(compare=False)
 
 
 class OrderedWriter:
@@ -94,7 +94,7 @@ class OrderedWriter:
         """Queue one message this package made (a people list or its annotations)."""
         self._push(log_time_ns, PEOPLE, channel, log_time_ns, data)
 
-    def _push(self, log_time: int, kind: int, channel: int, publish: int, data: bytes) -> None:
+    def _push(self, log_time: int, kind: int, channel: int, publish: int, data: Payload) -> None:
         heapq.heappush(self._heap, _Item(log_time, kind, self._seq, channel, publish, data))
         self._seq += 1
 

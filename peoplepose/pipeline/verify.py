@@ -10,6 +10,7 @@ from mcap.exceptions import McapError
 from mcap.reader import make_reader
 
 from peoplepose.errors import RecordingError
+from peoplepose.io.raw import Payload
 from peoplepose.io.recording import open_recording
 
 PEOPLE_PREFIX = "/people/"
@@ -17,7 +18,7 @@ GROUND_TRUTH = "/people/ground_truth"
 MAX_LISTED = 20
 
 
-def _key(topic: str, log_time_ns: int, data: bytes) -> tuple[str, int, bytes]:
+def _key(topic: str, log_time_ns: int, data: Payload) -> tuple[str, int, bytes]:
     return topic, log_time_ns, hashlib.blake2b(data, digest_size=16).digest()
 
 
