@@ -14,9 +14,11 @@ from dataclasses import dataclass
 import lz4.frame
 import zstandard
 
+from peoplepose.io.mcapcheck import MAX_CHUNK_BYTES
+
 CHUNK_OPCODE = 0x06
 MESSAGE_OPCODE = 0x05
-MAX_CHUNK_BYTES = 1 << 30
+
 _RECORD = struct.Struct("<BQ")
 _CHUNK = struct.Struct("<QQQII")
 _MESSAGE = struct.Struct("<HIQQ")

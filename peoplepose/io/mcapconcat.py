@@ -16,7 +16,7 @@ from mcap.records import Channel, Header, Schema
 from mcap.summary import Summary
 
 from peoplepose.errors import RecordingError
-from peoplepose.io.mcapout import atomic_path
+from peoplepose.io.mcapout import WritebackWriter, atomic_path
 from peoplepose.io.mcapwriter import McapWriter, StoredChunk, index_counts, read_chunk_bytes
 
 
@@ -53,7 +53,7 @@ def concat_chunks(files: Sequence[Path], out: Path) -> Path:
     for path, (_, summary) in zip(files, summaries, strict=True):
         _merge(schemas, summary.schemas, path)
         _merge(channels, summary.channels, path)
-    with atomic_path(out) as tmp, tmp.open("wb") as dst:
+    with atomic_path(out) as tmp, WritebackWriter(tmp) as dst:
         writer = McapWriter(dst)
         header = summaries[0][0]
         writer.start(header.profile, header.library)

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import contextlib
+import io
 import os
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 from types import TracebackType
-from typing import IO, Self
+from typing import IO, TYPE_CHECKING, Self
 
 from mcap.writer import CompressionType
 
@@ -17,6 +18,9 @@ from peoplepose.io.mcapwriter import McapWriter, StoredChunk
 from peoplepose.io.msgs import Encoding, schema_name, schema_text
 from peoplepose.io.raw import Payload
 
+if TYPE_CHECKING:
+    from _typeshed import ReadableBuffer
+
 PROFILE = {Encoding.CDR: "ros2", Encoding.ROS1: "ros1"}
 SCHEMA_ENCODING = {Encoding.CDR: "ros2msg", Encoding.ROS1: "ros1msg"}
 COMPRESSION_NAME = {
@@ -24,6 +28,30 @@ COMPRESSION_NAME = {
     CompressionType.ZSTD: "zstd",
     CompressionType.NONE: "",
 }
+WRITEBACK_BYTES = 4 << 20
+
+
+class WritebackWriter(io.BufferedWriter):
+    """A new file written through a buffer, whose data the kernel is asked to start writing to
+    disk every ``WRITEBACK_BYTES``: the disk works while the run goes on, and the fsync that
+    completes the output then waits on little. (On Linux, POSIX_FADV_DONTNEED starts the
+    writeback of dirty pages; pages still dirty or being written stay cached.)"""
+
+    def __init__(self, path: Path) -> None:
+        super().__init__(io.FileIO(path, "wb"))
+        self._written = 0
+        self._started = 0
+
+    def write(self, data: ReadableBuffer, /) -> int:
+        """Write ``data``; start the writeback of the last ``WRITEBACK_BYTES`` or more."""
+        count = super().write(data)
+        self._written += count
+        if self._written - self._started >= WRITEBACK_BYTES and hasattr(os, "posix_fadvise"):
+            self.flush()
+            length = self._written - self._started
+            os.posix_fadvise(self.fileno(), self._started, length, os.POSIX_FADV_DONTNEED)
+            self._started = self._written
+        return count
 
 
 def atomic_replace(tmp: Path, final: Path) -> None:
@@ -119,7 +147,7 @@ class AtomicMcapWriter(AtomicOutput):
             raise OutputError(f"{self.path}: output folder does not exist")
         try:
             self._tmp = temporary_path(self.path)
-            self._handle: IO[bytes] = self._tmp.open("wb")
+            self._handle: IO[bytes] = WritebackWriter(self._tmp)
         except OSError as err:
             raise OutputError(f"{self.path}: cannot write: {err.strerror or err}") from err
         self._writer = McapWriter(self._handle, COMPRESSION_NAME[compression])

@@ -212,27 +212,39 @@ class Recording:
             raise DecodeError(self.path, msg, topic) from err
 
     def _first_encodings(self, channels: dict[str, Channel]) -> dict[str, str | None]:
-        """The encoding (or format) of the first message of each image topic; topics whose
-        first messages lie together (usually in the first chunk) are read in one pass."""
-        images = sorted(
-            (int(c.times[0]), t)
+        """The encoding (or format) of the first message of each image topic."""
+        images = [
+            t
             for t, c in channels.items()
             if c.msgtype in (IMAGE, COMPRESSED)
             and c.message_encoding in (Encoding.CDR.value, Encoding.ROS1.value)
             and len(c.times)
-        )
+        ]
         found: dict[str, str | None] = dict.fromkeys(channels)
-        first = {t: time for time, t in images}
-        for start, topic in images:
-            if found[topic] is not None:
+        for topic, raw in self._first_messages(images).items():
+            message = self.decode(topic, raw.data)
+            compressed = channels[topic].msgtype == COMPRESSED
+            found[topic] = str(message.format if compressed else message.encoding)
+        return found
+
+    def _first_messages(self, topics: list[str]) -> dict[str, RawMessage]:
+        """The first message of each topic: from the chunks that hold them in an indexed MCAP,
+        else in one read from the earliest (topics whose first messages lie together, as
+        they usually do, cost one pass)."""
+        source = self._source
+        if isinstance(source, McapSource) and source.copyable_chunks is not None:
+            return source.first_messages(topics)
+        channels = source.channels
+        first = {t: int(channels[t].times[0]) for t in topics}
+        found: dict[str, RawMessage] = {}
+        for topic in sorted(topics, key=lambda t: (first[t], t)):
+            if topic in found:
                 continue
-            wanted = [t for t in first if found[t] is None and first[t] >= start]
-            for raw in self._source.read(wanted, start, None):
-                if found[raw.topic] is None and raw.log_time_ns == first[raw.topic]:
-                    message = self.decode(raw.topic, raw.data)
-                    compressed = channels[raw.topic].msgtype == COMPRESSED
-                    found[raw.topic] = str(message.format if compressed else message.encoding)
-                if found[topic] is not None:
+            wanted = [t for t in topics if t not in found and first[t] >= first[topic]]
+            for raw in source.read(wanted, first[topic], None):
+                if raw.topic not in found and raw.log_time_ns == first[raw.topic]:
+                    found[raw.topic] = raw
+                if topic in found:
                     break
         return found
 

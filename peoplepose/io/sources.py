@@ -228,6 +228,40 @@ class McapSource:
         except _FOREIGN_ERRORS as err:
             raise _wrap(self.path, err) from err
 
+    def first_messages(self, topics: Collection[str]) -> dict[str, RawMessage]:
+        """The first message (by log time) of each of ``topics`` that has messages, reading
+        only the chunks that hold them. Only for files whose ``copyable_chunks`` is not None."""
+        assert self.copyable_chunks is not None
+        wanted: dict[int, tuple[str, int]] = {}
+        for topic in topics:
+            channel = self.channels[topic]
+            if len(channel.times) and channel.channel_id is not None:
+                wanted[channel.channel_id] = (topic, int(channel.times[0]))
+        by_id = {c.channel_id: c for c in self.channels.values()}
+        found: dict[str, RawMessage] = {}
+        try:
+            for index in self.copyable_chunks:
+                holds = [
+                    cid
+                    for cid, (topic, time) in wanted.items()
+                    if topic not in found
+                    and index.message_start_time <= time <= index.message_end_time
+                    and (not index.message_index_offsets or cid in index.message_index_offsets)
+                ]
+                if not holds:
+                    continue
+                record, _ = read_chunk_bytes(self._bounded, index)
+                for message in chunk_messages(record):
+                    topic, time = wanted.get(message.channel_id, ("", -1))
+                    if message.log_time == time and topic not in found:
+                        channel = by_id[message.channel_id]
+                        found[topic] = channel.message(time, message.publish_time, message.data)
+                if len(found) == len(wanted):
+                    break
+        except _FOREIGN_ERRORS as err:
+            raise _wrap(self.path, err) from err
+        return found
+
     def _chunk_messages(
         self,
         chunk_record: bytes,
