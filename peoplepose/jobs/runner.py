@@ -17,7 +17,7 @@ from peoplepose.jobs.manifest import Manifest
 from peoplepose.jobs.plan import SLICE_FRAMES, RecordingPlan, Unit, plan_run
 from peoplepose.jobs.progress import ProgressBar, ProgressWatcher
 from peoplepose.jobs.schedule import RETRIES, UnitOutcome, Work, progress_path, run_unit, schedule
-from peoplepose.metrics.tables import read_tables, summarize, write_table
+from peoplepose.metrics.tables import read_frames, read_tables, summarize, write_table
 from peoplepose.metrics.track_scores import tracking_scores
 from peoplepose.pipeline.assemble import TABLE_KINDS, RecordingOutputs, assemble
 from peoplepose.pipeline.detect import SlicePart
@@ -190,6 +190,7 @@ def assemble_all(
         for plan in ready
     ]
     parallel = Parallel(n_jobs=n_jobs, return_as="generator_unordered")
+    assembled = []
     for stem, produced, error in parallel(tasks):
         entry = manifest.recordings[stem]
         if produced is None:
@@ -201,8 +202,10 @@ def assemble_all(
             entry["outputs"] = [
                 str(p.relative_to(out_dir)) for p in (produced.mcap, *produced.tables.values())
             ]
-            shutil.rmtree(out_dir / PARTS / stem, ignore_errors=True)
-        manifest.save()
+            assembled.append(stem)
+    manifest.save()
+    for stem in assembled:
+        shutil.rmtree(out_dir / PARTS / stem, ignore_errors=True)
     return outputs
 
 
@@ -227,13 +230,14 @@ def finish(
         statuses[plan.stem] = ("partial" if errors else "ok", None)
         frames_tables.append(out_dir / "frames" / f"{plan.stem}.parquet")
     stems = [p.stem for p in frames_tables]
+    frames = read_frames(frames_tables)
     tracking = tracking_scores(
-        read_tables(out_dir, "frames", stems),
+        frames,
         read_tables(out_dir, "detections", stems),
         read_tables(out_dir, "truth", stems),
         gate_m,
     )
-    summary = summarize(frames_tables, statuses, gate_m=gate_m, tracking=tracking)
+    summary = summarize(frames, statuses, gate_m=gate_m, tracking=tracking)
     write_table(summary, out_dir / "summary.parquet")
     report_path = None
     if report:

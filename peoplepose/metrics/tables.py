@@ -429,7 +429,8 @@ class TableWriter(AtomicOutput):
             part.abort()
 
 
-def _frames_input(frames_tables: Sequence[Path] | pa.Table) -> pa.Table:
+def read_frames(frames_tables: Sequence[Path] | pa.Table) -> pa.Table:
+    """Frames tables (files, all of which must exist, or a table) as one frames table."""
     if isinstance(frames_tables, pa.Table):
         return frames_tables.select(FRAMES_SCHEMA.names).cast(FRAMES_SCHEMA)
     if not frames_tables:
@@ -517,7 +518,7 @@ def summarize(
     """
     if gate_m is not None and math.isnan(gate_m):
         raise ValueError("gate_m must not be NaN")
-    frames = _frames_input(frames_tables)
+    frames = read_frames(frames_tables)
     ran = frames["available"]
     scored = pc.and_(ran, pc.is_valid(frames["tp"]))
     work = pa.table(
