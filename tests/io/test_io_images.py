@@ -59,6 +59,15 @@ def test_16uc1_millimetres_to_metres_with_nan(big: bool, pad: int) -> None:
     np.testing.assert_allclose(out.ravel()[1:], mm.ravel()[1:] / 1000.0, rtol=1e-6)
 
 
+def test_every_millimetre_value_converts_as_float32_arithmetic_does() -> None:
+    every = np.arange(1 << 16, dtype=np.uint16).reshape(256, 256)
+    out = decode_image(image(every, "16UC1"), "/t", "f")
+    expected = every.astype(np.float32) * np.float32(0.001)
+    expected[0, 0] = np.nan
+    assert out.dtype == np.float32 and out.flags.writeable
+    assert np.array_equal(out, expected, equal_nan=True)
+
+
 @pytest.mark.parametrize("big", [False, True])
 def test_32fc1_metres_invalid_to_nan(big: bool) -> None:
     m = RNG.uniform(0.5, 5, (3, 4)).astype(np.float32)
