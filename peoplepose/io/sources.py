@@ -24,7 +24,7 @@ from rosbags.typesys.msg import denormalize_msgtype, normalize_msgtype
 
 from peoplepose.errors import PeopleposeError, RecordingError
 from peoplepose.io.mcapcheck import BoundedFile, check_records
-from peoplepose.io.mcapchunk import chunk_messages
+from peoplepose.io.mcapchunk import ChunkMessage, chunk_messages
 from peoplepose.io.mcapwriter import StoredChunk, read_chunk_bytes
 from peoplepose.io.msgs import Encoding, typestore
 from peoplepose.io.raw import Payload, RawMessage
@@ -160,6 +160,7 @@ class McapSource:
                 schema_id=channel.schema_id,
             )
         self.copyable_chunks = self._copyable_chunks()
+        self._last_chunk: tuple[int, tuple[bytes, bytes, list[ChunkMessage]]] | None = None
 
     def _message_times(self) -> dict[int, list[int] | npt.NDArray[np.int64]]:
         """Log times per channel id from the message index records, no chunk decompressed."""
@@ -216,8 +217,8 @@ class McapSource:
                     start_ns is not None and index.message_end_time < start_ns
                 ):
                     continue
-                record, indexes = read_chunk_bytes(self._bounded, index)
-                messages, counts = self._chunk_messages(record, by_id, start_ns, end_ns)
+                record, indexes, stored_messages = self._read_chunk(index)
+                messages, counts = self._chunk_messages(stored_messages, by_id, start_ns, end_ns)
                 inside = (copy_start is None or index.message_start_time >= copy_start) and (
                     copy_end is None or index.message_end_time < copy_end
                 )
@@ -250,8 +251,7 @@ class McapSource:
                 ]
                 if not holds:
                     continue
-                record, _ = read_chunk_bytes(self._bounded, index)
-                for message in chunk_messages(record):
+                for message in self._read_chunk(index)[2]:
                     topic, time = wanted.get(message.channel_id, ("", -1))
                     if message.log_time == time and topic not in found:
                         channel = by_id[message.channel_id]
@@ -262,18 +262,29 @@ class McapSource:
             raise _wrap(self.path, err) from err
         return found
 
+    def _read_chunk(self, index: ChunkIndex) -> tuple[bytes, bytes, list[ChunkMessage]]:
+        """A stored chunk record, its message indexes and its messages; the last chunk read is
+        kept, so the first chunk, read at open for the image encodings, is not read twice."""
+        last = self._last_chunk
+        if last is not None and last[0] == index.chunk_start_offset:
+            return last[1]
+        record, indexes = read_chunk_bytes(self._bounded, index)
+        found = (record, indexes, chunk_messages(record))
+        self._last_chunk = (index.chunk_start_offset, found)
+        return found
+
     def _chunk_messages(
         self,
-        chunk_record: bytes,
+        stored: list[ChunkMessage],
         by_id: Mapping[int | None, Channel],
         start_ns: int | None,
         end_ns: int | None,
     ) -> tuple[list[RawMessage], dict[int, int]]:
-        """The messages of a stored chunk record in [start, end) in log-time order, and its
+        """The messages of a chunk (as split) in [start, end) in log-time order, and its
         message count per channel id (all of them, whatever the range)."""
         found: list[RawMessage] = []
         counts: dict[int, int] = {}
-        for record in chunk_messages(chunk_record):
+        for record in stored:
             channel_id = record.channel_id
             counts[channel_id] = counts.get(channel_id, 0) + 1
             channel = by_id.get(channel_id)
