@@ -18,7 +18,7 @@ from peoplepose.jobs.plan import SLICE_FRAMES, RecordingPlan, Unit, plan_run
 from peoplepose.jobs.progress import ProgressBar, ProgressWatcher
 from peoplepose.jobs.schedule import RETRIES, UnitOutcome, Work, progress_path, run_unit, schedule
 from peoplepose.metrics.tables import read_frames, read_tables, summarize, write_table
-from peoplepose.metrics.track_scores import tracking_scores
+from peoplepose.metrics.track_scores import tracked_recordings, tracking_scores
 from peoplepose.pipeline.assemble import TABLE_KINDS, RecordingOutputs, assemble
 from peoplepose.pipeline.detect import SlicePart
 from peoplepose.pipeline.settings import RunSettings
@@ -231,12 +231,10 @@ def finish(
         frames_tables.append(out_dir / "frames" / f"{plan.stem}.parquet")
     stems = [p.stem for p in frames_tables]
     frames = read_frames(frames_tables)
-    tracking = tracking_scores(
-        frames,
-        read_tables(out_dir, "detections", stems),
-        read_tables(out_dir, "truth", stems),
-        gate_m,
-    )
+    detections = read_tables(out_dir, "detections", stems)
+    tracked = tracked_recordings(detections)
+    truth = read_tables(out_dir, "truth", [stem for stem in stems if stem in tracked])
+    tracking = tracking_scores(frames, detections, truth, gate_m)
     summary = summarize(frames, statuses, gate_m=gate_m, tracking=tracking)
     write_table(summary, out_dir / "summary.parquet")
     report_path = None

@@ -46,6 +46,12 @@ def _sequence(
         yield _array(truth_ids), truth_pos, _array(track_ids), track_pos
 
 
+def tracked_recordings(detections: pa.Table) -> set[str]:
+    """The recordings some of whose detections carry a ``track_id``."""
+    tracked = detections.filter(pc.is_valid(detections["track_id"]))
+    return set(pc.unique(tracked["recording"]).to_pylist())
+
+
 def tracking_scores(
     frames: pa.Table, detections: pa.Table, truth: pa.Table, gate_m: float
 ) -> dict[tuple[str, str], TrackingScores]:
