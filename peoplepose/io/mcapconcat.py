@@ -1,23 +1,30 @@
 """Put MCAP files that cover consecutive time ranges one after another, chunks copied as stored.
 
 Nothing is decompressed or compressed again: each part's chunk records and message indexes
-are copied byte for byte (``McapWriter.copy_chunk``) under one new summary. The parts must
+are copied byte for byte, a run of back-to-back chunks in one in-kernel copy
+(``McapWriter.copy_chunk_run``), under one new summary. The parts must
 give each channel and schema id the same meaning.
 """
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from mcap.reader import SeekingReader
-from mcap.records import Channel, Header, Schema
+from mcap.records import Channel, ChunkIndex, Header, Schema
 from mcap.summary import Summary
 
 from peoplepose.errors import RecordingError
 from peoplepose.io.mcapout import WritebackWriter, atomic_path
-from peoplepose.io.mcapwriter import McapWriter, StoredChunk, index_counts, read_chunk_bytes
+from peoplepose.io.mcapwriter import (
+    McapWriter,
+    chunk_run_end,
+    index_counts,
+    read_message_indexes,
+)
 
 
 class IncompatiblePartsError(RecordingError):
@@ -45,6 +52,18 @@ def _merge(table: dict[int, Any], part: dict[int, Any], path: Path) -> None:
             raise IncompatiblePartsError(path, msg)
 
 
+def _back_to_back(chunks: Sequence[ChunkIndex]) -> list[list[ChunkIndex]]:
+    """Chunks in file order, grouped into runs that follow each other with nothing between
+    (each chunk record followed by its message indexes)."""
+    runs: list[list[ChunkIndex]] = []
+    for index in sorted(chunks, key=lambda c: c.chunk_start_offset):
+        if runs and chunk_run_end(runs[-1][-1]) == index.chunk_start_offset:
+            runs[-1].append(index)
+        else:
+            runs.append([index])
+    return runs
+
+
 def concat_chunks(files: Sequence[Path], out: Path) -> Path:
     """Write ``out`` from ``files`` in order; raises IncompatiblePartsError when ids disagree."""
     summaries = [_summary(path) for path in files]
@@ -69,11 +88,13 @@ def concat_chunks(files: Sequence[Path], out: Path) -> Path:
             )
         for path, (_, summary) in zip(files, summaries, strict=True):
             with path.open("rb") as src:
-                for index in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
-                    try:
-                        record, indexes = read_chunk_bytes(src, index)
-                    except EOFError as err:
-                        raise RecordingError(path, f"slice part cannot be read: {err}") from err
-                    writer.copy_chunk(StoredChunk(record, indexes, index, index_counts(indexes)))
+                try:
+                    for run in _back_to_back(summary.chunk_indexes):
+                        counts: Counter[int] = Counter()
+                        for index in run:
+                            counts.update(index_counts(read_message_indexes(src, index)))
+                        writer.copy_chunk_run(src, run, counts)
+                except EOFError as err:
+                    raise RecordingError(path, f"slice part cannot be read: {err}") from err
         writer.finish()
     return out

@@ -14,6 +14,7 @@ from typing import IO, TYPE_CHECKING, Self
 from mcap.writer import CompressionType
 
 from peoplepose.errors import OutputError
+from peoplepose.io.filecopy import start_writeback
 from peoplepose.io.mcapwriter import McapWriter, StoredChunk
 from peoplepose.io.msgs import Encoding, schema_name, schema_text
 from peoplepose.io.raw import Payload
@@ -34,8 +35,7 @@ WRITEBACK_BYTES = 4 << 20
 class WritebackWriter(io.BufferedWriter):
     """A new file written through a buffer, whose data the kernel is asked to start writing to
     disk every ``WRITEBACK_BYTES``: the disk works while the run goes on, and the fsync that
-    completes the output then waits on little. (On Linux, POSIX_FADV_DONTNEED starts the
-    writeback of dirty pages; pages still dirty or being written stay cached.)"""
+    completes the output then waits on little."""
 
     def __init__(self, path: Path) -> None:
         super().__init__(io.FileIO(path, "wb"))
@@ -46,12 +46,18 @@ class WritebackWriter(io.BufferedWriter):
         """Write ``data``; start the writeback of the last ``WRITEBACK_BYTES`` or more."""
         count = super().write(data)
         self._written += count
-        if self._written - self._started >= WRITEBACK_BYTES and hasattr(os, "posix_fadvise"):
+        if self._written - self._started >= WRITEBACK_BYTES:
             self.flush()
-            length = self._written - self._started
-            os.posix_fadvise(self.fileno(), self._started, length, os.POSIX_FADV_DONTNEED)
+            start_writeback(self.fileno(), self._started, self._written - self._started)
             self._started = self._written
         return count
+
+    def seek(self, offset: int, whence: int = 0, /) -> int:
+        """Move the write position; writeback counts from there (bytes put in place by other
+        means, such as ``filecopy.copy_range``, start their own)."""
+        position = super().seek(offset, whence)
+        self._written = self._started = position
+        return position
 
 
 def atomic_replace(tmp: Path, final: Path) -> None:

@@ -14,7 +14,7 @@ import struct
 import typing
 import zlib
 from collections import defaultdict
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import IO, Protocol
 
 import lz4.frame
@@ -36,6 +36,7 @@ from mcap.records import (
     SummaryOffset,
 )
 
+from peoplepose.io.filecopy import copy_range
 from peoplepose.io.raw import Payload
 
 MAGIC = b"\x89MCAP0\r\n"
@@ -72,6 +73,27 @@ def read_chunk_bytes(handle: Seekable, index: ChunkIndex) -> tuple[bytes, bytes]
     if len(record) != index.chunk_length or len(indexes) != index.message_index_length:
         raise EOFError(f"chunk at {index.chunk_start_offset} runs past the end of the file")
     return record, indexes
+
+
+def chunk_run_end(index: ChunkIndex) -> int:
+    """The file offset just past a chunk record and its message index records."""
+    end = index.chunk_start_offset + index.chunk_length
+    if index.message_index_offsets:
+        end = max(end, min(index.message_index_offsets.values()) + index.message_index_length)
+    return end
+
+
+def read_message_indexes(handle: Seekable, index: ChunkIndex) -> bytes:
+    """The message index records that follow the chunk ``index`` points at."""
+    if not index.message_index_offsets:
+        return b""
+    handle.seek(min(index.message_index_offsets.values()))
+    indexes = handle.read(index.message_index_length)
+    if len(indexes) != index.message_index_length:
+        raise EOFError(
+            f"message indexes of the chunk at {index.chunk_start_offset} run past the end"
+        )
+    return indexes
 
 
 def index_counts(indexes: bytes) -> dict[int, int]:
@@ -250,6 +272,34 @@ class McapWriter:
             self._messages += count
         if stored.counts:
             self._span(index.message_start_time, index.message_end_time)
+
+    def copy_chunk_run(
+        self, source: IO[bytes], chunks: Sequence[ChunkIndex], counts: Mapping[int, int]
+    ) -> None:
+        """Write the chunks of ``source`` that lie back to back there, each record followed by
+        its message indexes, with one in-kernel copy; ``counts`` are their messages per
+        channel id."""
+        self.flush_chunk()
+        begin = chunks[0].chunk_start_offset
+        end = chunk_run_end(chunks[-1])
+        start = self._out.tell()
+        copy_range(source, begin, end - begin, self._out)
+        shift = start - begin
+        for index in chunks:
+            offsets = {cid: off + shift for cid, off in index.message_index_offsets.items()}
+            moved = dataclasses.replace(
+                index,
+                chunk_start_offset=index.chunk_start_offset + shift,
+                message_index_offsets=offsets,
+            )
+            self._chunks.append(moved)
+        for channel_id, count in counts.items():
+            self._counts[channel_id] += count
+            self._messages += count
+        if counts:
+            self._span(
+                min(c.message_start_time for c in chunks), max(c.message_end_time for c in chunks)
+            )
 
     def finish(self) -> None:
         """Write the last chunk, the summary section, the footer and the closing magic."""

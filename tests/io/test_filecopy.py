@@ -1,0 +1,45 @@
+"""Byte ranges copied in the kernel, or in blocks where the kernel cannot, give the same file."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from peoplepose.io import filecopy
+from peoplepose.io.mcapout import WritebackWriter
+
+
+def copy_twice(tmp_path: Path, data: bytes, start: int, length: int) -> bytes:
+    source = tmp_path / "source.bin"
+    source.write_bytes(data)
+    out = tmp_path / "out.bin"
+    with source.open("rb") as src, WritebackWriter(out) as dst:
+        dst.write(b"head")
+        filecopy.copy_range(src, start, length, dst)
+        filecopy.copy_range(src, 0, 3, dst)
+        dst.write(b"tail")
+    return out.read_bytes()
+
+
+@pytest.mark.parametrize("kernel", [True, False])
+def test_ranges_land_where_the_writer_is(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, kernel: bool
+) -> None:
+    if not kernel:
+        monkeypatch.delattr(os, "copy_file_range", raising=False)
+    monkeypatch.setattr(filecopy, "COPY_BLOCK", 4096)
+    data = os.urandom(3 * 4096 + 17)
+    got = copy_twice(tmp_path, data, 5, len(data) - 9)
+    assert got == b"head" + data[5:-4] + data[:3] + b"tail"
+
+
+@pytest.mark.parametrize("kernel", [True, False])
+def test_a_range_past_the_end_of_the_source_is_an_eof_error(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, kernel: bool
+) -> None:
+    if not kernel:
+        monkeypatch.delattr(os, "copy_file_range", raising=False)
+    with pytest.raises(EOFError, match="source ends"):
+        copy_twice(tmp_path, b"0123456789", 4, 20)
