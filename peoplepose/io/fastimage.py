@@ -13,8 +13,7 @@ from dataclasses import dataclass
 
 from peoplepose.io.msgs import Encoding
 from peoplepose.io.raw import Payload
-
-_U32_LE, _U32_BE = struct.Struct("<I"), struct.Struct(">I")
+from peoplepose.io.wire import Cursor
 
 
 @dataclass(frozen=True)
@@ -37,43 +36,15 @@ class ImageView:
     data: memoryview
 
 
-class _Cursor:
-    """Reads CDR or ROS 1 fields in order; CDR aligns each field relative to its payload."""
-
-    def __init__(self, data: memoryview, start: int, cdr: bool, big: bool) -> None:
-        self.data, self.pos, self.base, self.cdr = data, start, start, cdr
-        self.u32 = _U32_BE if big else _U32_LE
-
-    def uint32(self) -> int:
-        if self.cdr:
-            self.pos += -(self.pos - self.base) % 4
-        value: int = self.u32.unpack_from(self.data, self.pos)[0]
-        self.pos += 4
-        return value
-
-    def uint8(self) -> int:
-        value = self.data[self.pos]
-        self.pos += 1
-        return value
-
-    def skip(self, size: int) -> None:
-        self.pos += size
-
-    def block(self) -> memoryview:
-        size = self.uint32()
-        if self.pos + size > len(self.data):
-            raise IndexError("field runs past the message")
-        view = self.data[self.pos : self.pos + size]
-        self.pos += size
-        return view
-
-    def string(self) -> str:
-        raw = self.block()
-        if self.cdr:
-            if not raw or raw[-1] != 0:
-                raise ValueError("CDR string without its terminating NUL")
-            raw = raw[:-1]
-        return bytes(raw).decode()
+def read_image(cursor: Cursor) -> ImageView:
+    """The Image at ``cursor`` (a whole message, or a field of one)."""
+    _, frame_id = cursor.header()
+    height, width = cursor.uint32s(2)
+    encoding = cursor.string()
+    is_bigendian = cursor.uint8()
+    step, size = cursor.uint32s(2)
+    data = cursor.take(size)
+    return ImageView(ImageHeader(frame_id), height, width, encoding, is_bigendian, step, data)
 
 
 def parse_image(data: Payload, encoding: Encoding) -> ImageView | None:
@@ -83,21 +54,10 @@ def parse_image(data: Payload, encoding: Encoding) -> ImageView | None:
         if encoding is Encoding.CDR:
             if len(view) < 4 or view[0] != 0 or view[1] not in (0, 1):
                 return None
-            cursor = _Cursor(view, 4, cdr=True, big=view[1] == 0)
-            cursor.skip(8)
+            cursor = Cursor(view, 4, cdr=True, big=view[1] == 0)
         else:
-            cursor = _Cursor(view, 0, cdr=False, big=False)
-            cursor.skip(12)
-        frame_id = cursor.string()
-        height, width = cursor.uint32(), cursor.uint32()
-        image_encoding = cursor.string()
-        is_bigendian = cursor.uint8()
-        step = cursor.uint32()
-        pixels = cursor.block()
-    except (IndexError, ValueError, struct.error, UnicodeDecodeError):
+            cursor = Cursor(view, 0, cdr=False, big=False)
+        image = read_image(cursor)
+    except (IndexError, ValueError, struct.error):
         return None
-    if cursor.pos != len(view) and not (encoding is Encoding.CDR and len(view) - cursor.pos < 4):
-        return None
-    return ImageView(
-        ImageHeader(frame_id), height, width, image_encoding, is_bigendian, step, pixels
-    )
+    return image if cursor.at_end() else None

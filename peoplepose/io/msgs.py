@@ -174,7 +174,8 @@ def _image(store: Typestore, array: npt.NDArray[Any] | None, header: Any) -> Any
     )
 
 
-def _crop(image: Any) -> npt.NDArray[Any] | None:
+def image_crop(image: Any) -> npt.NDArray[Any] | None:
+    """The pixels of a PeoplePose crop (an Image with its fields), or None when it is empty."""
     if image.height == 0 or image.width == 0:
         return None
     data = np.asarray(image.data, np.uint8)
@@ -234,9 +235,9 @@ def pose_list_from_msg(message: Any) -> PeoplePoseList:
                 confidence=float(np.clip(person.confidence, 0.0, 1.0)),
                 std_dev=float(person.std_dev),
                 orientation=(orientation.x, orientation.y, orientation.z, orientation.w),
-                rgb=_crop(person.rgb),
-                depth=_crop(person.depth),
-                user=_crop(person.user),
+                rgb=image_crop(person.rgb),
+                depth=image_crop(person.depth),
+                user=image_crop(person.user),
                 offset_x=int(person.images_offsetx),
                 offset_y=int(person.images_offsety),
                 attributes=dict(

@@ -27,9 +27,10 @@ from peoplepose.errors import DecodeError, RecordingError, StreamError
 from peoplepose.frame import CameraModel, Frame
 from peoplepose.io.discovery import CAMERA_INFO, COMPRESSED, IMAGE, choose_roles
 from peoplepose.io.fastimage import parse_image
+from peoplepose.io.fastpeople import LAYOUT_TYPES, parse_pose_list
 from peoplepose.io.images import decode_image
 from peoplepose.io.mcapwriter import StoredChunk
-from peoplepose.io.msgs import Encoding, pose_list_from_msg, typestore
+from peoplepose.io.msgs import PEOPLE_POSE_LIST, Encoding, pose_list_from_msg, typestore
 from peoplepose.io.raw import Payload, RawMessage, StreamInfo
 from peoplepose.io.sources import Channel, McapSource, Source, open_source
 from peoplepose.people import PeoplePoseList
@@ -398,7 +399,7 @@ class Recording:
         truth: PeoplePoseList | None = None
         if "ground_truth" in entry.best:
             topic = self.roles["ground_truth"].topic
-            truth = pose_list_from_msg(self.decode(topic, entry.best["ground_truth"][1].data))
+            truth = self._ground_truth(topic, entry.best["ground_truth"][1].data)
         return Frame(
             rgb=arrays.get("rgb"),
             depth=depth,
@@ -409,6 +410,34 @@ class Recording:
             index=entry.index,
             ground_truth=truth,
             log_time_ns=entry.candidate.log_time,
+        )
+
+    def _ground_truth(self, topic: str, data: Payload) -> PeoplePoseList:
+        """One ground-truth payload: read in place when its type is ours, else (and when that
+        fails) through the typestore, which gives the errors."""
+        if self._standard_truth:
+            parsed = parse_pose_list(_unpack(data, self.path, topic), self.encoding)
+            if parsed is not None:
+                return parsed
+        return pose_list_from_msg(self.decode(topic, data))
+
+    @functools.cached_property
+    def _standard_truth(self) -> bool:
+        """Whether the ground-truth topic's PeoplePoseList (and every type in it) is defined as
+        ours, both in the typestore that decodes it and in the file's own schema, if any."""
+        channel = self._source.channels[self.roles["ground_truth"].topic]
+        if channel.msgtype != PEOPLE_POSE_LIST:
+            return False
+        decoding = self._store
+        if decoding is None or PEOPLE_POSE_LIST not in decoding.types:
+            decoding = typestore(self.encoding)
+        stores: list[Typestore | None] = [decoding]
+        if channel.schema_data:
+            stores.append(_file_typestore([channel], self.encoding))
+        ours = typestore(self.encoding).fielddefs
+        return all(
+            s is not None and all(s.fielddefs.get(n) == ours[n] for n in LAYOUT_TYPES)
+            for s in stores
         )
 
     def _camera(self, entry: _Pending, shape: tuple[int, ...]) -> CameraModel:

@@ -1,0 +1,108 @@
+"""Read the fields of a CDR (ROS 2) or ROS 1 serialised message in order, without a copy.
+
+CDR aligns each primitive to its size, counted from the payload start after the 4-byte
+encapsulation header, and ends strings with a NUL; ROS 1 has no alignment, no NUL, and a
+``uint32 seq`` first in std_msgs/Header. A read past the end raises IndexError or struct.error,
+a bad string ValueError (UnicodeDecodeError).
+"""
+
+from __future__ import annotations
+
+import struct
+from functools import cache
+from typing import Any
+
+
+@cache
+def _layout(order: str, code: str, count: int) -> struct.Struct:
+    return struct.Struct(f"{order}{count}{code}")
+
+
+class Cursor:
+    """A read position in one serialised message."""
+
+    __slots__ = ("_stamp", "_u32", "base", "cdr", "data", "order", "pos")
+
+    def __init__(self, data: memoryview, start: int, cdr: bool, big: bool) -> None:
+        self.data, self.pos, self.base, self.cdr = data, start, start, cdr
+        self.order = ">" if big else "<"
+        self._u32 = _layout(self.order, "I", 1)
+        self._stamp = struct.Struct(self.order + ("iI" if cdr else "IiI"))
+
+    def align(self, size: int) -> None:
+        """Skip the CDR padding before a field of ``size`` bytes (nothing in ROS 1)."""
+        if self.cdr:
+            self.pos += -(self.pos - self.base) % size
+
+    def _array(self, code: str, size: int, count: int) -> tuple[Any, ...]:
+        """``count`` fields of struct type ``code`` (``size`` bytes each) in one struct call."""
+        pos = self.pos
+        if self.cdr:
+            pos += -(pos - self.base) % size
+        self.pos = pos + size * count
+        return _layout(self.order, code, count).unpack_from(self.data, pos)
+
+    def uint8(self) -> int:
+        value = self.data[self.pos]
+        self.pos += 1
+        return value
+
+    def int16s(self, count: int) -> tuple[int, ...]:
+        return self._array("h", 2, count)
+
+    def uint32(self) -> int:
+        self.align(4)
+        value: int = self._u32.unpack_from(self.data, self.pos)[0]
+        self.pos += 4
+        return value
+
+    def uint32s(self, count: int) -> tuple[int, ...]:
+        return self._array("I", 4, count)
+
+    def float32s(self, count: int) -> tuple[float, ...]:
+        return self._array("f", 4, count)
+
+    def float64s(self, count: int) -> tuple[float, ...]:
+        return self._array("d", 8, count)
+
+    def take(self, size: int) -> memoryview:
+        """The next ``size`` bytes, as a view into the message."""
+        start = self.pos
+        end = start + size
+        if end > len(self.data):
+            raise IndexError("field runs past the message")
+        self.pos = end
+        return self.data[start:end]
+
+    def string(self) -> str:
+        """A UTF-8 string (its NUL checked and dropped in CDR)."""
+        data, pos, cdr = self.data, self.pos, self.cdr
+        if cdr:
+            pos += -(pos - self.base) % 4
+        start = pos + 4
+        end = start + self._u32.unpack_from(data, pos)[0]
+        if end > len(data):
+            raise IndexError("string runs past the message")
+        self.pos = end
+        if cdr:
+            if end == start or data[end - 1] != 0:
+                raise ValueError("CDR string without its terminating NUL")
+            end -= 1
+        return data[start:end].tobytes().decode()
+
+    def strings(self) -> list[str]:
+        """A string[] sequence."""
+        string = self.string
+        return [string() for _ in range(self.uint32())]
+
+    def header(self) -> tuple[int, str]:
+        """A std_msgs/Header: (stamp in ns, frame id)."""
+        self.align(4)
+        stamp = self._stamp.unpack_from(self.data, self.pos)
+        self.pos += self._stamp.size
+        return stamp[-2] * 1_000_000_000 + stamp[-1], self.string()
+
+    def at_end(self) -> bool:
+        """Whether the message ends here (CDR allows up to 3 bytes of final padding)."""
+        left = len(self.data) - self.pos
+        return left == 0 or (self.cdr and 0 < left < 4)
