@@ -168,6 +168,8 @@ def main() -> int:
             "long_two": lambda: timed_run([long], work, tracked, 2),
             "nothing": lambda: timed_run(many, work, RunSettings(detectors=("none",)), 1),
             "raw": lambda: raw_iteration(many),
+            "long_nothing": lambda: timed_run([long], work, RunSettings(detectors=("none",)), 1),
+            "long_raw": lambda: raw_iteration([long]),
         },
         args.repeat,
     )
@@ -207,6 +209,14 @@ def main() -> int:
             "raw mcap iteration of the same inputs",
             f"{raw:.2f} s",
             f"pipeline at {raw / nothing:.2f}x its speed (target >= 0.5)",
+        )
+    )
+    long_nothing, long_raw = found["long_nothing"], found["long_raw"]
+    rows.append(
+        (
+            f"  same on the {args.long_frames}-frame recording (sliced), and raw iteration",
+            f"{long_nothing:.2f} / {long_raw:.2f} s",
+            f"pipeline at {long_raw / long_nothing:.2f}x raw",
         )
     )
 
