@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from peoplepose.io.msgs import Encoding
 from peoplepose.io.raw import Payload
-from peoplepose.io.wire import Cursor
+from peoplepose.io.wire import Cursor, message_cursor
 
 
 @dataclass(frozen=True)
@@ -49,14 +49,10 @@ def read_image(cursor: Cursor) -> ImageView:
 
 def parse_image(data: Payload, encoding: Encoding) -> ImageView | None:
     """The Image in ``data``, or None when it is not the standard layout."""
-    view = memoryview(data)
+    cursor = message_cursor(data, encoding)
+    if cursor is None:
+        return None
     try:
-        if encoding is Encoding.CDR:
-            if len(view) < 4 or view[0] != 0 or view[1] not in (0, 1):
-                return None
-            cursor = Cursor(view, 4, cdr=True, big=view[1] == 0)
-        else:
-            cursor = Cursor(view, 0, cdr=False, big=False)
         image = read_image(cursor)
     except (IndexError, ValueError, struct.error):
         return None

@@ -15,7 +15,7 @@ import struct
 from peoplepose.io.fastimage import read_image
 from peoplepose.io.msgs import PEOPLE_POSE, PEOPLE_POSE_LIST, Encoding, image_crop
 from peoplepose.io.raw import Payload
-from peoplepose.io.wire import Cursor
+from peoplepose.io.wire import Cursor, message_cursor
 from peoplepose.people import PeoplePose, PeoplePoseList
 
 LAYOUT_TYPES = (
@@ -33,13 +33,9 @@ LAYOUT_TYPES = (
 
 def parse_pose_list(data: Payload, encoding: Encoding) -> PeoplePoseList | None:
     """The PeoplePoseList in ``data``, or None when it is not the standard layout."""
-    view = memoryview(data)
-    if encoding is Encoding.CDR:
-        if len(view) < 4 or view[0] != 0 or view[1] not in (0, 1):
-            return None
-        cursor = Cursor(view, 4, cdr=True, big=view[1] == 0)
-    else:
-        cursor = Cursor(view, 0, cdr=False, big=False)
+    cursor = message_cursor(data, encoding)
+    if cursor is None:
+        return None
     try:
         stamp_ns, frame_id = cursor.header()
         method = cursor.string()

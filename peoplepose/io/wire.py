@@ -12,6 +12,9 @@ import struct
 from functools import cache
 from typing import Any
 
+from peoplepose.io.msgs import Encoding
+from peoplepose.io.raw import Payload
+
 
 @cache
 def _layout(order: str, code: str, count: int) -> struct.Struct:
@@ -106,3 +109,14 @@ class Cursor:
         """Whether the message ends here (CDR allows up to 3 bytes of final padding)."""
         left = len(self.data) - self.pos
         return left == 0 or (self.cdr and 0 < left < 4)
+
+
+def message_cursor(data: Payload, encoding: Encoding) -> Cursor | None:
+    """A cursor at the first field of a serialised message; None when a CDR payload lacks a
+    plain little- or big-endian encapsulation header."""
+    view = memoryview(data)
+    if encoding is Encoding.ROS1:
+        return Cursor(view, 0, cdr=False, big=False)
+    if len(view) < 4 or view[0] != 0 or view[1] not in (0, 1):
+        return None
+    return Cursor(view, 4, cdr=True, big=view[1] == 0)

@@ -23,23 +23,21 @@ def copy_twice(tmp_path: Path, data: bytes, start: int, length: int) -> bytes:
     return out.read_bytes()
 
 
-@pytest.mark.parametrize("kernel", [True, False])
-def test_ranges_land_where_the_writer_is(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, kernel: bool
-) -> None:
-    if not kernel:
+@pytest.fixture(params=["kernel", "blocks"])
+def copy_mode(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
+    """Each test runs with copy_file_range, and as on a system without it."""
+    if request.param == "blocks":
         monkeypatch.delattr(os, "copy_file_range", raising=False)
     monkeypatch.setattr(filecopy, "COPY_BLOCK", 4096)
+    return str(request.param)
+
+
+def test_ranges_land_where_the_writer_is(tmp_path: Path, copy_mode: str) -> None:
     data = os.urandom(3 * 4096 + 17)
     got = copy_twice(tmp_path, data, 5, len(data) - 9)
     assert got == b"head" + data[5:-4] + data[:3] + b"tail"
 
 
-@pytest.mark.parametrize("kernel", [True, False])
-def test_a_range_past_the_end_of_the_source_is_an_eof_error(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, kernel: bool
-) -> None:
-    if not kernel:
-        monkeypatch.delattr(os, "copy_file_range", raising=False)
+def test_a_range_past_the_end_of_the_source_is_an_eof_error(tmp_path: Path, copy_mode: str) -> None:
     with pytest.raises(EOFError, match="source ends"):
         copy_twice(tmp_path, b"0123456789", 4, 20)
