@@ -15,6 +15,9 @@ from peoplepose.io.msgs import Encoding
 from peoplepose.io.raw import Payload
 from peoplepose.io.wire import Cursor, message_cursor
 
+IMAGE_LAYOUT_TYPES = ("sensor_msgs/msg/Image", "std_msgs/msg/Header")
+"""The message types whose standard definitions (in ``msgs.typestore``) this reader assumes."""
+
 
 @dataclass(frozen=True)
 class ImageHeader:

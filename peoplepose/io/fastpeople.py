@@ -18,7 +18,7 @@ from peoplepose.io.raw import Payload
 from peoplepose.io.wire import Cursor, message_cursor
 from peoplepose.people import PeoplePose, PeoplePoseList
 
-LAYOUT_TYPES = (
+PEOPLE_LAYOUT_TYPES = (
     PEOPLE_POSE_LIST,
     PEOPLE_POSE,
     "sensor_msgs/msg/Image",

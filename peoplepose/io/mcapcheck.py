@@ -24,7 +24,7 @@ MAGIC_SIZE = 8
 FOOTER = 0x02
 CHUNK = 0x06
 COMPRESSIONS = ("", "zstd", "lz4")
-_CHUNK_HEAD = struct.Struct("<QQQII")  # start, end, uncompressed size, crc, compression length
+CHUNK_HEAD = struct.Struct("<QQQII")  # start, end, uncompressed size, crc, compression length
 _FRAME_HEAD = 32
 _LZ4_STEP = 4 * 2**20
 
@@ -82,17 +82,17 @@ def _lz4_fits(data: bytes, limit: int) -> bool:
 def _check_chunk(handle: IO[bytes], offset: int, length: int) -> str | None:
     """What is wrong with the chunk record at ``offset`` (None: nothing)."""
     handle.seek(offset + 9)
-    head = handle.read(_CHUNK_HEAD.size)
-    if len(head) < _CHUNK_HEAD.size:
+    head = handle.read(CHUNK_HEAD.size)
+    if len(head) < CHUNK_HEAD.size:
         return "chunk record is cut short"
-    _, _, uncompressed, _, name_len = _CHUNK_HEAD.unpack(head)
-    if _CHUNK_HEAD.size + name_len + 8 > length:
+    _, _, uncompressed, _, name_len = CHUNK_HEAD.unpack(head)
+    if CHUNK_HEAD.size + name_len + 8 > length:
         return f"chunk compression name claims {name_len} bytes"
     compression = handle.read(name_len).decode("utf-8", "replace")
     (data_len,) = struct.unpack("<Q", handle.read(8))
     if compression not in COMPRESSIONS:
         return f"chunk compression {compression!r} is unknown"
-    if _CHUNK_HEAD.size + name_len + 8 + data_len > length:
+    if CHUNK_HEAD.size + name_len + 8 + data_len > length:
         return f"chunk data claims {data_len} bytes, more than its record holds"
     if uncompressed > MAX_CHUNK_BYTES:
         return f"chunk claims {uncompressed} uncompressed bytes, over the 512 MiB limit"
@@ -110,7 +110,7 @@ def _check_chunk(handle: IO[bytes], offset: int, length: int) -> str | None:
     if declared is not None and declared > MAX_CHUNK_BYTES:
         return f"{compression} chunk frame claims {declared} bytes, over the 512 MiB limit"
     if declared is None and compression == "lz4":
-        handle.seek(offset + 9 + _CHUNK_HEAD.size + name_len + 8)
+        handle.seek(offset + 9 + CHUNK_HEAD.size + name_len + 8)
         try:
             fits = _lz4_fits(handle.read(data_len), MAX_CHUNK_BYTES)
         except RuntimeError as err:

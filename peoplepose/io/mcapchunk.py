@@ -13,14 +13,13 @@ from dataclasses import dataclass
 
 import lz4.frame
 import zstandard
+from mcap.opcode import Opcode
 
-from peoplepose.io.mcapcheck import MAX_CHUNK_BYTES
+from peoplepose.io.mcapcheck import CHUNK, CHUNK_HEAD, MAX_CHUNK_BYTES
 
-CHUNK_OPCODE = 0x06
-MESSAGE_OPCODE = 0x05
+MESSAGE_OPCODE = int(Opcode.MESSAGE)
 
 _RECORD = struct.Struct("<BQ")
-_CHUNK = struct.Struct("<QQQII")
 _MESSAGE = struct.Struct("<HIQQ")
 
 
@@ -40,10 +39,10 @@ class ChunkMessage:
 
 def chunk_payload(record: bytes) -> bytes:
     """The decompressed records of a chunk record (opcode and length included)."""
-    if len(record) < _RECORD.size + _CHUNK.size or record[0] != CHUNK_OPCODE:
+    if len(record) < _RECORD.size + CHUNK_HEAD.size or record[0] != CHUNK:
         raise ChunkFormatError("not a chunk record")
-    _, _, uncompressed_size, _, name_length = _CHUNK.unpack_from(record, _RECORD.size)
-    position = _RECORD.size + _CHUNK.size
+    _, _, uncompressed_size, _, name_length = CHUNK_HEAD.unpack_from(record, _RECORD.size)
+    position = _RECORD.size + CHUNK_HEAD.size
     compression = record[position : position + name_length].decode("utf-8", "replace")
     position += name_length
     if position + 8 > len(record):

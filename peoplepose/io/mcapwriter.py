@@ -66,11 +66,10 @@ def read_chunk_bytes(handle: Seekable, index: ChunkIndex) -> tuple[bytes, bytes]
     """The chunk record ``index`` points at in ``handle``, and its message index records."""
     handle.seek(index.chunk_start_offset)
     record = handle.read(index.chunk_length)
-    indexes = b""
-    if index.message_index_offsets:
-        handle.seek(min(index.message_index_offsets.values()))
-        indexes = handle.read(index.message_index_length)
-    if len(record) != index.chunk_length or len(indexes) != index.message_index_length:
+    if len(record) != index.chunk_length:
+        raise EOFError(f"chunk at {index.chunk_start_offset} runs past the end of the file")
+    indexes = read_message_indexes(handle, index)
+    if len(indexes) != index.message_index_length:
         raise EOFError(f"chunk at {index.chunk_start_offset} runs past the end of the file")
     return record, indexes
 

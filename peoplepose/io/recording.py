@@ -26,8 +26,8 @@ from rosbags.typesys.store import Typestore
 from peoplepose.errors import DecodeError, RecordingError, StreamError
 from peoplepose.frame import CameraModel, Frame
 from peoplepose.io.discovery import CAMERA_INFO, COMPRESSED, IMAGE, choose_roles
-from peoplepose.io.fastimage import parse_image
-from peoplepose.io.fastpeople import LAYOUT_TYPES, parse_pose_list
+from peoplepose.io.fastimage import IMAGE_LAYOUT_TYPES, parse_image
+from peoplepose.io.fastpeople import PEOPLE_LAYOUT_TYPES, parse_pose_list
 from peoplepose.io.images import decode_image
 from peoplepose.io.mcapwriter import StoredChunk
 from peoplepose.io.msgs import PEOPLE_POSE_LIST, Encoding, pose_list_from_msg, typestore
@@ -119,11 +119,10 @@ def _schema_typestore(
     return store
 
 
-def _standard_image(store: Typestore, encoding: Encoding) -> bool:
-    """Whether ``store`` defines sensor_msgs Image (and its Header) as ROS does."""
-    standard = typestore(encoding)
-    names = (IMAGE, "std_msgs/msg/Header")
-    return all(store.fielddefs.get(n) == standard.fielddefs[n] for n in names)
+def _defines_as_ours(store: Typestore, encoding: Encoding, names: tuple[str, ...]) -> bool:
+    """Whether ``store`` defines every type of ``names`` as this package's typestore does."""
+    ours = typestore(encoding).fielddefs
+    return all(store.fielddefs.get(n) == ours[n] for n in names)
 
 
 class Recording:
@@ -193,7 +192,7 @@ class Recording:
             else:
                 decode = store.deserialize_cdr
             msgtype = channel.msgtype
-            if msgtype == IMAGE and _standard_image(store, self.encoding):
+            if msgtype == IMAGE and _defines_as_ours(store, self.encoding, IMAGE_LAYOUT_TYPES):
                 self._decoders[topic] = lambda data: (
                     parse_image(data, self.encoding) or decode(bytes(data), msgtype)
                 )
@@ -434,9 +433,8 @@ class Recording:
         stores: list[Typestore | None] = [decoding]
         if channel.schema_data:
             stores.append(_file_typestore([channel], self.encoding))
-        ours = typestore(self.encoding).fielddefs
         return all(
-            s is not None and all(s.fielddefs.get(n) == ours[n] for n in LAYOUT_TYPES)
+            s is not None and _defines_as_ours(s, self.encoding, PEOPLE_LAYOUT_TYPES)
             for s in stores
         )
 

@@ -159,6 +159,7 @@ class McapSource:
                 channel_id=cid,
                 schema_id=channel.schema_id,
             )
+        self._by_id = {c.channel_id: c for c in self.channels.values()}
         self.copyable_chunks = self._copyable_chunks()
         self._last_chunk: tuple[int, tuple[bytes, bytes, list[ChunkMessage]]] | None = None
 
@@ -210,7 +211,6 @@ class McapSource:
         Only for files whose ``copyable_chunks`` is not None.
         """
         assert self.copyable_chunks is not None
-        by_id = {c.channel_id: c for c in self.channels.values()}
         try:
             for index in self.copyable_chunks:
                 if (end_ns is not None and index.message_start_time >= end_ns) or (
@@ -218,7 +218,7 @@ class McapSource:
                 ):
                     continue
                 record, indexes, stored_messages = self._read_chunk(index)
-                messages, counts = self._chunk_messages(stored_messages, by_id, start_ns, end_ns)
+                messages, counts = self._chunk_messages(stored_messages, start_ns, end_ns)
                 inside = (copy_start is None or index.message_start_time >= copy_start) and (
                     copy_end is None or index.message_end_time < copy_end
                 )
@@ -238,23 +238,20 @@ class McapSource:
             channel = self.channels[topic]
             if len(channel.times) and channel.channel_id is not None:
                 wanted[channel.channel_id] = (topic, int(channel.times[0]))
-        by_id = {c.channel_id: c for c in self.channels.values()}
         found: dict[str, RawMessage] = {}
         try:
             for index in self.copyable_chunks:
-                holds = [
-                    cid
-                    for cid, (topic, time) in wanted.items()
-                    if topic not in found
+                if not any(
+                    topic not in found
                     and index.message_start_time <= time <= index.message_end_time
                     and (not index.message_index_offsets or cid in index.message_index_offsets)
-                ]
-                if not holds:
+                    for cid, (topic, time) in wanted.items()
+                ):
                     continue
                 for message in self._read_chunk(index)[2]:
                     topic, time = wanted.get(message.channel_id, ("", -1))
                     if message.log_time == time and topic not in found:
-                        channel = by_id[message.channel_id]
+                        channel = self._by_id[message.channel_id]
                         found[topic] = channel.message(time, message.publish_time, message.data)
                 if len(found) == len(wanted):
                     break
@@ -276,7 +273,6 @@ class McapSource:
     def _chunk_messages(
         self,
         stored: list[ChunkMessage],
-        by_id: Mapping[int | None, Channel],
         start_ns: int | None,
         end_ns: int | None,
     ) -> tuple[list[RawMessage], dict[int, int]]:
@@ -287,7 +283,7 @@ class McapSource:
         for record in stored:
             channel_id = record.channel_id
             counts[channel_id] = counts.get(channel_id, 0) + 1
-            channel = by_id.get(channel_id)
+            channel = self._by_id.get(channel_id)
             if channel is None:
                 msg = f"a chunk holds a message of channel {channel_id}, which is not declared"
                 raise RecordingError(self.path, msg)

@@ -46,10 +46,14 @@ def _sequence(
         yield _array(truth_ids), truth_pos, _array(track_ids), track_pos
 
 
+def _tracked(detections: pa.Table) -> pa.Table:
+    """The detections that carry a ``track_id``."""
+    return detections.filter(pc.is_valid(detections["track_id"]))
+
+
 def tracked_recordings(detections: pa.Table) -> set[str]:
     """The recordings some of whose detections carry a ``track_id``."""
-    tracked = detections.filter(pc.is_valid(detections["track_id"]))
-    return set(pc.unique(tracked["recording"]).to_pylist())
+    return set(pc.unique(_tracked(detections)["recording"]).to_pylist())
 
 
 def tracking_scores(
@@ -59,7 +63,7 @@ def tracking_scores(
 
     The sequence is the method's scored frames (it ran and the frame had truth), in order.
     """
-    tracked = detections.filter(pc.is_valid(detections["track_id"]))
+    tracked = _tracked(detections)
     scores: dict[tuple[str, str], TrackingScores] = {}
     pairs = {
         (r["recording"], r["method"]) for r in tracked.select(["recording", "method"]).to_pylist()
