@@ -35,7 +35,7 @@ class PeoplePose:
 
     def __post_init__(self) -> None:
         self.position = (float(self.position[0]), float(self.position[1]), float(self.position[2]))
-        if not 0.0 <= self.confidence <= 1.0 or np.isnan(self.confidence):
+        if not 0.0 <= self.confidence <= 1.0:  # NaN fails the comparison too
             msg = f"confidence must be in 0..1, but got {self.confidence}"
             raise ValueError(msg)
         shapes = {

@@ -9,7 +9,7 @@ it does not recognise, so the caller falls back to the typestore, which gives th
 from __future__ import annotations
 
 import struct
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from peoplepose.io.msgs import Encoding
 from peoplepose.io.raw import Payload
@@ -19,15 +19,13 @@ IMAGE_LAYOUT_TYPES = ("sensor_msgs/msg/Image", "std_msgs/msg/Header")
 """The message types whose standard definitions (in ``msgs.typestore``) this reader assumes."""
 
 
-@dataclass(frozen=True)
-class ImageHeader:
+class ImageHeader(NamedTuple):
     """The std_msgs/Header of an image: its frame id (the stamp is read elsewhere)."""
 
     frame_id: str
 
 
-@dataclass(frozen=True)
-class ImageView:
+class ImageView(NamedTuple):
     """The fields of a sensor_msgs/Image; ``data`` is a view into the stored message."""
 
     header: ImageHeader

@@ -30,24 +30,32 @@ _LZ4_STEP = 4 * 2**20
 
 
 class BoundedFile:
-    """A read-only view of a file whose reads never ask for more than is left in it."""
+    """A read-only view of a file whose reads never ask for more than is left in it.
+
+    It keeps the read position itself (a buffered file's ``tell`` is a system call), so it
+    must be the handle's only user from its creation on.
+    """
 
     def __init__(self, handle: IO[bytes], size: int) -> None:
         self._handle = handle
         self._size = size
+        self._position = handle.tell()
 
     def read(self, n: int = -1) -> bytes:
         """At most ``n`` bytes, and never more than remain."""
-        left = max(0, self._size - self._handle.tell())
-        return self._handle.read(left if n is None or n < 0 else min(n, left))
+        left = max(0, self._size - self._position)
+        data = self._handle.read(left if n is None or n < 0 else min(n, left))
+        self._position += len(data)
+        return data
 
     def seek(self, offset: int, whence: int = 0) -> int:
         """Move the read position."""
-        return self._handle.seek(offset, whence)
+        self._position = self._handle.seek(offset, whence)
+        return self._position
 
     def tell(self) -> int:
         """The read position."""
-        return self._handle.tell()
+        return self._position
 
     def seekable(self) -> bool:
         """Always: the view is over a regular file."""

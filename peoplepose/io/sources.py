@@ -179,8 +179,8 @@ class McapSource:
             if begin + chunk.message_index_length > self._size:
                 msg = f"message index at {begin} claims {chunk.message_index_length} bytes"
                 raise RecordingError(self.path, msg)
-            self._file.seek(begin)
-            block = self._file.read(chunk.message_index_length)
+            self._bounded.seek(begin)
+            block = self._bounded.read(chunk.message_index_length)
             pos = 0
             while pos + 15 <= len(block) and block[pos] == 0x07:
                 (length,) = struct.unpack_from("<Q", block, pos + 1)

@@ -91,7 +91,7 @@ class Cursor:
             if end == start or data[end - 1] != 0:
                 raise ValueError("CDR string without its terminating NUL")
             end -= 1
-        return data[start:end].tobytes().decode()
+        return str(data[start:end], "utf-8")
 
     def strings(self) -> list[str]:
         """A string[] sequence."""

@@ -16,7 +16,7 @@ from peoplepose.io.recording import open_recording
 from peoplepose.pipeline.naming import unique_stems
 from peoplepose.pipeline.settings import RunSettings
 
-HEAD_TAIL_BYTES = 1 << 20
+HEAD_TAIL_BYTES = 64 << 10
 SLICE_FRAMES = 500
 
 

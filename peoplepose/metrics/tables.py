@@ -275,7 +275,8 @@ def read_table(path: Path, kind: str) -> pa.Table:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(2, "no such file", str(path))
-    table = pq.read_table(path)
+    with pq.ParquetFile(path) as parquet:
+        table = parquet.read()
     version = (table.schema.metadata or {}).get(VERSION_KEY)
     if version is None:
         raise TableError(f"{path}: no {VERSION_KEY.decode()} in the file metadata")
