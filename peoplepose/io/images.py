@@ -7,7 +7,6 @@ checked against its payload before any array is made.
 
 from __future__ import annotations
 
-import functools
 import struct
 from pathlib import Path
 from typing import Any
@@ -82,20 +81,16 @@ def raw_pixels(msg: Any, topic: str, path: str | Path) -> npt.NDArray[Any]:
     return pixels.reshape(shape)
 
 
-@functools.cache
-def _metres_of_millimetres() -> npt.NDArray[np.float32]:
-    """Float32 metres of every uint16 millimetre value, NaN for 0: one gather converts an
-    image, 2.5x faster than convert, scale and mask, with the same float32 results."""
-    table = np.arange(1 << 16, dtype=np.float32) * np.float32(0.001)
-    table[0] = np.nan
-    table.flags.writeable = False
-    return table
+MILLIMETRE = np.float32(0.001)
 
 
 def depth_metres(pixels: npt.NDArray[Any], *, millimetres: bool) -> npt.NDArray[np.float32]:
     """Integer millimetres or float metres to float32 metres with NaN for 0 / invalid."""
     if millimetres:
-        return np.take(_metres_of_millimetres(), pixels.astype(np.uint16, copy=False))
+        out = np.multiply(pixels, MILLIMETRE, dtype=np.float32)
+        with np.errstate(invalid="ignore"):  # 0 / False is the NaN wanted
+            np.divide(out, pixels != 0, out=out)
+        return out
     out = pixels.astype(np.float32, copy=True)
     out[~np.isfinite(out) | (out <= 0)] = np.nan
     return out

@@ -9,7 +9,8 @@ summary declares them); other record kinds are skipped as the specification asks
 from __future__ import annotations
 
 import struct
-from dataclasses import dataclass
+import threading
+from typing import NamedTuple
 
 import lz4.frame
 import zstandard
@@ -27,14 +28,24 @@ class ChunkFormatError(ValueError):
     """A stored chunk record that does not parse."""
 
 
-@dataclass(frozen=True, slots=True)
-class ChunkMessage:
+class ChunkMessage(NamedTuple):
     """One message record of a chunk."""
 
     channel_id: int
     log_time: int
     publish_time: int
     data: memoryview
+
+
+_THREAD = threading.local()
+
+
+def _zstd() -> zstandard.ZstdDecompressor:
+    """This thread's zstd decompressor (reused: making one costs 16 us; not thread-safe)."""
+    found: zstandard.ZstdDecompressor | None = getattr(_THREAD, "zstd", None)
+    if found is None:
+        found = _THREAD.zstd = zstandard.ZstdDecompressor()
+    return found
 
 
 def chunk_payload(record: bytes) -> bytes:
@@ -55,7 +66,7 @@ def chunk_payload(record: bytes) -> bytes:
         raise ChunkFormatError(f"chunk claims {uncompressed_size} uncompressed bytes")
     data = memoryview(record)[position : position + stored]
     if compression == "zstd":
-        payload = zstandard.ZstdDecompressor().decompress(data, max_output_size=uncompressed_size)
+        payload = _zstd().decompress(data, max_output_size=uncompressed_size)
     elif compression == "lz4":
         payload = lz4.frame.decompress(data)
     elif compression == "":

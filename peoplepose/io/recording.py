@@ -363,8 +363,10 @@ class Recording:
                             entry.offer(other, cand, self.tolerance_ns)
                 pending.append(entry)
                 continue
+            stamp, tolerance = item.stamp, self.tolerance_ns
             for entry in pending:
-                entry.offer(role, item, self.tolerance_ns)
+                if abs(stamp - entry.candidate.stamp) <= tolerance:
+                    entry.offer(role, item, tolerance)
             queue = recent[role]
             queue.append(item)
             while queue and queue[0].log_time < now - margin:
