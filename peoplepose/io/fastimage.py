@@ -40,10 +40,10 @@ class ImageView(NamedTuple):
 def read_image(cursor: Cursor) -> ImageView:
     """The Image at ``cursor`` (a whole message, or a field of one)."""
     _, frame_id = cursor.header()
-    height, width = cursor.uint32s(2)
+    height, width = cursor.uint32_pair()
     encoding = cursor.string()
     is_bigendian = cursor.uint8()
-    step, size = cursor.uint32s(2)
+    step, size = cursor.uint32_pair()
     data = cursor.take(size)
     return ImageView(ImageHeader(frame_id), height, width, encoding, is_bigendian, step, data)
 

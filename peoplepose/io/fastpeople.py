@@ -50,10 +50,9 @@ def parse_pose_list(data: Payload, encoding: Encoding) -> PeoplePoseList | None:
 def _pose(cursor: Cursor) -> PeoplePose:
     """One PeoplePose; ValueError when it refuses its values."""
     cursor.header()
-    x, y, z, qx, qy, qz, qw = cursor.float64s(7)
-    confidence, std_dev = cursor.float32s(2)
+    x, y, z, qx, qy, qz, qw, confidence, std_dev = cursor.fields("7d2f", 8)
     rgb, depth, user = read_image(cursor), read_image(cursor), read_image(cursor)
-    offset_x, offset_y = cursor.int16s(2)
+    offset_x, offset_y = cursor.fields("2h", 2)
     names, values = cursor.strings(), cursor.strings()
     person_name = cursor.string()
     return PeoplePose(

@@ -17,41 +17,41 @@ from peoplepose.io.raw import Payload
 
 
 @cache
-def _layout(order: str, code: str, count: int) -> struct.Struct:
-    return struct.Struct(f"{order}{count}{code}")
+def _layout(order: str, layout: str) -> struct.Struct:
+    return struct.Struct(order + layout)
 
 
 class Cursor:
     """A read position in one serialised message."""
 
-    __slots__ = ("_stamp", "_u32", "base", "cdr", "data", "order", "pos")
+    __slots__ = ("_stamp", "_u32", "_u32_pair", "base", "cdr", "data", "order", "pos")
 
     def __init__(self, data: memoryview, start: int, cdr: bool, big: bool) -> None:
         self.data, self.pos, self.base, self.cdr = data, start, start, cdr
         self.order = ">" if big else "<"
-        self._u32 = _layout(self.order, "I", 1)
-        self._stamp = struct.Struct(self.order + ("iI" if cdr else "IiI"))
+        self._u32 = _layout(self.order, "I")
+        self._u32_pair = _layout(self.order, "II")
+        self._stamp = _layout(self.order, "iI" if cdr else "IiI")
 
     def align(self, size: int) -> None:
         """Skip the CDR padding before a field of ``size`` bytes (nothing in ROS 1)."""
         if self.cdr:
             self.pos += -(self.pos - self.base) % size
 
-    def _array(self, code: str, size: int, count: int) -> tuple[Any, ...]:
-        """``count`` fields of struct type ``code`` (``size`` bytes each) in one struct call."""
+    def fields(self, layout: str, align: int) -> tuple[Any, ...]:
+        """Consecutive fields of the struct ``layout`` in one call, aligned as its first field
+        (``align`` bytes); CDR then needs no padding inside it (e.g. ``7d2f``)."""
         pos = self.pos
         if self.cdr:
-            pos += -(pos - self.base) % size
-        self.pos = pos + size * count
-        return _layout(self.order, code, count).unpack_from(self.data, pos)
+            pos += -(pos - self.base) % align
+        layout_struct = _layout(self.order, layout)
+        self.pos = pos + layout_struct.size
+        return layout_struct.unpack_from(self.data, pos)
 
     def uint8(self) -> int:
         value = self.data[self.pos]
         self.pos += 1
         return value
-
-    def int16s(self, count: int) -> tuple[int, ...]:
-        return self._array("h", 2, count)
 
     def uint32(self) -> int:
         self.align(4)
@@ -59,14 +59,14 @@ class Cursor:
         self.pos += 4
         return value
 
-    def uint32s(self, count: int) -> tuple[int, ...]:
-        return self._array("I", 4, count)
-
-    def float32s(self, count: int) -> tuple[float, ...]:
-        return self._array("f", 4, count)
-
-    def float64s(self, count: int) -> tuple[float, ...]:
-        return self._array("d", 8, count)
+    def uint32_pair(self) -> tuple[int, int]:
+        """Two uint32 fields (one prepared struct: an image has two such pairs)."""
+        pos = self.pos
+        if self.cdr:
+            pos += -(pos - self.base) % 4
+        self.pos = pos + 8
+        pair: tuple[int, int] = self._u32_pair.unpack_from(self.data, pos)
+        return pair
 
     def take(self, size: int) -> memoryview:
         """The next ``size`` bytes, as a view into the message."""
