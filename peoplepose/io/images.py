@@ -87,7 +87,7 @@ MILLIMETRE = np.float32(0.001)
 def depth_metres(pixels: npt.NDArray[Any], *, millimetres: bool) -> npt.NDArray[np.float32]:
     """Integer millimetres or float metres to float32 metres with NaN for 0 / invalid."""
     if millimetres:
-        out = np.multiply(pixels, MILLIMETRE, dtype=np.float32)
+        out: npt.NDArray[np.float32] = np.multiply(pixels, MILLIMETRE, dtype=np.float32)
         with np.errstate(invalid="ignore"):  # 0 / False is the NaN wanted
             np.divide(out, pixels != 0, out=out)
         return out

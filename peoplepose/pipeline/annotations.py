@@ -1,9 +1,13 @@
 """Foxglove ImageAnnotations for a PeoplePoseList: a box, a circle and a confidence text
-per person, in the pixel frame of the colour image."""
+per person, in the pixel frame of the colour image.
+
+``annotation_shapes`` computes what to draw; ``annotations_msg`` makes it a rosbags message
+object, and ``peoplepose.io.fastwrite.annotations_bytes`` serialises it directly.
+"""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 from peoplepose.frame import CameraModel
 from peoplepose.io.msgs import IMAGE_ANNOTATIONS, Encoding, typestore
@@ -12,57 +16,121 @@ from peoplepose.people import PeoplePoseList
 
 LINE_LOOP = 2
 
+Point = tuple[float, float]
+Rgba = tuple[float, float, float, float]
 
-def annotations_msg(people: PeoplePoseList, camera: CameraModel, encoding: Encoding) -> Any:
-    """A ``foxglove_msgs/msg/ImageAnnotations`` message object for one frame's people."""
-    types = typestore(encoding).types
-    time = types["builtin_interfaces/msg/Time"](
-        sec=people.stamp_ns // 1_000_000_000, nanosec=people.stamp_ns % 1_000_000_000
-    )
-    point = types["foxglove_msgs/msg/Point2"]
-    colour = types["foxglove_msgs/msg/Color"]
-    r, g, b = colour_rgb(people.method)
-    line = colour(r=r, g=g, b=b, a=1.0)
-    clear = colour(r=0.0, g=0.0, b=0.0, a=0.0)
-    shade = colour(r=0.0, g=0.0, b=0.0, a=0.6)
-    white = colour(r=1.0, g=1.0, b=1.0, a=1.0)
+CLEAR: Rgba = (0.0, 0.0, 0.0, 0.0)
+SHADE: Rgba = (0.0, 0.0, 0.0, 0.6)
+WHITE: Rgba = (1.0, 1.0, 1.0, 1.0)
+
+
+class Circle(NamedTuple):
+    """A foxglove_msgs/CircleAnnotation without its timestamp."""
+
+    position: Point
+    diameter: float
+    thickness: float
+    fill_color: Rgba
+    outline_color: Rgba
+
+
+class Box(NamedTuple):
+    """A closed line (foxglove_msgs/PointsAnnotation of type ``kind``, no per-point colours)."""
+
+    kind: int
+    points: tuple[Point, ...]
+    outline_color: Rgba
+    fill_color: Rgba
+    thickness: float
+
+
+class Text(NamedTuple):
+    """A foxglove_msgs/TextAnnotation without its timestamp."""
+
+    position: Point
+    text: str
+    font_size: float
+    text_color: Rgba
+    background_color: Rgba
+
+
+class Shapes(NamedTuple):
+    """What one frame's annotations draw, all stamped ``sec, nanosec``."""
+
+    sec: int
+    nanosec: int
+    circles: list[Circle]
+    boxes: list[Box]
+    texts: list[Text]
+
+
+def annotation_shapes(people: PeoplePoseList, camera: CameraModel) -> Shapes:
+    """The circles, boxes and texts for one frame's people: a box around each person's crops,
+    and a circle with a confidence label at each position in front of the camera."""
+    line: Rgba = (*colour_rgb(people.method), 1.0)
     circles, boxes, texts = [], [], []
     for person in people.poses:
         x, y, w, h = person.bbox
         if w and h:
-            corners = [(x, y), (x + w, y), (x + w, y + h), (x, y + h)]
-            boxes.append(
-                types["foxglove_msgs/msg/PointsAnnotation"](
-                    timestamp=time,
-                    type=LINE_LOOP,
-                    points=[point(x=float(px), y=float(py)) for px, py in corners],
-                    outline_color=line,
-                    outline_colors=[],
-                    fill_color=clear,
-                    thickness=2.0,
-                )
-            )
+            corners = ((x, y), (x + w, y), (x + w, y + h), (x, y + h))
+            points = tuple((float(px), float(py)) for px, py in corners)
+            boxes.append(Box(LINE_LOOP, points, line, CLEAR, 2.0))
         if person.position[2] > 0:
             u, v = camera.project(person.position)[0]
-            circles.append(
-                types["foxglove_msgs/msg/CircleAnnotation"](
-                    timestamp=time,
-                    position=point(x=float(u), y=float(v)),
-                    diameter=12.0,
-                    thickness=3.0,
-                    fill_color=line,
-                    outline_color=white,
-                )
-            )
-            label_x, label_y = (float(x), float(max(y - 18, 0))) if w else (float(u), float(v))
-            texts.append(
-                types["foxglove_msgs/msg/TextAnnotation"](
-                    timestamp=time,
-                    position=point(x=label_x, y=label_y),
-                    text=f"{people.method} {person.confidence:.2f}",
-                    font_size=14.0,
-                    text_color=white,
-                    background_color=shade,
-                )
-            )
+            circles.append(Circle((float(u), float(v)), 12.0, 3.0, line, WHITE))
+            label = (float(x), float(max(y - 18, 0))) if w else (float(u), float(v))
+            text = f"{people.method} {person.confidence:.2f}"
+            texts.append(Text(label, text, 14.0, WHITE, SHADE))
+    sec, nanosec = divmod(people.stamp_ns, 1_000_000_000)
+    return Shapes(sec, nanosec, circles, boxes, texts)
+
+
+def annotations_msg(people: PeoplePoseList, camera: CameraModel, encoding: Encoding) -> Any:
+    """A ``foxglove_msgs/msg/ImageAnnotations`` message object for one frame's people."""
+    types = typestore(encoding).types
+    shapes = annotation_shapes(people, camera)
+    time = types["builtin_interfaces/msg/Time"](sec=shapes.sec, nanosec=shapes.nanosec)
+    point_type = types["foxglove_msgs/msg/Point2"]
+    colour_type = types["foxglove_msgs/msg/Color"]
+
+    def point(xy: Point) -> Any:
+        return point_type(x=xy[0], y=xy[1])
+
+    def colour(rgba: Rgba) -> Any:
+        return colour_type(r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3])
+
+    circles = [
+        types["foxglove_msgs/msg/CircleAnnotation"](
+            timestamp=time,
+            position=point(c.position),
+            diameter=c.diameter,
+            thickness=c.thickness,
+            fill_color=colour(c.fill_color),
+            outline_color=colour(c.outline_color),
+        )
+        for c in shapes.circles
+    ]
+    boxes = [
+        types["foxglove_msgs/msg/PointsAnnotation"](
+            timestamp=time,
+            type=b.kind,
+            points=[point(p) for p in b.points],
+            outline_color=colour(b.outline_color),
+            outline_colors=[],
+            fill_color=colour(b.fill_color),
+            thickness=b.thickness,
+        )
+        for b in shapes.boxes
+    ]
+    texts = [
+        types["foxglove_msgs/msg/TextAnnotation"](
+            timestamp=time,
+            position=point(t.position),
+            text=t.text,
+            font_size=t.font_size,
+            text_color=colour(t.text_color),
+            background_color=colour(t.background_color),
+        )
+        for t in shapes.texts
+    ]
     return types[IMAGE_ANNOTATIONS](circles=circles, points=boxes, texts=texts)
