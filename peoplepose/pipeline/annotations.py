@@ -64,23 +64,29 @@ class Shapes(NamedTuple):
     texts: list[Text]
 
 
+def _box(bbox: tuple[int, int, int, int], colour: Rgba) -> Box:
+    """The outline of an (x, y, w, h) box."""
+    x, y, w, h = bbox
+    left, top, right, bottom = float(x), float(y), float(x + w), float(y + h)
+    corners = ((left, top), (right, top), (right, bottom), (left, bottom))
+    return Box(LINE_LOOP, corners, colour, CLEAR, 2.0)
+
+
 def annotation_shapes(people: PeoplePoseList, camera: CameraModel) -> Shapes:
     """The circles, boxes and texts for one frame's people: a box around each person's crops,
-    and a circle with a confidence label at each position in front of the camera."""
+    and a circle with a confidence label at each position in front of the camera (all
+    projected in one call)."""
     line: Rgba = (*colour_rgb(people.method), 1.0)
-    circles, boxes, texts = [], [], []
-    for person in people.poses:
-        x, y, w, h = person.bbox
-        if w and h:
-            corners = ((x, y), (x + w, y), (x + w, y + h), (x, y + h))
-            points = tuple((float(px), float(py)) for px, py in corners)
-            boxes.append(Box(LINE_LOOP, points, line, CLEAR, 2.0))
-        if person.position[2] > 0:
-            u, v = camera.project(person.position)[0]
-            circles.append(Circle((float(u), float(v)), 12.0, 3.0, line, WHITE))
-            label = (float(x), float(max(y - 18, 0))) if w else (float(u), float(v))
-            text = f"{people.method} {person.confidence:.2f}"
-            texts.append(Text(label, text, 14.0, WHITE, SHADE))
+    bboxes = [person.bbox for person in people.poses]
+    boxes = [_box(bbox, line) for bbox in bboxes if bbox[2] and bbox[3]]
+    front = [(p, bbox) for p, bbox in zip(people.poses, bboxes, strict=True) if p.position[2] > 0]
+    pixels = camera.project([person.position for person, _ in front]).tolist() if front else []
+    circles, texts = [], []
+    for (person, (x, y, w, _)), (u, v) in zip(front, pixels, strict=True):
+        circles.append(Circle((u, v), 12.0, 3.0, line, WHITE))
+        label = (float(x), float(max(y - 18, 0))) if w else (u, v)
+        text = f"{people.method} {person.confidence:.2f}"
+        texts.append(Text(label, text, 14.0, WHITE, SHADE))
     sec, nanosec = divmod(people.stamp_ns, 1_000_000_000)
     return Shapes(sec, nanosec, circles, boxes, texts)
 

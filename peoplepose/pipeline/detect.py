@@ -22,13 +22,13 @@ from peoplepose.detectors import REGISTRY, Detector, make_detector
 from peoplepose.detectors.poses import unavailable
 from peoplepose.errors import ParameterError, StreamError
 from peoplepose.frame import Frame
+from peoplepose.io.fastwrite import annotations_bytes, pose_list_bytes
 from peoplepose.io.mcapout import AtomicMcapWriter
-from peoplepose.io.msgs import IMAGE_ANNOTATIONS, PEOPLE_POSE_LIST, pose_list_to_msg, serialize
+from peoplepose.io.msgs import IMAGE_ANNOTATIONS, PEOPLE_POSE_LIST
 from peoplepose.io.recording import Recording, open_recording
 from peoplepose.metrics.tables import TableWriter, truth_rows
 from peoplepose.metrics.truth import frame_truth
 from peoplepose.people import PeoplePoseList
-from peoplepose.pipeline.annotations import annotations_msg
 from peoplepose.pipeline.naming import people_topic
 from peoplepose.pipeline.ordered import OrderedWriter
 from peoplepose.pipeline.settings import RunSettings
@@ -178,16 +178,12 @@ def detect_slice(
                     ordered.add(
                         people_channel,
                         log_time,
-                        serialize(pose_list_to_msg(people, encoding), PEOPLE_POSE_LIST, encoding),
+                        pose_list_bytes(people, encoding),
                     )
                     ordered.add(
                         notes_channel,
                         log_time,
-                        serialize(
-                            annotations_msg(people, frame.camera, encoding),
-                            IMAGE_ANNOTATIONS,
-                            encoding,
-                        ),
+                        annotations_bytes(people, frame.camera, encoding),
                     )
                     tables.add_result(
                         stem,

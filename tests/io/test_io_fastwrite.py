@@ -1,0 +1,193 @@
+"""The struct writers give the typestore's bytes, to the byte, for PeoplePoseList and its
+image annotations, in CDR and ROS 1."""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+
+from peoplepose.frame import CameraModel
+from peoplepose.io.fastwrite import annotations_bytes, pose_list_bytes
+from peoplepose.io.msgs import (
+    IMAGE_ANNOTATIONS,
+    PEOPLE_POSE_LIST,
+    Encoding,
+    deserialize,
+    pose_list_from_msg,
+    pose_list_to_msg,
+    serialize,
+)
+from peoplepose.palette import PALETTE
+from peoplepose.people import PeoplePose, PeoplePoseList
+from peoplepose.pipeline.annotations import annotations_msg
+
+ANY_FLOAT = st.floats(allow_nan=True, allow_infinity=True)
+CAMERA = CameraModel.kinect_default(320, 240)
+# Stamps whose seconds fit the int32 of builtin_interfaces/Time, and any up to 2**62 (most not).
+STAMPS = st.integers(0, 2**31 * 1_000_000_000 - 1) | st.integers(0, 2**62)
+OFFSETS = st.integers(-32768, 32767) | st.integers(-(10**6), 10**6)
+METHODS = st.sampled_from(sorted(PALETTE)) | st.text(max_size=8)
+
+
+@st.composite
+def crops(draw: st.DrawFn) -> dict[str, npt.NDArray[Any] | None]:
+    """Rgb, depth and user crops of one random size, each present or absent, and each
+    contiguous or a strided view (as a crop cut from a frame is)."""
+    height, width = draw(st.tuples(st.integers(1, 4), st.integers(1, 4)))
+    found: dict[str, npt.NDArray[Any] | None] = {}
+    for name, dtype, extra in (
+        ("rgb", np.uint8, (3,)),
+        ("depth", np.float32, ()),
+        ("user", np.uint8, ()),
+    ):
+        step = draw(st.sampled_from([1, 2]))
+        array = hnp.arrays(dtype, (height, width * step, *extra)).map(lambda a, s=step: a[:, ::s])
+        found[name] = draw(st.none() | array)
+    return found
+
+
+@st.composite
+def people(draw: st.DrawFn) -> PeoplePoseList:
+    """A random PeoplePoseList with 0-4 poses."""
+    poses = [
+        PeoplePose(
+            position=draw(st.tuples(ANY_FLOAT, ANY_FLOAT, ANY_FLOAT)),
+            confidence=draw(st.floats(0.0, 1.0)),
+            std_dev=draw(st.floats(width=32)),
+            orientation=draw(st.tuples(ANY_FLOAT, ANY_FLOAT, ANY_FLOAT, ANY_FLOAT)),
+            offset_x=draw(OFFSETS),
+            offset_y=draw(OFFSETS),
+            attributes=draw(st.dictionaries(st.text(max_size=6), st.text(max_size=6), max_size=3)),
+            person_name=draw(st.text(max_size=8)),
+            **draw(crops()),
+        )
+        for _ in range(draw(st.integers(0, 4)))
+    ]
+    return PeoplePoseList(
+        method=draw(METHODS),
+        poses=poses,
+        stamp_ns=draw(STAMPS),
+        frame_id=draw(st.text(max_size=8)),
+    )
+
+
+def outcome(write: Callable[[], bytes]) -> bytes | str:
+    """The bytes written, or the struct error's name where a value does not fit its field."""
+    try:
+        return write()
+    except struct.error as err:
+        return type(err).__name__
+
+
+@settings(max_examples=300, deadline=None)
+@given(people=people(), encoding=st.sampled_from(Encoding))
+def test_pose_list_bytes_equal_the_typestore(people: PeoplePoseList, encoding: Encoding) -> None:
+    expected = outcome(
+        lambda: serialize(pose_list_to_msg(people, encoding), PEOPLE_POSE_LIST, encoding)
+    )
+    assert outcome(lambda: pose_list_bytes(people, encoding)) == expected
+
+
+@settings(max_examples=300, deadline=None)
+@given(people=people(), encoding=st.sampled_from(Encoding))
+def test_annotations_bytes_equal_the_typestore(people: PeoplePoseList, encoding: Encoding) -> None:
+    with np.errstate(all="ignore"):  # projecting infinite or huge positions overflows
+        message = annotations_msg(people, CAMERA, encoding)
+        expected = outcome(lambda: serialize(message, IMAGE_ANNOTATIONS, encoding))
+        assert outcome(lambda: annotations_bytes(people, CAMERA, encoding)) == expected
+
+
+def sample() -> PeoplePoseList:
+    """Two people with crops (one offset out of int16 range) and one without."""
+    user = np.array([[0, 1, 1], [0, 1, 0]], np.uint8)
+    depth = np.array([[np.nan, 1.5, 2.0], [0.0, -1.0, np.inf]], np.float32)
+    rgb = np.arange(18, dtype=np.uint8).reshape(2, 3, 3)
+    return PeoplePoseList(
+        method="multimask",
+        poses=[
+            PeoplePose(
+                position=(0.25, -0.5, 2.0),
+                confidence=0.75,
+                std_dev=0.125,
+                orientation=(0.0, 0.0, 0.5, 0.5),
+                rgb=rgb,
+                depth=depth,
+                user=user,
+                offset_x=40_000,
+                offset_y=-7,
+                attributes={"activity": "walking", "gesture": "wave"},
+                person_name="ana",
+            ),
+            PeoplePose(position=(1.0, 0.0, 3.0), user=user, offset_x=10, offset_y=20),
+            PeoplePose(position=(0.0, 0.0, -1.0), person_name="behind"),
+        ],
+        stamp_ns=1_700_000_000_123_456_789,
+        frame_id="camera_rgb_optical_frame",
+    )
+
+
+@pytest.mark.parametrize("encoding", list(Encoding))
+def test_pose_list_bytes_round_trip(encoding: Encoding) -> None:
+    expected = sample()
+    data = pose_list_bytes(expected, encoding)
+    assert data == serialize(pose_list_to_msg(expected, encoding), PEOPLE_POSE_LIST, encoding)
+    got = pose_list_from_msg(deserialize(data, PEOPLE_POSE_LIST, encoding))
+    expected.poses[0].offset_x = 32767  # int16 images_offsetx
+    assert (got.method, got.stamp_ns, got.frame_id) == (
+        expected.method,
+        expected.stamp_ns,
+        expected.frame_id,
+    )
+    assert len(got.poses) == len(expected.poses)
+    for mine, theirs in zip(got.poses, expected.poses, strict=True):
+        for name in ("position", "orientation", "confidence", "std_dev", "offset_x", "offset_y"):
+            assert getattr(mine, name) == getattr(theirs, name)
+        assert (mine.attributes, mine.person_name) == (theirs.attributes, theirs.person_name)
+        for name in ("rgb", "depth", "user"):
+            a, b = getattr(mine, name), getattr(theirs, name)
+            assert (a is None) == (b is None)
+            if a is not None:
+                assert (a.dtype, a.shape) == (b.dtype, b.shape)
+                assert np.array_equal(a, b, equal_nan=True)
+
+
+@pytest.mark.parametrize("encoding", list(Encoding))
+def test_annotations_bytes_of_the_sample(encoding: Encoding) -> None:
+    people = sample()
+    message = annotations_msg(people, CAMERA, encoding)
+    assert (len(message.points), len(message.circles), len(message.texts)) == (2, 2, 2)
+    expected = serialize(message, IMAGE_ANNOTATIONS, encoding)
+    assert annotations_bytes(people, CAMERA, encoding) == expected
+
+
+@pytest.mark.parametrize(
+    ("encoding", "pose_list", "annotations"),
+    [
+        (
+            Encoding.CDR,
+            "00010000 00000000 05000000 04000000 63616d00 04000000 686f6700 00000000",
+            "00010000 00000000 00000000 00000000",
+        ),
+        (
+            Encoding.ROS1,
+            "00000000 00000000 05000000 03000000 63616d 03000000 686f67 00000000",
+            "00000000 00000000 00000000",
+        ),
+    ],
+)
+def test_empty_list(encoding: Encoding, pose_list: str, annotations: str) -> None:
+    empty = PeoplePoseList(method="hog", stamp_ns=5, frame_id="cam")
+    data = pose_list_bytes(empty, encoding)
+    assert data == bytes.fromhex(pose_list)
+    assert data == serialize(pose_list_to_msg(empty, encoding), PEOPLE_POSE_LIST, encoding)
+    notes = annotations_bytes(empty, CAMERA, encoding)
+    assert notes == bytes.fromhex(annotations)
+    assert notes == serialize(annotations_msg(empty, CAMERA, encoding), IMAGE_ANNOTATIONS, encoding)
