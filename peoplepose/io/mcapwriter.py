@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import dataclasses
 import struct
-import typing
 import zlib
 from collections import defaultdict
 from collections.abc import Mapping, Sequence
@@ -19,7 +18,6 @@ from typing import IO, Protocol
 
 import lz4.frame
 import zstandard
-from mcap._chunk_builder import ChunkBuilder
 from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
 from mcap.records import (
@@ -30,7 +28,6 @@ from mcap.records import (
     Footer,
     Header,
     McapRecord,
-    Message,
     Schema,
     Statistics,
     SummaryOffset,
@@ -107,6 +104,52 @@ def index_counts(indexes: bytes) -> dict[int, int]:
     return counts
 
 
+_MESSAGE_HEAD = struct.Struct("<BQHIQQ")  # opcode, length, channel, sequence, log, publish
+_MESSAGE_FIELDS = _MESSAGE_HEAD.size - 9
+_INDEX_HEAD = struct.Struct("<BQHI")  # opcode, length, channel, entries' bytes
+
+
+class _MessageChunk:
+    """The message records of the chunk being built, packed with one ``struct`` call each
+    (``mcap``'s ChunkBuilder writes every field through a Python data stream), and their
+    message index entries per channel."""
+
+    def __init__(self) -> None:
+        self.data = bytearray()
+        self.entries: dict[int, list[int]] = {}  # channel id -> log time, offset, log time, ...
+        self.start_time = 0
+        self.end_time = 0
+        self.messages = 0
+
+    def add(
+        self, channel_id: int, sequence: int, log_time: int, publish_time: int, data: Payload
+    ) -> None:
+        """Append one message record."""
+        if self.messages == 0 or log_time < self.start_time:
+            self.start_time = log_time
+        self.end_time = max(self.end_time, log_time)
+        self.entries.setdefault(channel_id, []).extend((log_time, len(self.data)))
+        self.data += _MESSAGE_HEAD.pack(
+            Opcode.MESSAGE,
+            _MESSAGE_FIELDS + len(data),
+            channel_id,
+            sequence,
+            log_time,
+            publish_time,
+        )
+        self.data += data
+        self.messages += 1
+
+    def index_records(self) -> list[tuple[int, bytes]]:
+        """Each channel's message index record, in the order the channels first appeared."""
+        found = []
+        for channel_id, entries in self.entries.items():
+            size = 8 * len(entries)
+            head = _INDEX_HEAD.pack(Opcode.MESSAGE_INDEX, 6 + size, channel_id, size)
+            found.append((channel_id, head + struct.pack(f"<{len(entries)}Q", *entries)))
+        return found
+
+
 def _emit(builder: RecordBuilder, out: IO[bytes]) -> None:
     out.write(builder.end())  # type: ignore[no-untyped-call]
 
@@ -131,7 +174,7 @@ class McapWriter:
         self._compress = COMPRESSORS[compression]
         self._compression = compression
         self._builder = RecordBuilder()
-        self._chunk = ChunkBuilder()
+        self._chunk = _MessageChunk()
         self.schemas: dict[int, Schema] = {}
         self.channels: dict[int, Channel] = {}
         self._chunks: list[ChunkIndex] = []
@@ -187,41 +230,35 @@ class McapWriter:
         self, channel_id: int, log_time: int, data: Payload, publish_time: int, sequence: int
     ) -> None:
         """Add one message to the chunk being built; a full chunk is written out."""
-        message = Message(
-            channel_id=channel_id,
-            log_time=log_time,
-            data=typing.cast(bytes, data),  # the record builder writes any buffer
-            publish_time=publish_time,
-            sequence=sequence,
-        )
-        self._chunk.add_message(message)
+        self._chunk.add(channel_id, sequence, log_time, publish_time, data)
         self._counts[channel_id] += 1
         self._messages += 1
         self._span(log_time, log_time)
-        if self._chunk.count > CHUNK_BYTES:
+        if len(self._chunk.data) > CHUNK_BYTES:
             self.flush_chunk()
 
     def flush_chunk(self) -> None:
         """Write the chunk being built (if it holds a message) and its message indexes."""
         chunk = self._chunk
-        if chunk.num_messages == 0:
+        if chunk.messages == 0:
             return
-        data: bytes = chunk.end()  # type: ignore[no-untyped-call]
         record = Chunk(
             compression=self._compression,
-            data=self._compress(data),
-            message_start_time=chunk.message_start_time,
-            message_end_time=chunk.message_end_time,
-            uncompressed_crc=zlib.crc32(data),
-            uncompressed_size=len(data),
+            data=self._compress(chunk.data),
+            message_start_time=chunk.start_time,
+            message_end_time=chunk.end_time,
+            uncompressed_crc=zlib.crc32(chunk.data),
+            uncompressed_size=len(chunk.data),
         )
         record.write(self._builder)
         chunk_bytes: bytes = self._builder.end()  # type: ignore[no-untyped-call]
         offsets = {}
-        for channel_id, index in chunk.message_indices.items():
-            offsets[channel_id] = self._builder.count
-            index.write(self._builder)
-        indexes: bytes = self._builder.end()  # type: ignore[no-untyped-call]
+        position = 0
+        index_records = chunk.index_records()
+        for channel_id, index_record in index_records:
+            offsets[channel_id] = position
+            position += len(index_record)
+        indexes = b"".join(index_record for _, index_record in index_records)
         summary = ChunkIndex(
             message_start_time=record.message_start_time,
             message_end_time=record.message_end_time,
@@ -233,7 +270,7 @@ class McapWriter:
             compressed_size=len(record.data),
             uncompressed_size=record.uncompressed_size,
         )
-        chunk.reset()  # type: ignore[no-untyped-call]
+        self._chunk = _MessageChunk()
         self._append(chunk_bytes, indexes, summary)
 
     def _append(self, record: bytes, indexes: bytes, index: ChunkIndex) -> None:

@@ -111,8 +111,10 @@ def schema_name(typename: str, encoding: Encoding) -> str:
     return typename if encoding is Encoding.CDR else typename.replace("/msg/", "/")
 
 
+@cache
 def schema_text(typename: str, encoding: Encoding) -> str:
-    """The full message definition (with its dependencies) for an MCAP schema record."""
+    """The full message definition (with its dependencies) for an MCAP schema record; made
+    once per type and wire format (rosbags takes about 1 ms to generate one)."""
     version = 1 if encoding is Encoding.ROS1 else 2
     return typestore(encoding).generate_msgdef(typename, ros_version=version)[0]
 

@@ -50,4 +50,4 @@ class Manifest:
         """Write the manifest under a temporary name and rename it into place."""
         data = {"version": VERSION, "settings": self.settings, "recordings": self.recordings}
         with atomic_path(self.path) as tmp:
-            tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
+            tmp.write_text(json.dumps(data, sort_keys=True, separators=(",", ":")))
