@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 import shutil
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -135,6 +135,7 @@ def run(
     todo = pending_units(plans, manifest, out_dir, failures)
     manifest.save()
     part_root = out_dir / PARTS
+    fresh_frames: dict[str, pa.Table] = {}
 
     def record(unit: Unit, outcome: UnitOutcome) -> None:
         entry = manifest.recordings[unit.stem]
@@ -143,6 +144,8 @@ def run(
             entry["status"], entry["error"] = "failed", failures[unit.stem]
         else:
             entry["units"][unit.key] = outcome.part.to_record()
+            if outcome.part.frames_table is not None:
+                fresh_frames[unit.key] = outcome.part.frames_table
         manifest.save()
         watcher.finished(unit.key, unit.frames if outcome.part is None else outcome.part.frames)
 
@@ -162,7 +165,7 @@ def run(
         outputs = assemble_all(ready, manifest, out_dir, n_jobs, failures)
     if part_root.is_dir() and not any(part_root.iterdir()):
         part_root.rmdir()
-    result = finish(out_dir, plans, manifest, failures, report, settings.gate_m)
+    result = finish(out_dir, plans, manifest, failures, report, settings.gate_m, fresh_frames)
     result.outputs = outputs
     return result
 
@@ -216,24 +219,35 @@ def finish(
     failures: dict[str, str],
     report: bool,
     gate_m: float,
+    fresh_frames: Mapping[str, pa.Table] | None = None,
 ) -> RunResult:
-    """Write the summary (and the report) over every recording of the run."""
+    """Write the summary (and the report) over every recording of the run.
+
+    ``fresh_frames`` holds the frame rows of units done in this run, by unit key: a recording
+    all of whose units are there is summarised from memory, the others from their tables.
+    """
+    fresh = fresh_frames or {}
     statuses: dict[str, tuple[str, str | None]] = {}
-    frames_tables = []
+    frames_parts = []
+    maybe_tracked = []
     for plan in plans:
         if plan.stem in failures:
             statuses[plan.stem] = ("failed", failures[plan.stem])
             continue
-        errors = sum(
-            int(u.get("frame_errors", 0)) for u in manifest.recordings[plan.stem]["units"].values()
-        )
+        units = manifest.recordings[plan.stem]["units"]
+        errors = sum(int(u.get("frame_errors", 0)) for u in units.values())
         statuses[plan.stem] = ("partial" if errors else "ok", None)
-        frames_tables.append(out_dir / "frames" / f"{plan.stem}.parquet")
-    stems = [p.stem for p in frames_tables]
-    frames = read_frames(frames_tables)
-    detections = read_tables(out_dir, "detections", stems)
+        keys = [unit.key for unit in plan.units]
+        if all(key in fresh for key in keys):
+            frames_parts += [read_frames(fresh[key]) for key in keys]
+        else:
+            frames_parts.append(read_frames([out_dir / "frames" / f"{plan.stem}.parquet"]))
+        if any(units[key].get("tracked") is not False for key in keys):
+            maybe_tracked.append(plan.stem)
+    frames = pa.concat_tables(frames_parts) if frames_parts else read_frames([])
+    detections = read_tables(out_dir, "detections", maybe_tracked)
     tracked = tracked_recordings(detections)
-    truth = read_tables(out_dir, "truth", [stem for stem in stems if stem in tracked])
+    truth = read_tables(out_dir, "truth", [stem for stem in maybe_tracked if stem in tracked])
     tracking = tracking_scores(frames, detections, truth, gate_m)
     summary = summarize(frames, statuses, gate_m=gate_m, tracking=tracking)
     write_table(summary, out_dir / "summary.parquet")

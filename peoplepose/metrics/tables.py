@@ -304,8 +304,9 @@ def read_tables(out_dir: Path, kind: str, stems: Iterable[str] | None = None) ->
 class _PartWriter:
     """One table written in row groups to a temporary file, renamed into place on close."""
 
-    def __init__(self, path: Path, schema: pa.Schema, flush_rows: int) -> None:
+    def __init__(self, path: Path, schema: pa.Schema, flush_rows: int, keep: bool = False) -> None:
         self.path, self.schema, self.flush_rows = path, schema, flush_rows
+        self.kept: list[pa.Table] | None = [] if keep else None
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
             self.tmp = temporary_path(path)
@@ -323,6 +324,8 @@ class _PartWriter:
         if self.rows:
             table = to_table(self.rows, self.schema)
             self.rows = []
+            if self.kept is not None:
+                self.kept.append(table)
             try:
                 self.writer.write_table(table)
             except OSError as err:
@@ -358,11 +361,13 @@ class TableWriter(AtomicOutput):
         self._parts: dict[str, _PartWriter] = {}
         try:
             for kind, path in self.paths.items():
-                self._parts[kind] = _PartWriter(path, TABLE_SCHEMAS[kind], flush_rows)
+                keep = kind == "frames"
+                self._parts[kind] = _PartWriter(path, TABLE_SCHEMAS[kind], flush_rows, keep)
         except BaseException:
             self.abort()
             raise
         self._done = False
+        self.tracked = False
 
     def add_detections(self, rows: Iterable[Row]) -> None:
         """Add detection rows (see ``detection_rows``)."""
@@ -392,6 +397,7 @@ class TableWriter(AtomicOutput):
         score = None
         if truth is not None and people.available:
             score = score_frame(truth.positions, people.positions(), gate_m)
+        self.tracked = self.tracked or any("track_id" in p.attributes for p in people.poses)
         self.add_detections(detection_rows(recording, frame_index, stamp_ns, people))
         self.add_frame(
             frame_row(
@@ -419,6 +425,12 @@ class TableWriter(AtomicOutput):
                 self._abort_parts()
                 raise
         return dict(self.paths)
+
+    def frames_table(self) -> pa.Table:
+        """The frame rows written so far, as one table (what the frames file holds)."""
+        kept = self._parts["frames"].kept
+        assert kept is not None
+        return pa.concat_tables(kept) if kept else FRAMES_SCHEMA.empty_table()
 
     def abort(self) -> None:
         """Drop the temporary files; the final paths are left as they were."""
@@ -519,7 +531,7 @@ def summarize(
     """
     if gate_m is not None and math.isnan(gate_m):
         raise ValueError("gate_m must not be NaN")
-    frames = read_frames(frames_tables)
+    frames = read_frames(frames_tables).combine_chunks()  # sums must not depend on chunking
     ran = frames["available"]
     scored = pc.and_(ran, pc.is_valid(frames["tp"]))
     work = pa.table(

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import pyarrow as pa
 from mcap.writer import CompressionType
 
 from peoplepose.detectors import REGISTRY, Detector, make_detector
@@ -40,7 +41,12 @@ Progress = Callable[[int], None]
 
 @dataclass
 class SlicePart:
-    """What one slice produced: its part files and how it went."""
+    """What one slice produced: its part files and how it went.
+
+    ``tracked`` tells whether a detection carries a track id (None in a manifest written
+    before it was recorded); ``frames_table`` is the frame rows in memory, for the run's
+    summary, and is not kept in the manifest.
+    """
 
     recording: str
     start_ns: int | None
@@ -50,6 +56,8 @@ class SlicePart:
     tables: dict[str, Path] = field(default_factory=dict)
     methods: tuple[str, ...] = ()
     frame_errors: int = 0
+    tracked: bool | None = None
+    frames_table: pa.Table | None = field(default=None, repr=False, compare=False)
 
     def to_record(self) -> dict[str, Any]:
         """The part as JSON-ready data for the run manifest."""
@@ -62,6 +70,7 @@ class SlicePart:
             "tables": {k: str(v) for k, v in self.tables.items()},
             "methods": list(self.methods),
             "frame_errors": self.frame_errors,
+            "tracked": self.tracked,
         }
 
     @classmethod
@@ -77,6 +86,7 @@ class SlicePart:
             tables={k: Path(v) for k, v in data["tables"].items()},
             methods=tuple(data["methods"]),
             frame_errors=int(data["frame_errors"]),
+            tracked=data.get("tracked"),
         )
 
     def complete(self) -> bool:
@@ -202,6 +212,8 @@ def detect_slice(
                     progress(1)
             ordered.flush_through(None)
         part.tables = tables.paths
+        part.tracked = tables.tracked
+        part.frames_table = tables.frames_table()
     return part
 
 

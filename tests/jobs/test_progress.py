@@ -12,6 +12,9 @@ import sys
 from pathlib import Path
 
 from peoplepose.jobs.progress import ProgressBar, ProgressFile, ProgressWatcher, read_progress
+from peoplepose.synth import write_recording
+
+FRAMES = 300
 
 
 class Terminal(io.StringIO):
@@ -64,8 +67,13 @@ def test_progress_file_counts_frames_and_watcher_sums_the_running_units(tmp_path
 
 
 def test_run_on_a_terminal_draws_the_bar_per_frame_and_quiet_silences_it(
-    recordings: list[Path], tmp_path: Path
+    tmp_path: Path,
 ) -> None:
+    # long enough (several REPORT_EVERY_S at any plausible speed) for the bar to move
+    recording = write_recording(
+        tmp_path / "walk.mcap", scene="lab", frames=FRAMES, seed=3, width=160, height=120
+    )
+
     def stderr_of(*flags: str) -> str:
         leader, follower = pty.openpty()
         command = [
@@ -73,7 +81,7 @@ def test_run_on_a_terminal_draws_the_bar_per_frame_and_quiet_silences_it(
             "-m",
             "peoplepose",
             "run",
-            str(recordings[0]),
+            str(recording),
             "--out",
             str(tmp_path / f"out{len(flags)}"),
             "--jobs",
@@ -96,8 +104,8 @@ def test_run_on_a_terminal_draws_the_bar_per_frame_and_quiet_silences_it(
         return b"".join(chunks).decode(errors="replace")
 
     drawn = stderr_of()
-    counts = {int(n) for n in re.findall(r"(\d+)/24 frames", drawn)}
-    assert 24 in counts
+    counts = {int(n) for n in re.findall(rf"(\d+)/{FRAMES} frames", drawn)}
+    assert FRAMES in counts
     assert len(counts) >= 2, drawn
     assert "fps" in drawn and "ETA" in drawn
     assert "frames" not in stderr_of("--quiet")
