@@ -25,6 +25,7 @@ from rosbags.typesys.msg import denormalize_msgtype, normalize_msgtype
 from peoplepose.errors import PeopleposeError, RecordingError
 from peoplepose.io.mcapcheck import BoundedFile, check_records
 from peoplepose.io.mcapchunk import ChunkMessage, chunk_messages
+from peoplepose.io.mcapsummary import read_summary
 from peoplepose.io.mcapwriter import StoredChunk, read_chunk_bytes
 from peoplepose.io.msgs import Encoding, typestore
 from peoplepose.io.raw import Payload, RawMessage
@@ -131,7 +132,7 @@ class McapSource:
         self._file.seek(0)
         self._bounded = BoundedFile(self._file, size)
         self._reader = SeekingReader(self._bounded)  # type: ignore[arg-type]
-        summary = self._reader.get_summary()
+        summary = read_summary(self._bounded, size)
         if summary is None:
             raise RecordingError(self.path, "MCAP has no summary section (re-index it)")
         for index in summary.chunk_indexes:
