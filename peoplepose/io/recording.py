@@ -60,12 +60,15 @@ def _unpack(data: Payload, path: Path, topic: str) -> Payload:
         raise DecodeError(path, f"zstd payload cannot be decompressed: {err}", topic) from err
 
 
+_STAMP_LITTLE, _STAMP_BIG = struct.Struct("<iI"), struct.Struct(">iI")
+
+
 def _header_stamp(data: Payload, encoding: Encoding, path: Path, topic: str) -> int:
     """The header stamp of a message whose first field is std_msgs/Header, without decoding."""
     if len(data) < 12:
         raise DecodeError(path, f"message of {len(data)} bytes is too short for a header", topic)
-    order = ">" if encoding is Encoding.CDR and data[1] == 0 else "<"
-    sec, nsec = struct.unpack_from(f"{order}iI", data, 4)
+    stamp = _STAMP_BIG if encoding is Encoding.CDR and data[1] == 0 else _STAMP_LITTLE
+    sec, nsec = stamp.unpack_from(data, 4)
     return int(sec) * 1_000_000_000 + int(nsec)
 
 

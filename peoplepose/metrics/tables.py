@@ -199,13 +199,13 @@ def truth_rows(recording: str, frame_index: int, stamp_ns: int, truth: Truth) ->
             "recording": recording,
             "frame_index": frame_index,
             "stamp_ns": stamp_ns,
-            "truth_id": int(person_id),
-            "x": float(position[0]),
-            "y": float(position[1]),
-            "z": float(position[2]),
+            "truth_id": person_id,
+            "x": x,
+            "y": y,
+            "z": z,
             "source": truth.source,
         }
-        for position, person_id in zip(truth.positions, truth.ids, strict=True)
+        for (x, y, z), person_id in zip(truth.positions.tolist(), truth.ids.tolist(), strict=True)
     ]
 
 
