@@ -2,14 +2,17 @@
 
 Run ``python benchmarks/jobs.py [--cache DIR] [--long-frames 3000] [--repeat 3]``; the
 synthetic inputs are generated once into the cache folder. Each timing is the median of
-``--repeat`` runs, the runs being compared taken in turn. ``--jobs 1`` is one core (OpenCV on
-one thread), so the speed-ups are those of adding cores. Prints one table; not a timed test.
+``--repeat`` runs, the runs being compared taken in turn, each started after ``os.sync`` so
+that the disk writeback of one run does not slow the next. ``--jobs 1`` is one core (OpenCV
+on one thread), so the speed-ups are those of adding cores. Prints one table; not a timed
+test.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import shutil
 import statistics
 import subprocess
@@ -93,7 +96,9 @@ def inputs(cache: Path, long_frames: int) -> tuple[list[Path], Path, Path]:
 
 
 def timed(action: Callable[[], object]) -> float:
-    """Wall time of one call, seconds."""
+    """Wall time of one call, seconds, started with the disk idle (``os.sync`` first): the
+    writeback of what an earlier run wrote does not count against this one."""
+    os.sync()
     started = time.perf_counter()
     action()
     return time.perf_counter() - started

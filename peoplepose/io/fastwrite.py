@@ -1,10 +1,11 @@
-"""Serialise a PeoplePoseList and its image annotations without rosbags message objects.
+"""Serialise a PeoplePoseList (and, through ``Writer``, its image annotations) without
+rosbags message objects.
 
 Every frame writes, per detector, a people_msgs/PeoplePoseList and a
 foxglove_msgs/ImageAnnotations; building the rosbags message objects and running the
 typestore's serialiser costs tens of microseconds a message. ``pose_list_bytes`` and
-``annotations_bytes`` write the same bytes with ``struct``, straight from the in-memory
-types. This is no general serialiser: it knows only the standard layouts (see
+``pipeline.annotations.annotations_bytes`` write the same bytes with ``struct``, straight
+from the in-memory types. This is no general serialiser: it knows only the standard layouts (see
 ``msgs.PEOPLE_POSE_LIST_MSG`` and ``msgs.FOXGLOVE_MSGS``) in little-endian CDR and ROS 1,
 and the typestore (``msgs.serialize``) remains the reference it is tested against.
 """
@@ -18,10 +19,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from peoplepose.frame import CameraModel
-from peoplepose.io.msgs import Encoding
+from peoplepose.io.msgs import Encoding, crop_pixels
 from peoplepose.people import PeoplePose, PeoplePoseList
-from peoplepose.pipeline.annotations import annotation_shapes
 
 CDR_LE = b"\x00\x01\x00\x00"
 """The encapsulation header of a little-endian CDR payload, as rosbags writes it."""
@@ -120,15 +119,6 @@ class Writer:
         return bytes(self.buf)
 
 
-def _pixels(array: npt.NDArray[Any]) -> tuple[str, npt.NDArray[Any]]:
-    """The sensor_msgs/Image encoding and contiguous pixels of a crop, as ``msgs._image``."""
-    if array.ndim == 3:
-        return "rgb8", np.ascontiguousarray(array, np.uint8)
-    if array.dtype == np.float32:
-        return "32FC1", np.ascontiguousarray(array, "<f4")
-    return "mono8", np.ascontiguousarray(array, np.uint8)
-
-
 def _image(writer: Writer, array: npt.NDArray[Any] | None, header: bytes) -> None:
     """A sensor_msgs/Image of one crop (an empty one for None)."""
     writer.block(header)
@@ -138,7 +128,7 @@ def _image(writer: Writer, array: npt.NDArray[Any] | None, header: bytes) -> Non
         writer.uint8(0)
         writer.fields("II", 4, 0, 0)
         return
-    encoding, pixels = _pixels(array)
+    encoding, pixels = crop_pixels(array)
     writer.fields("II", 4, *pixels.shape[:2])
     writer.string(encoding)
     writer.uint8(0)
@@ -188,39 +178,4 @@ def pose_list_bytes(people: PeoplePoseList, encoding: Encoding) -> bytes:
     empty = _empty_image(encoding, header) if people.poses else b""
     for person in people.poses:
         _pose(writer, person, header, empty)
-    return writer.finish()
-
-
-def annotations_bytes(people: PeoplePoseList, camera: CameraModel, encoding: Encoding) -> bytes:
-    """``serialize(annotations_msg(people, camera, encoding), IMAGE_ANNOTATIONS, encoding)``."""
-    shapes = annotation_shapes(people, camera)
-    stamp = shapes.sec, shapes.nanosec
-    writer = Writer(encoding)
-    writer.uint32(len(shapes.circles))
-    for circle in shapes.circles:
-        writer.time(*stamp)
-        writer.fields(
-            "12d",
-            8,
-            *circle.position,
-            circle.diameter,
-            circle.thickness,
-            *circle.fill_color,
-            *circle.outline_color,
-        )
-    writer.uint32(len(shapes.boxes))
-    for box in shapes.boxes:
-        writer.time(*stamp)
-        writer.uint8(box.kind)
-        writer.uint32(len(box.points))
-        corners = [value for point in box.points for value in point]
-        writer.fields(f"{len(corners) + 4}d", 8, *corners, *box.outline_color)
-        writer.uint32(0)  # no per-point outline_colors
-        writer.fields("5d", 8, *box.fill_color, box.thickness)
-    writer.uint32(len(shapes.texts))
-    for text in shapes.texts:
-        writer.time(*stamp)
-        writer.fields("2d", 8, *text.position)
-        writer.string(text.text)
-        writer.fields("9d", 8, text.font_size, *text.text_color, *text.background_color)
     return writer.finish()

@@ -151,6 +151,16 @@ def stamp_of(header: Any) -> int:
     return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
 
 
+def crop_pixels(array: npt.NDArray[Any]) -> tuple[str, npt.NDArray[Any]]:
+    """The sensor_msgs/Image encoding of a PeoplePose crop and its pixels, contiguous:
+    HxWx3 -> rgb8, float32 -> 32FC1 (little-endian), else mono8."""
+    if array.ndim == 3:
+        return "rgb8", np.ascontiguousarray(array, np.uint8)
+    if array.dtype == np.float32:
+        return "32FC1", np.ascontiguousarray(array, "<f4")
+    return "mono8", np.ascontiguousarray(array, np.uint8)
+
+
 def _image(store: Typestore, array: npt.NDArray[Any] | None, header: Any) -> Any:
     image_type = store.types["sensor_msgs/msg/Image"]
     if array is None:
@@ -158,12 +168,7 @@ def _image(store: Typestore, array: npt.NDArray[Any] | None, header: Any) -> Any
         return image_type(
             header=header, height=0, width=0, encoding="", is_bigendian=0, step=0, data=empty
         )
-    if array.ndim == 3:
-        encoding, array = "rgb8", np.ascontiguousarray(array, np.uint8)
-    elif array.dtype == np.float32:
-        encoding, array = "32FC1", np.ascontiguousarray(array, "<f4")
-    else:
-        encoding, array = "mono8", np.ascontiguousarray(array, np.uint8)
+    encoding, array = crop_pixels(array)
     height, width = array.shape[:2]
     return image_type(
         header=header,

@@ -2,7 +2,7 @@
 per person, in the pixel frame of the colour image.
 
 ``annotation_shapes`` computes what to draw; ``annotations_msg`` makes it a rosbags message
-object, and ``peoplepose.io.fastwrite.annotations_bytes`` serialises it directly.
+object, and ``annotations_bytes`` serialises it directly (``io.fastwrite.Writer``).
 """
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Any, NamedTuple
 
 from peoplepose.frame import CameraModel
+from peoplepose.io.fastwrite import Writer
 from peoplepose.io.msgs import IMAGE_ANNOTATIONS, Encoding, typestore
 from peoplepose.palette import colour_rgb
 from peoplepose.people import PeoplePoseList
@@ -140,3 +141,38 @@ def annotations_msg(people: PeoplePoseList, camera: CameraModel, encoding: Encod
         for t in shapes.texts
     ]
     return types[IMAGE_ANNOTATIONS](circles=circles, points=boxes, texts=texts)
+
+
+def annotations_bytes(people: PeoplePoseList, camera: CameraModel, encoding: Encoding) -> bytes:
+    """``serialize(annotations_msg(people, camera, encoding), IMAGE_ANNOTATIONS, encoding)``."""
+    shapes = annotation_shapes(people, camera)
+    stamp = shapes.sec, shapes.nanosec
+    writer = Writer(encoding)
+    writer.uint32(len(shapes.circles))
+    for circle in shapes.circles:
+        writer.time(*stamp)
+        writer.fields(
+            "12d",
+            8,
+            *circle.position,
+            circle.diameter,
+            circle.thickness,
+            *circle.fill_color,
+            *circle.outline_color,
+        )
+    writer.uint32(len(shapes.boxes))
+    for box in shapes.boxes:
+        writer.time(*stamp)
+        writer.uint8(box.kind)
+        writer.uint32(len(box.points))
+        corners = [value for point in box.points for value in point]
+        writer.fields(f"{len(corners) + 4}d", 8, *corners, *box.outline_color)
+        writer.uint32(0)  # no per-point outline_colors
+        writer.fields("5d", 8, *box.fill_color, box.thickness)
+    writer.uint32(len(shapes.texts))
+    for text in shapes.texts:
+        writer.time(*stamp)
+        writer.fields("2d", 8, *text.position)
+        writer.string(text.text)
+        writer.fields("9d", 8, text.font_size, *text.text_color, *text.background_color)
+    return writer.finish()

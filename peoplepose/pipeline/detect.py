@@ -23,13 +23,14 @@ from peoplepose.detectors import REGISTRY, Detector, make_detector
 from peoplepose.detectors.poses import unavailable
 from peoplepose.errors import ParameterError, StreamError
 from peoplepose.frame import Frame
-from peoplepose.io.fastwrite import annotations_bytes, pose_list_bytes
+from peoplepose.io.fastwrite import pose_list_bytes
 from peoplepose.io.mcapout import AtomicMcapWriter
 from peoplepose.io.msgs import IMAGE_ANNOTATIONS, PEOPLE_POSE_LIST
 from peoplepose.io.recording import Recording, open_recording
 from peoplepose.metrics.tables import TableWriter, truth_rows
 from peoplepose.metrics.truth import frame_truth
 from peoplepose.people import PeoplePoseList
+from peoplepose.pipeline.annotations import annotations_bytes
 from peoplepose.pipeline.naming import people_topic
 from peoplepose.pipeline.ordered import OrderedWriter
 from peoplepose.pipeline.settings import RunSettings

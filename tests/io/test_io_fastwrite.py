@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from peoplepose.frame import CameraModel
-from peoplepose.io.fastwrite import annotations_bytes, pose_list_bytes
+from peoplepose.io.fastwrite import pose_list_bytes
 from peoplepose.io.msgs import (
     IMAGE_ANNOTATIONS,
     PEOPLE_POSE_LIST,
@@ -27,7 +27,7 @@ from peoplepose.io.msgs import (
 )
 from peoplepose.palette import PALETTE
 from peoplepose.people import PeoplePose, PeoplePoseList
-from peoplepose.pipeline.annotations import annotations_msg
+from peoplepose.pipeline.annotations import annotations_bytes, annotations_msg
 
 ANY_FLOAT = st.floats(allow_nan=True, allow_infinity=True)
 CAMERA = CameraModel.kinect_default(320, 240)
