@@ -29,10 +29,10 @@ MESSAGES = st.lists(
 )
 
 
-def written(messages: list[tuple[int, int, int, int, bytes]]) -> bytes:
-    """An MCAP with channels 1-4 and ``messages``, uncompressed chunks."""
+def written(messages: list[tuple[int, int, int, int, bytes]], compression: str = "") -> bytes:
+    """An MCAP with channels 1-4 and ``messages``, its chunks compressed by ``compression``."""
     out = io.BytesIO()
-    writer = McapWriter(out, compression="")
+    writer = McapWriter(out, compression=compression)
     writer.start("ros2", "test")
     schema = writer.add_schema("s", "ros2msg", b"")
     for channel_id in range(1, 5):
@@ -93,25 +93,14 @@ def test_every_index_entry_points_at_its_message() -> None:
 
 def test_lz4_chunks_read_back_with_the_mcap_reader() -> None:
     messages = [(1 + i % 4, i, 10 * i, 10 * i + 1, bytes(range(i % 200))) for i in range(300)]
-    out = io.BytesIO()
-    writer = McapWriter(out, compression="lz4")
-    writer.start("ros2", "test")
-    schema = writer.add_schema("s", "ros2msg", b"")
-    for channel_id in range(1, 5):
-        writer.add_channel(f"/t{channel_id}", "cdr", schema, {}, channel_id=channel_id)
-    for channel_id, sequence, log_time, publish_time, data in messages:
-        writer.add_message(channel_id, log_time, data, publish_time, sequence)
-    writer.finish()
-    out.seek(0)
+    data = written(messages, compression="lz4")
     read = [
         (c.id, m.sequence, m.log_time, m.publish_time, m.data)
-        for _, c, m in make_reader(out).iter_messages(log_time_order=False)
+        for _, c, m in make_reader(io.BytesIO(data)).iter_messages(log_time_order=False)
     ]
     assert read == messages
     chunk = next(
-        r
-        for r in StreamReader(io.BytesIO(out.getvalue()), emit_chunks=True).records
-        if isinstance(r, Chunk)
+        r for r in StreamReader(io.BytesIO(data), emit_chunks=True).records if isinstance(r, Chunk)
     )
     assert chunk.compression == "lz4"
     assert len(lz4.frame.decompress(chunk.data)) == chunk.uncompressed_size
