@@ -11,8 +11,11 @@ gives the errors.
 from __future__ import annotations
 
 import struct
+from typing import Any
 
-from peoplepose.io.fastimage import read_image
+import numpy.typing as npt
+
+from peoplepose.io.fastimage import ImageHeader, ImageView
 from peoplepose.io.msgs import PEOPLE_POSE, PEOPLE_POSE_LIST, Encoding, image_crop
 from peoplepose.io.raw import Payload
 from peoplepose.io.wire import Cursor, message_cursor
@@ -39,7 +42,7 @@ def parse_pose_list(data: Payload, encoding: Encoding) -> PeoplePoseList | None:
     try:
         stamp_ns, frame_id = cursor.header()
         method = cursor.string()
-        poses = [_pose(cursor) for _ in range(cursor.uint32())]
+        poses = _poses(cursor, cursor.uint32())
     except (IndexError, ValueError, struct.error):
         return None
     if not cursor.at_end():
@@ -47,24 +50,90 @@ def parse_pose_list(data: Payload, encoding: Encoding) -> PeoplePoseList | None:
     return PeoplePoseList(method=method, poses=poses, stamp_ns=stamp_ns, frame_id=frame_id)
 
 
-def _pose(cursor: Cursor) -> PeoplePose:
-    """One PeoplePose; ValueError when it refuses its values."""
-    cursor.header()
-    x, y, z, qx, qy, qz, qw, confidence, std_dev = cursor.fields("7d2f", 8)
-    rgb, depth, user = read_image(cursor), read_image(cursor), read_image(cursor)
-    offset_x, offset_y = cursor.fields("2h", 2)
-    names, values = cursor.strings(), cursor.strings()
-    person_name = cursor.string()
-    return PeoplePose(
-        position=(x, y, z),
-        confidence=min(max(confidence, 0.0), 1.0),  # np.clip's result, NaN kept
-        std_dev=std_dev,
-        orientation=(qx, qy, qz, qw),
-        rgb=image_crop(rgb),
-        depth=image_crop(depth),
-        user=image_crop(user),
-        offset_x=offset_x,
-        offset_y=offset_y,
-        attributes=dict(zip(names, values, strict=False)),
-        person_name=person_name,
-    )
+def _poses(cursor: Cursor, count: int) -> list[PeoplePose]:
+    """``count`` PeoplePoses from the cursor on, the cursor moved past them.
+
+    The hot loop of every frame's ground truth (a pose is 17 strings and 3 images), so it
+    reads with local state rather than a cursor call per field; the layout is the one
+    ``Cursor`` reads: CDR aligns to the field size from ``base`` (ROS 1: ``% 1`` is 0) and
+    ends strings with a NUL. IndexError / ValueError / struct.error on bad data.
+    """
+    data, base, cdr, pos = cursor.data, cursor.base, cursor.cdr, cursor.pos
+    end_of_data = len(data)
+    word, double, short, nul = (4, 8, 2, 1) if cdr else (1, 1, 1, 0)
+    stamp_size = 8 if cdr else 12  # ROS 1 headers start with a uint32 seq
+    u32 = cursor.layout("I").unpack_from
+    pair = cursor.layout("II").unpack_from
+    head = cursor.layout("7d2f")
+    offsets = cursor.layout("2h")
+
+    def string() -> str:
+        nonlocal pos
+        pos += -(pos - base) % word
+        start = pos + 4
+        end = start + u32(data, pos)[0]
+        if end > end_of_data:
+            raise IndexError("string runs past the message")
+        if cdr and (end == start or data[end - 1] != 0):
+            raise ValueError("CDR string without its terminating NUL")
+        pos = end
+        return str(data[start : end - nul], "utf-8")
+
+    def strings() -> list[str]:
+        nonlocal pos
+        pos += -(pos - base) % word
+        (length,) = u32(data, pos)
+        pos += 4
+        return [string() for _ in range(length)]
+
+    def crop() -> npt.NDArray[Any] | None:
+        nonlocal pos
+        pos += -(pos - base) % word + stamp_size
+        frame_id = string()
+        pos += -(pos - base) % word
+        height, width = pair(data, pos)
+        pos += 8
+        encoding = string()
+        is_bigendian = data[pos]
+        pos += 1
+        pos += -(pos - base) % word
+        step, size = pair(data, pos)
+        start, pos = pos + 8, pos + 8 + size
+        if pos > end_of_data:
+            raise IndexError("image data runs past the message")
+        if height == 0 or width == 0:
+            return None
+        view = data[start:pos]
+        return image_crop(
+            ImageView(ImageHeader(frame_id), height, width, encoding, is_bigendian, step, view)
+        )
+
+    poses = []
+    for _ in range(count):
+        pos += -(pos - base) % word + stamp_size
+        string()  # the pose's frame id
+        pos += -(pos - base) % double
+        x, y, z, qx, qy, qz, qw, confidence, std_dev = head.unpack_from(data, pos)
+        pos += head.size
+        rgb, depth, user = crop(), crop(), crop()
+        pos += -(pos - base) % short
+        offset_x, offset_y = offsets.unpack_from(data, pos)
+        pos += offsets.size
+        names, values = strings(), strings()
+        poses.append(
+            PeoplePose(
+                position=(x, y, z),
+                confidence=min(max(confidence, 0.0), 1.0),  # np.clip's result, NaN kept
+                std_dev=std_dev,
+                orientation=(qx, qy, qz, qw),
+                rgb=rgb,
+                depth=depth,
+                user=user,
+                offset_x=offset_x,
+                offset_y=offset_y,
+                attributes=dict(zip(names, values, strict=False)),
+                person_name=string(),
+            )
+        )
+    cursor.pos = pos
+    return poses

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import struct
 from functools import cache
-from typing import Any
 
 from peoplepose.io.msgs import Encoding
 from peoplepose.io.raw import Payload
@@ -33,20 +32,9 @@ class Cursor:
         self._u32_pair = _layout(self.order, "II")
         self._stamp = _layout(self.order, "iI" if cdr else "IiI")
 
-    def align(self, size: int) -> None:
-        """Skip the CDR padding before a field of ``size`` bytes (nothing in ROS 1)."""
-        if self.cdr:
-            self.pos += -(self.pos - self.base) % size
-
-    def fields(self, layout: str, align: int) -> tuple[Any, ...]:
-        """Consecutive fields of the struct ``layout`` in one call, aligned as its first field
-        (``align`` bytes); CDR then needs no padding inside it (e.g. ``7d2f``)."""
-        pos = self.pos
-        if self.cdr:
-            pos += -(pos - self.base) % align
-        layout_struct = _layout(self.order, layout)
-        self.pos = pos + layout_struct.size
-        return layout_struct.unpack_from(self.data, pos)
+    def layout(self, layout: str) -> struct.Struct:
+        """The struct of ``layout`` in this message's byte order."""
+        return _layout(self.order, layout)
 
     def uint8(self) -> int:
         value = self.data[self.pos]
@@ -54,9 +42,11 @@ class Cursor:
         return value
 
     def uint32(self) -> int:
-        self.align(4)
-        value: int = self._u32.unpack_from(self.data, self.pos)[0]
-        self.pos += 4
+        pos = self.pos
+        if self.cdr:
+            pos += -(pos - self.base) % 4
+        self.pos = pos + 4
+        value: int = self._u32.unpack_from(self.data, pos)[0]
         return value
 
     def uint32_pair(self) -> tuple[int, int]:
@@ -93,16 +83,13 @@ class Cursor:
             end -= 1
         return str(data[start:end], "utf-8")
 
-    def strings(self) -> list[str]:
-        """A string[] sequence."""
-        string = self.string
-        return [string() for _ in range(self.uint32())]
-
     def header(self) -> tuple[int, str]:
         """A std_msgs/Header: (stamp in ns, frame id)."""
-        self.align(4)
-        stamp = self._stamp.unpack_from(self.data, self.pos)
-        self.pos += self._stamp.size
+        pos = self.pos
+        if self.cdr:
+            pos += -(pos - self.base) % 4
+        stamp = self._stamp.unpack_from(self.data, pos)
+        self.pos = pos + self._stamp.size
         return stamp[-2] * 1_000_000_000 + stamp[-1], self.string()
 
     def at_end(self) -> bool:
