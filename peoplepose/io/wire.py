@@ -20,6 +20,13 @@ def _layout(order: str, layout: str) -> struct.Struct:
     return struct.Struct(order + layout)
 
 
+@cache
+def _prepared(order: str, cdr: bool) -> tuple[struct.Struct, struct.Struct, struct.Struct]:
+    """The structs every cursor uses: uint32, a uint32 pair, a header's stamp (with the
+    ROS 1 seq before it)."""
+    return _layout(order, "I"), _layout(order, "II"), _layout(order, "iI" if cdr else "IiI")
+
+
 class Cursor:
     """A read position in one serialised message."""
 
@@ -28,9 +35,7 @@ class Cursor:
     def __init__(self, data: memoryview, start: int, cdr: bool, big: bool) -> None:
         self.data, self.pos, self.base, self.cdr = data, start, start, cdr
         self.order = ">" if big else "<"
-        self._u32 = _layout(self.order, "I")
-        self._u32_pair = _layout(self.order, "II")
-        self._stamp = _layout(self.order, "iI" if cdr else "IiI")
+        self._u32, self._u32_pair, self._stamp = _prepared(self.order, cdr)
 
     def layout(self, layout: str) -> struct.Struct:
         """The struct of ``layout`` in this message's byte order."""
