@@ -307,20 +307,19 @@ class Recording:
         window: tuple[int | None, int | None],
         copy: tuple[int | None, int | None],
         chunk_tap: Callable[[StoredChunk], None] | None,
-    ) -> Iterator[tuple[RawMessage, bool]]:
-        """Stored messages in ``window`` in log-time order, each with whether its chunk went to
-        ``chunk_tap`` (chunks lying wholly in ``copy``)."""
+    ) -> Iterator[tuple[list[RawMessage], bool]]:
+        """Stored messages in ``window`` in log-time order, in batches (a chunk's, or one),
+        each with whether its chunk went to ``chunk_tap`` (chunks lying wholly in ``copy``)."""
         source = self._source
         if chunk_tap is None or not self.copies_chunks:
             for raw in source.read(topics, *window):
-                yield raw, False
+                yield [raw], False
             return
         assert isinstance(source, McapSource)
         for stored, messages in source.read_chunks(*window, *copy):
             if stored is not None:
                 chunk_tap(stored)
-            for raw in messages:
-                yield raw, stored is not None
+            yield messages, stored is not None
 
     def _frames(
         self,
@@ -330,7 +329,8 @@ class Recording:
         tap: Callable[[RawMessage], None] | None,
         chunk_tap: Callable[[StoredChunk], None] | None,
     ) -> Iterator[Frame]:
-        margin = self.tolerance_ns + SYNC_MARGIN_NS
+        tolerance = self.tolerance_ns
+        margin = tolerance + SYNC_MARGIN_NS
         role_of = {s.topic: role for role, s in self.roles.items()}
         index = 0
         if start is not None:
@@ -338,42 +338,45 @@ class Recording:
             index = int(np.searchsorted(times, start, side="left"))
         read_start = None if start is None else start - margin
         read_end = None if end is None else end + margin
+        first = -1 if start is None else start  # log times are >= 0
+        after = 1 << 64 if end is None else end
         pending: deque[_Pending] = deque()
         recent: dict[str, deque[_Candidate]] = {r: deque() for r in _SECONDARY}
         stored = self._stored(
             None if tap else list(role_of), (read_start, read_end), (start, end), chunk_tap
         )
-        for raw, copied in stored:
-            now = raw.log_time_ns
-            while pending and pending[0].candidate.log_time + margin < now:
-                yield self._finish(pending.popleft())
-            in_range = (start is None or now >= start) and (end is None or now < end)
-            if tap is not None and in_range and not copied:
-                tap(raw)
-            role = role_of.get(raw.topic)
-            if role is None:
-                continue
-            if role == "depth" and not in_range:
-                continue
-            data = _unpack(raw.data, self.path, raw.topic)
-            item = _Candidate(_header_stamp(data, self.encoding, self.path, raw.topic), now, data)
-            if role == "depth":
-                entry = _Pending(item, index)
-                index += 1
-                for other, queue in recent.items():
-                    for cand in queue:
-                        if cand.log_time >= now - margin:
-                            entry.offer(other, cand, self.tolerance_ns)
-                pending.append(entry)
-                continue
-            stamp, tolerance = item.stamp, self.tolerance_ns
-            for entry in pending:
-                if abs(stamp - entry.candidate.stamp) <= tolerance:
-                    entry.offer(role, item, tolerance)
-            queue = recent[role]
-            queue.append(item)
-            while queue and queue[0].log_time < now - margin:
-                queue.popleft()
+        for batch, copied in stored:
+            for raw in batch:
+                now = raw.log_time_ns
+                while pending and pending[0].candidate.log_time + margin < now:
+                    yield self._finish(pending.popleft())
+                in_range = first <= now < after
+                if tap is not None and in_range and not copied:
+                    tap(raw)
+                role = role_of.get(raw.topic)
+                if role is None or (role == "depth" and not in_range):
+                    continue
+                data = raw.data
+                if data[:4] == ZSTD_MAGIC:
+                    data = _unpack(data, self.path, raw.topic)
+                stamp = _header_stamp(data, self.encoding, self.path, raw.topic)
+                item = _Candidate(stamp, now, data)
+                if role == "depth":
+                    entry = _Pending(item, index)
+                    index += 1
+                    for other, queue in recent.items():
+                        for cand in queue:
+                            if cand.log_time >= now - margin:
+                                entry.offer(other, cand, tolerance)
+                    pending.append(entry)
+                    continue
+                for entry in pending:
+                    if abs(stamp - entry.candidate.stamp) <= tolerance:
+                        entry.offer(role, item, tolerance)
+                queue = recent[role]
+                queue.append(item)
+                while queue and queue[0].log_time < now - margin:
+                    queue.popleft()
         while pending:
             yield self._finish(pending.popleft())
 
