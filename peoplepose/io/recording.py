@@ -136,6 +136,7 @@ class Recording:
         source: Source,
         overrides: dict[str, str | None],
         sync_tolerance_ns: int | None = None,
+        peek: bool = False,
     ) -> None:
         self.path = source.path
         self._source = source
@@ -148,7 +149,7 @@ class Recording:
             [c for c in channels.values() if c.msgtype in (IMAGE, COMPRESSED, CAMERA_INFO)],
             self.encoding,
         )
-        image_encodings = self._first_encodings(channels)
+        image_encodings = self._first_encodings(channels, peek)
         table = {t: (c.msgtype, image_encodings[t], len(c.times)) for t, c in channels.items()}
         chosen = choose_roles(self.path, table, overrides)
         role_of = {topic: role for role, topic in chosen.items()}
@@ -214,8 +215,9 @@ class Recording:
             msg = f"message cannot be decoded ({type(err).__name__}: {err})"
             raise DecodeError(self.path, msg, topic) from err
 
-    def _first_encodings(self, channels: dict[str, Channel]) -> dict[str, str | None]:
-        """The encoding (or format) of the first message of each image topic."""
+    def _first_encodings(self, channels: dict[str, Channel], peek: bool) -> dict[str, str | None]:
+        """The encoding (or format) of the first message of each image topic (``peek``: see
+        ``open_recording``)."""
         images = [
             t
             for t, c in channels.items()
@@ -224,19 +226,19 @@ class Recording:
             and len(c.times)
         ]
         found: dict[str, str | None] = dict.fromkeys(channels)
-        for topic, raw in self._first_messages(images).items():
+        for topic, raw in self._first_messages(images, peek).items():
             message = self.decode(topic, raw.data)
             compressed = channels[topic].msgtype == COMPRESSED
             found[topic] = str(message.format if compressed else message.encoding)
         return found
 
-    def _first_messages(self, topics: list[str]) -> dict[str, RawMessage]:
+    def _first_messages(self, topics: list[str], peek: bool) -> dict[str, RawMessage]:
         """The first message of each topic: from the chunks that hold them in an indexed MCAP,
         else in one read from the earliest (topics whose first messages lie together, as
         they usually do, cost one pass)."""
         source = self._source
         if isinstance(source, McapSource) and source.copyable_chunks is not None:
-            return source.first_messages(topics)
+            return source.first_messages(topics, peek)
         channels = source.channels
         first = {t: int(channels[t].times[0]) for t in topics}
         found: dict[str, RawMessage] = {}
@@ -512,12 +514,17 @@ def open_recording(
     info_topic: str | None = None,
     labels_topic: str | None = None,
     sync_tolerance_ns: int | None = None,
+    peek: bool = False,
 ) -> Recording:
-    """Open an ``.mcap`` file, a ROS 1 ``.bag`` or a ROS 2 bag folder."""
+    """Open an ``.mcap`` file, a ROS 1 ``.bag`` or a ROS 2 bag folder.
+
+    ``peek`` is for a look at the streams only (a plan's): an indexed MCAP then decompresses
+    its first chunk just as far as the first images, and keeps none of it for reading frames.
+    """
     source = open_source(Path(path))
     overrides = {"rgb": rgb_topic, "depth": depth_topic, "info": info_topic, "labels": labels_topic}
     try:
-        return Recording(source, overrides, sync_tolerance_ns)
+        return Recording(source, overrides, sync_tolerance_ns, peek)
     except BaseException:
         source.close()
         raise

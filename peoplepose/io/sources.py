@@ -24,7 +24,7 @@ from rosbags.typesys.msg import denormalize_msgtype, normalize_msgtype
 
 from peoplepose.errors import PeopleposeError, RecordingError
 from peoplepose.io.mcapcheck import BoundedFile, check_records
-from peoplepose.io.mcapchunk import ChunkMessage, chunk_messages
+from peoplepose.io.mcapchunk import ChunkMessage, chunk_messages, chunk_prefix
 from peoplepose.io.mcapsummary import read_summary
 from peoplepose.io.mcapwriter import StoredChunk, read_chunk_bytes
 from peoplepose.io.msgs import Encoding, typestore
@@ -230,9 +230,11 @@ class McapSource:
         except _FOREIGN_ERRORS as err:
             raise _wrap(self.path, err) from err
 
-    def first_messages(self, topics: Collection[str]) -> dict[str, RawMessage]:
+    def first_messages(self, topics: Collection[str], peek: bool = False) -> dict[str, RawMessage]:
         """The first message (by log time) of each of ``topics`` that has messages, reading
-        only the chunks that hold them. Only for files whose ``copyable_chunks`` is not None."""
+        only the chunks that hold them; with ``peek`` only as far into each as they lie, and
+        nothing is kept for a later read. Only for files whose ``copyable_chunks`` is not
+        None."""
         assert self.copyable_chunks is not None
         wanted: dict[int, tuple[str, int]] = {}
         for topic in topics:
@@ -249,7 +251,10 @@ class McapSource:
                     for cid, (topic, time) in wanted.items()
                 ):
                     continue
-                for message in self._read_chunk(index)[2]:
+                chunk = (
+                    self._chunk_prefix(index, wanted, found) if peek else self._read_chunk(index)[2]
+                )
+                for message in chunk:
                     topic, time = wanted.get(message.channel_id, ("", -1))
                     if message.log_time == time and topic not in found:
                         channel = self._by_id[message.channel_id]
@@ -259,6 +264,18 @@ class McapSource:
         except _FOREIGN_ERRORS as err:
             raise _wrap(self.path, err) from err
         return found
+
+    def _chunk_prefix(
+        self, index: ChunkIndex, wanted: dict[int, tuple[str, int]], found: dict[str, RawMessage]
+    ) -> list[ChunkMessage]:
+        """The messages of a chunk up to the last of the ``wanted`` (channel id: topic, log time)
+        not yet ``found``, decompressing no further."""
+        missing = {(cid, time) for cid, (topic, time) in wanted.items() if topic not in found}
+
+        def enough(messages: list[ChunkMessage]) -> bool:
+            return missing <= {(m.channel_id, m.log_time) for m in messages}
+
+        return chunk_prefix(read_chunk_bytes(self._bounded, index)[0], enough)
 
     def _read_chunk(self, index: ChunkIndex) -> tuple[bytes, bytes, list[ChunkMessage]]:
         """A stored chunk record, its message indexes and its messages; the last chunk read is

@@ -111,7 +111,7 @@ def plan_recording(
     """The units of one recording; recordings longer than ``slice_frames`` are time-sliced."""
     try:
         fingerprint = file_fingerprint(path)
-        with open_recording(path, **settings.topics()) as recording:
+        with open_recording(path, **settings.topics(), peek=True) as recording:
             depth = recording.roles.get("depth")
             if depth is None:
                 topics = ", ".join(s.topic for s in recording.streams) or "none"
