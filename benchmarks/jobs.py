@@ -205,7 +205,7 @@ def main() -> int:
     rows.append(
         (
             "pipeline own cost (do-nothing detector), 1 worker",
-            f"{nothing:.1f} s",
+            f"{nothing:.2f} s",
             f"{100 * nothing / one:.1f} % of default (target < 10 %)",
         )
     )
