@@ -38,6 +38,8 @@ class PeoplePose:
         if not 0.0 <= self.confidence <= 1.0:  # NaN fails the comparison too
             msg = f"confidence must be in 0..1, but got {self.confidence}"
             raise ValueError(msg)
+        if self.rgb is None and self.depth is None and self.user is None:
+            return
         shapes = {
             n: a.shape[:2]
             for n, a in (("rgb", self.rgb), ("depth", self.depth), ("user", self.user))

@@ -72,14 +72,14 @@ def _header_stamp(data: Payload, encoding: Encoding, path: Path, topic: str) -> 
     return int(sec) * 1_000_000_000 + int(nsec)
 
 
-@dataclass
+@dataclass(slots=True)
 class _Candidate:
     stamp: int
     log_time: int
     data: Payload
 
 
-@dataclass
+@dataclass(slots=True)
 class _Pending:
     candidate: _Candidate
     index: int
