@@ -22,7 +22,6 @@ from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
 from mcap.records import (
     Channel,
-    Chunk,
     ChunkIndex,
     DataEnd,
     Footer,
@@ -107,6 +106,8 @@ def index_counts(indexes: bytes) -> dict[int, int]:
 _MESSAGE_HEAD = struct.Struct("<BQHIQQ")  # opcode, length, channel, sequence, log, publish
 _MESSAGE_FIELDS = _MESSAGE_HEAD.size - 9
 _INDEX_HEAD = struct.Struct("<BQHI")  # opcode, length, channel, entries' bytes
+_CHUNK_HEAD = struct.Struct("<BQQQQII")  # opcode, length, start, end, size, crc, name length
+_CHUNK_FIELDS = _CHUNK_HEAD.size - 9
 
 
 class _MessageChunk:
@@ -242,16 +243,18 @@ class McapWriter:
         chunk = self._chunk
         if chunk.messages == 0:
             return
-        record = Chunk(
-            compression=self._compression,
-            data=self._compress(chunk.data),
-            message_start_time=chunk.start_time,
-            message_end_time=chunk.end_time,
-            uncompressed_crc=zlib.crc32(chunk.data),
-            uncompressed_size=len(chunk.data),
+        stored = self._compress(chunk.data)
+        name = self._compression.encode()
+        head = _CHUNK_HEAD.pack(
+            Opcode.CHUNK,
+            _CHUNK_FIELDS + len(name) + 8 + len(stored),
+            chunk.start_time,
+            chunk.end_time,
+            len(chunk.data),
+            zlib.crc32(chunk.data),
+            len(name),
         )
-        record.write(self._builder)
-        chunk_bytes: bytes = self._builder.end()  # type: ignore[no-untyped-call]
+        chunk_bytes = b"".join((head, name, struct.pack("<Q", len(stored)), stored))
         offsets = {}
         position = 0
         index_records = chunk.index_records()
@@ -260,15 +263,15 @@ class McapWriter:
             position += len(index_record)
         indexes = b"".join(index_record for _, index_record in index_records)
         summary = ChunkIndex(
-            message_start_time=record.message_start_time,
-            message_end_time=record.message_end_time,
+            message_start_time=chunk.start_time,
+            message_end_time=chunk.end_time,
             chunk_start_offset=0,
             chunk_length=len(chunk_bytes),
             message_index_offsets=offsets,
             message_index_length=len(indexes),
-            compression=record.compression,
-            compressed_size=len(record.data),
-            uncompressed_size=record.uncompressed_size,
+            compression=self._compression,
+            compressed_size=len(stored),
+            uncompressed_size=len(chunk.data),
         )
         self._chunk = _MessageChunk()
         self._append(chunk_bytes, indexes, summary)

@@ -145,6 +145,8 @@ def annotations_msg(people: PeoplePoseList, camera: CameraModel, encoding: Encod
 
 def annotations_bytes(people: PeoplePoseList, camera: CameraModel, encoding: Encoding) -> bytes:
     """``serialize(annotations_msg(people, camera, encoding), IMAGE_ANNOTATIONS, encoding)``."""
+    if not people.poses:  # most frames of most detectors: three empty lists
+        return _NO_ANNOTATIONS[encoding]
     shapes = annotation_shapes(people, camera)
     stamp = shapes.sec, shapes.nanosec
     writer = Writer(encoding)
@@ -176,3 +178,13 @@ def annotations_bytes(people: PeoplePoseList, camera: CameraModel, encoding: Enc
         writer.string(text.text)
         writer.fields("9d", 8, text.font_size, *text.text_color, *text.background_color)
     return writer.finish()
+
+
+def _no_annotations(encoding: Encoding) -> bytes:
+    writer = Writer(encoding)
+    for _ in ("circles", "points", "texts"):
+        writer.uint32(0)
+    return writer.finish()
+
+
+_NO_ANNOTATIONS = {encoding: _no_annotations(encoding) for encoding in Encoding}
