@@ -2,10 +2,10 @@
 
 Run ``python benchmarks/jobs.py [--cache DIR] [--long-frames 3000] [--repeat 3]``; the
 synthetic inputs are generated once into the cache folder. Each timing is the median of
-``--repeat`` runs, the runs being compared taken in turn, each started after ``os.sync`` so
-that the disk writeback of one run does not slow the next. ``--jobs 1`` is one core (OpenCV
-on one thread), so the speed-ups are those of adding cores. Prints one table; not a timed
-test.
+``--repeat`` runs (at least ``CHEAP_REPEAT`` for the sub-second own-cost rows), the runs
+being compared taken in turn, each started after ``os.sync`` so that the disk writeback of
+one run does not slow the next. ``--jobs 1`` is one core (OpenCV on one thread), so the
+speed-ups are those of adding cores. Prints one table; not a timed test.
 """
 
 from __future__ import annotations
@@ -33,6 +33,7 @@ from peoplepose.pipeline.settings import RunSettings
 from peoplepose.synth import write_recording
 
 MANY = 8
+CHEAP_REPEAT = 9
 MANY_FRAMES = 60
 SIZE = {"width": 320, "height": 240}
 LONG_SIZE = {"width": 160, "height": 120}
@@ -165,18 +166,24 @@ def main() -> int:
 
     tracked = RunSettings(detectors=("multimask", "ppm", "tabletop"))
     register_none()
+    nothing_set = RunSettings(detectors=("none",))
     found = medians(
         {
             "one": lambda: timed_run(many, work, default, 1),
             "two": lambda: timed_run(many, work, default, 2),
             "long_one": lambda: timed_run([long], work, tracked, 1),
             "long_two": lambda: timed_run([long], work, tracked, 2),
-            "nothing": lambda: timed_run(many, work, RunSettings(detectors=("none",)), 1),
-            "raw": lambda: raw_iteration(many),
-            "long_nothing": lambda: timed_run([long], work, RunSettings(detectors=("none",)), 1),
-            "long_raw": lambda: raw_iteration([long]),
         },
         args.repeat,
+    )
+    found |= medians(  # sub-second and noisy: more runs for a steadier median
+        {
+            "nothing": lambda: timed_run(many, work, nothing_set, 1),
+            "raw": lambda: raw_iteration(many),
+            "long_nothing": lambda: timed_run([long], work, nothing_set, 1),
+            "long_raw": lambda: raw_iteration([long]),
+        },
+        max(args.repeat, CHEAP_REPEAT),
     )
     one, two, nothing, raw = found["one"], found["two"], found["nothing"], found["raw"]
     rows.append(
@@ -205,15 +212,15 @@ def main() -> int:
     rows.append(
         (
             "pipeline own cost (do-nothing detector), 1 worker",
-            f"{nothing:.2f} s",
+            f"{nothing:.3f} s",
             f"{100 * nothing / one:.1f} % of default (target < 10 %)",
         )
     )
     rows.append(
         (
             "raw mcap iteration of the same inputs",
-            f"{raw:.2f} s",
-            f"pipeline at {raw / nothing:.2f}x its speed (target >= 0.5)",
+            f"{raw:.3f} s",
+            f"pipeline at {raw / nothing:.3f}x its speed (target >= 0.5)",
         )
     )
     long_nothing, long_raw = found["long_nothing"], found["long_raw"]
