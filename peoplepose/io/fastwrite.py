@@ -128,11 +128,11 @@ def _image(writer: Writer, array: npt.NDArray[Any] | None, header: bytes) -> Non
         writer.uint8(0)
         writer.fields("II", 4, 0, 0)
         return
-    encoding, pixels = crop_pixels(array)
+    encoding, step, pixels = crop_pixels(array)
     writer.fields("II", 4, *pixels.shape[:2])
     writer.string(encoding)
     writer.uint8(0)
-    writer.fields("II", 4, pixels.strides[0], pixels.nbytes)
+    writer.fields("II", 4, step, pixels.nbytes)
     writer.raw(pixels.reshape(-1).view(np.uint8).data)
 
 

@@ -151,14 +151,19 @@ def stamp_of(header: Any) -> int:
     return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
 
 
-def crop_pixels(array: npt.NDArray[Any]) -> tuple[str, npt.NDArray[Any]]:
-    """The sensor_msgs/Image encoding of a PeoplePose crop and its pixels, contiguous:
-    HxWx3 -> rgb8, float32 -> 32FC1 (little-endian), else mono8."""
+def crop_pixels(array: npt.NDArray[Any]) -> tuple[str, int, npt.NDArray[Any]]:
+    """The sensor_msgs/Image encoding of a PeoplePose crop, its row step in bytes and its
+    pixels, contiguous: HxWx3 -> rgb8, float32 -> 32FC1 (little-endian), else mono8.
+
+    The step is the width's bytes, not ``strides[0]``: numpy calls a one-row view of a wider
+    image contiguous and keeps its long row stride."""
     if array.ndim == 3:
-        return "rgb8", np.ascontiguousarray(array, np.uint8)
-    if array.dtype == np.float32:
-        return "32FC1", np.ascontiguousarray(array, "<f4")
-    return "mono8", np.ascontiguousarray(array, np.uint8)
+        encoding, pixels = "rgb8", np.ascontiguousarray(array, np.uint8)
+    elif array.dtype == np.float32:
+        encoding, pixels = "32FC1", np.ascontiguousarray(array, "<f4")
+    else:
+        encoding, pixels = "mono8", np.ascontiguousarray(array, np.uint8)
+    return encoding, pixels.nbytes // max(1, pixels.shape[0]), pixels
 
 
 def _image(store: Typestore, array: npt.NDArray[Any] | None, header: Any) -> Any:
@@ -168,7 +173,7 @@ def _image(store: Typestore, array: npt.NDArray[Any] | None, header: Any) -> Any
         return image_type(
             header=header, height=0, width=0, encoding="", is_bigendian=0, step=0, data=empty
         )
-    encoding, array = crop_pixels(array)
+    encoding, step, array = crop_pixels(array)
     height, width = array.shape[:2]
     return image_type(
         header=header,
@@ -176,7 +181,7 @@ def _image(store: Typestore, array: npt.NDArray[Any] | None, header: Any) -> Any
         width=width,
         encoding=encoding,
         is_bigendian=0,
-        step=array.strides[0],
+        step=step,
         data=array.reshape(-1).view(np.uint8),
     )
 

@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from hypothesis.extra import numpy as hnp
+from people_strategies import people
 from rosbags.serde import SerdeError
 
 from peoplepose.io import recording
@@ -28,47 +26,6 @@ from peoplepose.people import PeoplePose, PeoplePoseList
 from peoplepose.synth import write_recording
 
 WIRES = ["cdr", "cdr-big", "ros1"]
-ANY_FLOAT = st.floats(allow_nan=True, allow_infinity=True)
-
-
-@st.composite
-def crops(draw: st.DrawFn) -> dict[str, npt.NDArray[Any] | None]:
-    """Rgb, depth and user crops of one random size, each present or absent."""
-    shape = draw(st.tuples(st.integers(1, 4), st.integers(1, 4)))
-    found: dict[str, npt.NDArray[Any] | None] = {}
-    for name, dtype, extra in (
-        ("rgb", np.uint8, (3,)),
-        ("depth", np.float32, ()),
-        ("user", np.uint8, ()),
-    ):
-        array = hnp.arrays(dtype, shape + extra)
-        found[name] = draw(st.none() | array)
-    return found
-
-
-@st.composite
-def people(draw: st.DrawFn) -> PeoplePoseList:
-    """A random PeoplePoseList with 0-4 poses."""
-    poses = [
-        PeoplePose(
-            position=draw(st.tuples(ANY_FLOAT, ANY_FLOAT, ANY_FLOAT)),
-            confidence=draw(st.floats(0.0, 1.0)),
-            std_dev=draw(st.floats(width=32)),
-            orientation=draw(st.tuples(ANY_FLOAT, ANY_FLOAT, ANY_FLOAT, ANY_FLOAT)),
-            offset_x=draw(st.integers(-32768, 32767)),
-            offset_y=draw(st.integers(-32768, 32767)),
-            attributes=draw(st.dictionaries(st.text(max_size=6), st.text(max_size=6), max_size=3)),
-            person_name=draw(st.text(max_size=8)),
-            **draw(crops()),
-        )
-        for _ in range(draw(st.integers(0, 4)))
-    ]
-    return PeoplePoseList(
-        method=draw(st.text(max_size=8)),
-        poses=poses,
-        stamp_ns=draw(st.integers(0, (2**31 - 1) * 1_000_000_000)),
-        frame_id=draw(st.text(max_size=8)),
-    )
 
 
 def wire_bytes(people: PeoplePoseList, wire: str) -> tuple[bytes, Encoding]:

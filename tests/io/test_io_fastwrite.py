@@ -5,14 +5,12 @@ from __future__ import annotations
 
 import struct
 from collections.abc import Callable
-from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from hypothesis.extra import numpy as hnp
+from people_strategies import INT16, INT32_SECONDS, people
 
 from peoplepose.frame import CameraModel
 from peoplepose.io.fastwrite import pose_list_bytes
@@ -29,54 +27,12 @@ from peoplepose.palette import PALETTE
 from peoplepose.people import PeoplePose, PeoplePoseList
 from peoplepose.pipeline.annotations import annotations_bytes, annotations_msg
 
-ANY_FLOAT = st.floats(allow_nan=True, allow_infinity=True)
 CAMERA = CameraModel.kinect_default(320, 240)
 # Stamps whose seconds fit the int32 of builtin_interfaces/Time, and any up to 2**62 (most not).
-STAMPS = st.integers(0, 2**31 * 1_000_000_000 - 1) | st.integers(0, 2**62)
-OFFSETS = st.integers(-32768, 32767) | st.integers(-(10**6), 10**6)
+STAMPS = INT32_SECONDS | st.integers(0, 2**62)
+OFFSETS = INT16 | st.integers(-(10**6), 10**6)
 METHODS = st.sampled_from(sorted(PALETTE)) | st.text(max_size=8)
-
-
-@st.composite
-def crops(draw: st.DrawFn) -> dict[str, npt.NDArray[Any] | None]:
-    """Rgb, depth and user crops of one random size, each present or absent, and each
-    contiguous or a strided view (as a crop cut from a frame is)."""
-    height, width = draw(st.tuples(st.integers(1, 4), st.integers(1, 4)))
-    found: dict[str, npt.NDArray[Any] | None] = {}
-    for name, dtype, extra in (
-        ("rgb", np.uint8, (3,)),
-        ("depth", np.float32, ()),
-        ("user", np.uint8, ()),
-    ):
-        step = draw(st.sampled_from([1, 2]))
-        array = hnp.arrays(dtype, (height, width * step, *extra)).map(lambda a, s=step: a[:, ::s])
-        found[name] = draw(st.none() | array)
-    return found
-
-
-@st.composite
-def people(draw: st.DrawFn) -> PeoplePoseList:
-    """A random PeoplePoseList with 0-4 poses."""
-    poses = [
-        PeoplePose(
-            position=draw(st.tuples(ANY_FLOAT, ANY_FLOAT, ANY_FLOAT)),
-            confidence=draw(st.floats(0.0, 1.0)),
-            std_dev=draw(st.floats(width=32)),
-            orientation=draw(st.tuples(ANY_FLOAT, ANY_FLOAT, ANY_FLOAT, ANY_FLOAT)),
-            offset_x=draw(OFFSETS),
-            offset_y=draw(OFFSETS),
-            attributes=draw(st.dictionaries(st.text(max_size=6), st.text(max_size=6), max_size=3)),
-            person_name=draw(st.text(max_size=8)),
-            **draw(crops()),
-        )
-        for _ in range(draw(st.integers(0, 4)))
-    ]
-    return PeoplePoseList(
-        method=draw(METHODS),
-        poses=poses,
-        stamp_ns=draw(STAMPS),
-        frame_id=draw(st.text(max_size=8)),
-    )
+WRITER_PEOPLE = people(STAMPS, OFFSETS, METHODS)
 
 
 def outcome(write: Callable[[], bytes]) -> bytes | str:
@@ -88,7 +44,7 @@ def outcome(write: Callable[[], bytes]) -> bytes | str:
 
 
 @settings(max_examples=300, deadline=None)
-@given(people=people(), encoding=st.sampled_from(Encoding))
+@given(people=WRITER_PEOPLE, encoding=st.sampled_from(Encoding))
 def test_pose_list_bytes_equal_the_typestore(people: PeoplePoseList, encoding: Encoding) -> None:
     expected = outcome(
         lambda: serialize(pose_list_to_msg(people, encoding), PEOPLE_POSE_LIST, encoding)
@@ -97,7 +53,7 @@ def test_pose_list_bytes_equal_the_typestore(people: PeoplePoseList, encoding: E
 
 
 @settings(max_examples=300, deadline=None)
-@given(people=people(), encoding=st.sampled_from(Encoding))
+@given(people=WRITER_PEOPLE, encoding=st.sampled_from(Encoding))
 def test_annotations_bytes_equal_the_typestore(people: PeoplePoseList, encoding: Encoding) -> None:
     with np.errstate(all="ignore"):  # projecting infinite or huge positions overflows
         message = annotations_msg(people, CAMERA, encoding)
@@ -191,3 +147,15 @@ def test_empty_list(encoding: Encoding, pose_list: str, annotations: str) -> Non
     notes = annotations_bytes(empty, CAMERA, encoding)
     assert notes == bytes.fromhex(annotations)
     assert notes == serialize(annotations_msg(empty, CAMERA, encoding), IMAGE_ANNOTATIONS, encoding)
+
+
+@pytest.mark.parametrize("encoding", list(Encoding))
+def test_a_one_row_crop_cut_from_a_wider_image_round_trips(encoding: Encoding) -> None:
+    image = np.arange(2 * 5 * 3, dtype=np.uint8).reshape(2, 5, 3)
+    crop = image[:1, 1:3]  # numpy calls it contiguous, yet its row stride is the image's
+    people = PeoplePoseList("hog", [PeoplePose((1.0, 0.0, 2.0), rgb=crop)], stamp_ns=5)
+    data = pose_list_bytes(people, encoding)
+    assert data == serialize(pose_list_to_msg(people, encoding), PEOPLE_POSE_LIST, encoding)
+    back = pose_list_from_msg(deserialize(data, PEOPLE_POSE_LIST, encoding))
+    assert back.poses[0].rgb is not None
+    assert np.array_equal(back.poses[0].rgb, crop)
