@@ -89,6 +89,9 @@ def normalise_type(name: str) -> str:
     return normalize_msgtype(name) if name.count("/") == 1 else name
 
 
+_INDEX_RECORD = struct.Struct("<QHI")  # message index: record length, channel id, entry bytes
+
+
 def _times(values: Collection[int] | npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
     return np.sort(
         np.asarray(list(values) if not isinstance(values, np.ndarray) else values, dtype=np.int64)
@@ -172,7 +175,7 @@ class McapSource:
             for _, channel, message in self._reader.iter_messages(log_time_order=False):
                 found.setdefault(channel.id, []).append(message.log_time)
             return dict(found)
-        parts: dict[int, list[npt.NDArray[np.int64]]] = {}
+        times: dict[int, list[int]] = {}
         for chunk in chunks:
             if not chunk.message_index_offsets:
                 continue
@@ -184,12 +187,11 @@ class McapSource:
             block = self._bounded.read(chunk.message_index_length)
             pos = 0
             while pos + 15 <= len(block) and block[pos] == 0x07:
-                (length,) = struct.unpack_from("<Q", block, pos + 1)
-                cid, nbytes = struct.unpack_from("<HI", block, pos + 9)
-                pairs = np.frombuffer(block, "<u8", count=nbytes // 8, offset=pos + 15)
-                parts.setdefault(cid, []).append(pairs[0::2].astype(np.int64))
+                length, cid, nbytes = _INDEX_RECORD.unpack_from(block, pos + 1)
+                pairs = struct.unpack_from(f"<{nbytes // 8}Q", block, pos + 15)
+                times.setdefault(cid, []).extend(pairs[0::2])  # (log time, offset) pairs
                 pos += 9 + length
-        return {cid: np.concatenate(arrays) for cid, arrays in parts.items()}
+        return {cid: np.array(found, np.int64) for cid, found in times.items()}
 
     def _copyable_chunks(self) -> list[ChunkIndex] | None:
         """The chunk indexes in file order when their chunks can be copied one by one in log-time
