@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import heapq
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from typing import NamedTuple
 
 from peoplepose.io.mcapout import AtomicMcapWriter
 from peoplepose.io.mcapwriter import StoredChunk
@@ -14,14 +14,16 @@ from peoplepose.io.sources import Channel
 INPUT, PEOPLE = 0, 1
 
 
-@dataclass(order=True)
-class _Item:
+class _Item(NamedTuple):
+    """A queued message; items order (in C, as tuples) by log time, kind and arrival, the
+    arrival number being unique."""
+
     log_time_ns: int
     kind: int
     seq: int
-    channel: int = field(compare=False)
-    publish_time_ns: int = field(compare=False)
-    data: Payload = field(compare=False)
+    channel: int
+    publish_time_ns: int
+    data: Payload
 
 
 class OrderedWriter:
