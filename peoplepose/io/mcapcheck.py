@@ -24,6 +24,7 @@ MAGIC_SIZE = 8
 FOOTER = 0x02
 CHUNK = 0x06
 COMPRESSIONS = ("", "zstd", "lz4")
+RECORD_HEAD = struct.Struct("<BQ")  # opcode, body length: the start of every record
 CHUNK_HEAD = struct.Struct("<QQQII")  # start, end, uncompressed size, crc, compression length
 _FRAME_HEAD = 32
 _LZ4_STEP = 4 * 2**20
@@ -137,7 +138,7 @@ def check_records(handle: IO[bytes], path: Path, size: int) -> set[int]:
         if pos + 9 > end:
             raise RecordingError(path, f"truncated MCAP: no footer record before offset {pos}")
         handle.seek(pos)
-        opcode, length = struct.unpack("<BQ", handle.read(9))
+        opcode, length = RECORD_HEAD.unpack(handle.read(RECORD_HEAD.size))
         if pos + 9 + length > end:
             msg = f"record at offset {pos} claims {length} bytes, past the end of the file"
             raise RecordingError(path, msg)

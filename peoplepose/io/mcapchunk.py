@@ -17,12 +17,11 @@ import lz4.frame
 import zstandard
 from mcap.opcode import Opcode
 
-from peoplepose.io.mcapcheck import CHUNK, CHUNK_HEAD, MAX_CHUNK_BYTES
+from peoplepose.io.mcapcheck import CHUNK, CHUNK_HEAD, MAX_CHUNK_BYTES, RECORD_HEAD
 from peoplepose.io.raw import Payload
 
 MESSAGE_OPCODE = int(Opcode.MESSAGE)
 
-_RECORD = struct.Struct("<BQ")
 _MESSAGE = struct.Struct("<HIQQ")
 
 
@@ -52,10 +51,10 @@ def _zstd() -> zstandard.ZstdDecompressor:
 
 def _stored_data(record: Payload) -> tuple[str, int, memoryview]:
     """A chunk record's compression, its uncompressed size and its stored bytes."""
-    if len(record) < _RECORD.size + CHUNK_HEAD.size or record[0] != CHUNK:
+    if len(record) < RECORD_HEAD.size + CHUNK_HEAD.size or record[0] != CHUNK:
         raise ChunkFormatError("not a chunk record")
-    _, _, uncompressed_size, _, name_length = CHUNK_HEAD.unpack_from(record, _RECORD.size)
-    position = _RECORD.size + CHUNK_HEAD.size
+    _, _, uncompressed_size, _, name_length = CHUNK_HEAD.unpack_from(record, RECORD_HEAD.size)
+    position = RECORD_HEAD.size + CHUNK_HEAD.size
     compression = bytes(record[position : position + name_length]).decode("utf-8", "replace")
     position += name_length
     if position + 8 > len(record):
@@ -98,7 +97,7 @@ def _messages_in(
     the walk, else it is an error."""
     found: list[ChunkMessage] = []
     end = len(payload)
-    header, message = _RECORD, _MESSAGE
+    header, message = RECORD_HEAD, _MESSAGE
     while position < end:
         if position + header.size > end:
             if partial:

@@ -27,10 +27,10 @@ from mcap.records import (
 )
 from mcap.summary import Summary
 
+from peoplepose.io.mcapcheck import RECORD_HEAD
 from peoplepose.io.mcapwriter import Seekable
 
 MAGIC_SIZE = 8
-_RECORD = struct.Struct("<BQ")  # opcode, body length
 _FOOTER = struct.Struct("<BQQQI")  # opcode, length, summary start, summary offsets start, crc
 _INDEX_HEAD = struct.Struct("<QQQQI")  # start, end, chunk offset, chunk length, offsets bytes
 _INDEX_TAIL = struct.Struct("<QI")  # message index length, compression string length
@@ -67,11 +67,11 @@ def parse_summary(section: bytes) -> Summary:
     summary = Summary()
     position = 0
     while position < len(section):
-        opcode, length = _RECORD.unpack_from(section, position)
-        body = position + _RECORD.size
+        opcode, length = RECORD_HEAD.unpack_from(section, position)
+        body = position + RECORD_HEAD.size
         position = body + length
         if position > len(section):
-            raise ValueError(f"a summary record at {body - _RECORD.size} runs past the section")
+            raise ValueError(f"a summary record at {body - RECORD_HEAD.size} runs past the section")
         if opcode == Opcode.CHUNK_INDEX:
             summary.chunk_indexes.append(_chunk_index(section, body, position))
             continue
@@ -96,7 +96,7 @@ def _chunk_index(section: bytes, start: int, end: int) -> ChunkIndex:
     """One chunk index record whose body is ``section[start:end]``."""
     first, last, offset, length, offsets_bytes = _INDEX_HEAD.unpack_from(section, start)
     if offsets_bytes % _OFFSET.size:
-        raise ValueError(f"chunk index at {start - _RECORD.size}: {offsets_bytes} offset bytes")
+        raise ValueError(f"chunk index at {start - RECORD_HEAD.size}: {offsets_bytes} offset bytes")
     position = start + _INDEX_HEAD.size
     offsets = {}
     for _ in range(offsets_bytes // _OFFSET.size):
@@ -108,7 +108,7 @@ def _chunk_index(section: bytes, start: int, end: int) -> ChunkIndex:
     compression = str(section[position : position + name_length], "utf-8")
     compressed, uncompressed = _SIZES.unpack_from(section, position + name_length)
     if position + name_length + _SIZES.size > end:
-        raise ValueError(f"chunk index at {start - _RECORD.size} runs past its record")
+        raise ValueError(f"chunk index at {start - RECORD_HEAD.size} runs past its record")
     return ChunkIndex(
         message_start_time=first,
         message_end_time=last,
