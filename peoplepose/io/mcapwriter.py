@@ -13,7 +13,7 @@ import dataclasses
 import struct
 import zlib
 from collections import defaultdict
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from typing import IO, Protocol
 
 import lz4.frame
@@ -91,15 +91,24 @@ def read_message_indexes(handle: Seekable, index: ChunkIndex) -> bytes:
     return indexes
 
 
-def index_counts(indexes: bytes) -> dict[int, int]:
+def message_index_records(indexes: Payload) -> Iterator[tuple[int, int, int]]:
+    """(channel id, offset of its entries, their bytes) of each message index record in
+    ``indexes`` (a chunk's), up to the first record of another kind; an entry is a log time
+    and an offset, 8 bytes each."""
+    position = 0
+    while position + _INDEX_HEAD.size <= len(indexes):
+        opcode, length, channel_id, size = _INDEX_HEAD.unpack_from(indexes, position)
+        if opcode != Opcode.MESSAGE_INDEX:
+            break
+        yield channel_id, position + _INDEX_HEAD.size, size
+        position += 9 + length
+
+
+def index_counts(indexes: Payload) -> dict[int, int]:
     """Messages per channel id, counted from a chunk's message index records."""
     counts: dict[int, int] = {}
-    position = 0
-    while position + 15 <= len(indexes):
-        (length,) = struct.unpack_from("<Q", indexes, position + 1)
-        channel_id, size = struct.unpack_from("<HI", indexes, position + 9)
+    for channel_id, _, size in message_index_records(indexes):
         counts[channel_id] = counts.get(channel_id, 0) + size // 16
-        position += 9 + length
     return counts
 
 

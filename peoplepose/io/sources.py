@@ -26,7 +26,7 @@ from peoplepose.errors import PeopleposeError, RecordingError
 from peoplepose.io.mcapcheck import BoundedFile, check_records
 from peoplepose.io.mcapchunk import ChunkMessage, chunk_messages, chunk_prefix
 from peoplepose.io.mcapsummary import read_summary
-from peoplepose.io.mcapwriter import StoredChunk, read_chunk_bytes
+from peoplepose.io.mcapwriter import StoredChunk, message_index_records, read_chunk_bytes
 from peoplepose.io.msgs import Encoding, typestore
 from peoplepose.io.raw import Payload, RawMessage
 
@@ -87,9 +87,6 @@ class Source(Protocol):
 def normalise_type(name: str) -> str:
     """``pkg/Type`` or ``pkg/msg/Type`` to ``pkg/msg/Type``."""
     return normalize_msgtype(name) if name.count("/") == 1 else name
-
-
-_INDEX_RECORD = struct.Struct("<QHI")  # message index: record length, channel id, entry bytes
 
 
 def _times(values: Collection[int] | npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
@@ -185,12 +182,9 @@ class McapSource:
                 raise RecordingError(self.path, msg)
             self._bounded.seek(begin)
             block = self._bounded.read(chunk.message_index_length)
-            pos = 0
-            while pos + 15 <= len(block) and block[pos] == 0x07:
-                length, cid, nbytes = _INDEX_RECORD.unpack_from(block, pos + 1)
-                pairs = struct.unpack_from(f"<{nbytes // 8}Q", block, pos + 15)
-                times.setdefault(cid, []).extend(pairs[0::2])  # (log time, offset) pairs
-                pos += 9 + length
+            for cid, start, size in message_index_records(block):
+                entries = struct.unpack_from(f"<{size // 8}Q", block, start)
+                times.setdefault(cid, []).extend(entries[0::2])  # (log time, offset) pairs
         return {cid: np.array(found, np.int64) for cid, found in times.items()}
 
     def _copyable_chunks(self) -> list[ChunkIndex] | None:
