@@ -58,12 +58,18 @@ class Seekable(Protocol):
     def seek(self, offset: int, whence: int = 0, /) -> int: ...
 
 
-def read_chunk_bytes(handle: Seekable, index: ChunkIndex) -> tuple[bytes, bytes]:
-    """The chunk record ``index`` points at in ``handle``, and its message index records."""
+def read_chunk_record(handle: Seekable, index: ChunkIndex) -> bytes:
+    """The chunk record ``index`` points at in ``handle``."""
     handle.seek(index.chunk_start_offset)
     record = handle.read(index.chunk_length)
     if len(record) != index.chunk_length:
         raise EOFError(f"chunk at {index.chunk_start_offset} runs past the end of the file")
+    return record
+
+
+def read_chunk_bytes(handle: Seekable, index: ChunkIndex) -> tuple[bytes, bytes]:
+    """The chunk record ``index`` points at in ``handle``, and its message index records."""
+    record = read_chunk_record(handle, index)
     indexes = read_message_indexes(handle, index)
     if len(indexes) != index.message_index_length:
         raise EOFError(f"chunk at {index.chunk_start_offset} runs past the end of the file")

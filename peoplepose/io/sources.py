@@ -26,7 +26,12 @@ from peoplepose.errors import PeopleposeError, RecordingError
 from peoplepose.io.mcapcheck import BoundedFile, check_records
 from peoplepose.io.mcapchunk import ChunkMessage, chunk_messages, chunk_prefix
 from peoplepose.io.mcapsummary import read_summary
-from peoplepose.io.mcapwriter import StoredChunk, message_index_records, read_chunk_bytes
+from peoplepose.io.mcapwriter import (
+    StoredChunk,
+    message_index_records,
+    read_chunk_bytes,
+    read_chunk_record,
+)
 from peoplepose.io.msgs import Encoding, typestore
 from peoplepose.io.raw import Payload, RawMessage
 
@@ -271,7 +276,7 @@ class McapSource:
         def enough(messages: list[ChunkMessage]) -> bool:
             return missing <= {(m.channel_id, m.log_time) for m in messages}
 
-        return chunk_prefix(read_chunk_bytes(self._bounded, index)[0], enough)
+        return chunk_prefix(read_chunk_record(self._bounded, index), enough)
 
     def _read_chunk(self, index: ChunkIndex) -> tuple[bytes, bytes, list[ChunkMessage]]:
         """A stored chunk record, its message indexes and its messages; the last chunk read is
