@@ -370,7 +370,10 @@ class TableWriter(AtomicOutput):
         self.tracked = False
 
     def add_detections(self, rows: Iterable[Row]) -> None:
-        """Add detection rows (see ``detection_rows``)."""
+        """Add detection rows (see ``detection_rows``); ``tracked`` tells whether one of them
+        has a ``track_id`` (what ``track_scores.tracked_recordings`` looks for)."""
+        rows = list(rows)
+        self.tracked = self.tracked or any(row["track_id"] is not None for row in rows)
         self._parts["detections"].add(rows)
 
     def add_frame(self, row: Row) -> None:
@@ -397,7 +400,6 @@ class TableWriter(AtomicOutput):
         score = None
         if truth is not None and people.available:
             score = score_frame(truth.positions, people.positions(), gate_m)
-        self.tracked = self.tracked or any("track_id" in p.attributes for p in people.poses)
         self.add_detections(detection_rows(recording, frame_index, stamp_ns, people))
         self.add_frame(
             frame_row(
