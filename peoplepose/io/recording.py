@@ -358,9 +358,7 @@ class Recording:
                 role = role_of.get(raw.topic)
                 if role is None or (role == "depth" and not in_range):
                     continue
-                data = raw.data
-                if data[:4] == ZSTD_MAGIC:
-                    data = _unpack(data, self.path, raw.topic)
+                data = _unpack(raw.data, self.path, raw.topic)
                 stamp = _header_stamp(data, self.encoding, self.path, raw.topic)
                 item = _Candidate(stamp, now, data)
                 if role == "depth":
