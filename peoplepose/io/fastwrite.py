@@ -13,13 +13,13 @@ and the typestore (``msgs.serialize``) remains the reference it is tested agains
 from __future__ import annotations
 
 import struct
-from functools import cache
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from peoplepose.io.msgs import Encoding, crop_pixels
+from peoplepose.io.wire import layout_struct
 from peoplepose.people import PeoplePose, PeoplePoseList
 
 CDR_LE = b"\x00\x01\x00\x00"
@@ -27,11 +27,6 @@ CDR_LE = b"\x00\x01\x00\x00"
 
 _ZEROS = tuple(bytes(n) for n in range(8))
 _U32 = struct.Struct("<I")
-
-
-@cache
-def _layout(layout: str) -> struct.Struct:
-    return struct.Struct("<" + layout)
 
 
 class Writer:
@@ -62,7 +57,7 @@ class Writer:
         buf = self.buf
         if self.cdr:
             buf += _ZEROS[(self.start - len(buf)) % align]
-        buf += _layout(layout).pack(*values)
+        buf += layout_struct("<", layout).pack(*values)
 
     def uint8(self, value: int) -> None:
         self.buf.append(value)

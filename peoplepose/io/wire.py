@@ -16,7 +16,8 @@ from peoplepose.io.raw import Payload
 
 
 @cache
-def _layout(order: str, layout: str) -> struct.Struct:
+def layout_struct(order: str, layout: str) -> struct.Struct:
+    """The struct of ``layout`` in byte order ``order`` ("<" or ">"), made once."""
     return struct.Struct(order + layout)
 
 
@@ -24,7 +25,8 @@ def _layout(order: str, layout: str) -> struct.Struct:
 def _prepared(order: str, cdr: bool) -> tuple[struct.Struct, struct.Struct, struct.Struct]:
     """The structs every cursor uses: uint32, a uint32 pair, a header's stamp (with the
     ROS 1 seq before it)."""
-    return _layout(order, "I"), _layout(order, "II"), _layout(order, "iI" if cdr else "IiI")
+    stamp = "iI" if cdr else "IiI"
+    return layout_struct(order, "I"), layout_struct(order, "II"), layout_struct(order, stamp)
 
 
 class Cursor:
@@ -39,7 +41,7 @@ class Cursor:
 
     def layout(self, layout: str) -> struct.Struct:
         """The struct of ``layout`` in this message's byte order."""
-        return _layout(self.order, layout)
+        return layout_struct(self.order, layout)
 
     def uint8(self) -> int:
         value = self.data[self.pos]
