@@ -66,7 +66,8 @@ class Frame:
     is no reading, ``labels`` an HxW user multimask (0 = nobody, k = person k). Any stream
     missing at this instant is None. ``ground_truth`` holds exact people positions when the
     recording carries them (synthetic recordings). ``log_time_ns`` is when the depth message
-    was logged (None for frames not read from a recording).
+    was logged (None for frames not read from a recording). Arrays read from a recording
+    may be read-only views of the message data; copy one before changing it.
     """
 
     rgb: npt.NDArray[np.uint8] | None

@@ -97,11 +97,12 @@ def depth_metres(pixels: npt.NDArray[Any], *, millimetres: bool) -> npt.NDArray[
 
 
 def _colour(pixels: npt.NDArray[Any], encoding: str) -> npt.NDArray[np.uint8]:
+    """HxWx3 RGB; unpadded rgb8 / 8UC3 pixels are returned as they are (no copy)."""
     if pixels.ndim == 2:
         return np.repeat(pixels[:, :, None], 3, axis=2)
     if encoding in ("bgr8", "bgra8"):
         return np.ascontiguousarray(pixels[:, :, 2::-1])
-    return np.array(pixels[:, :, :3], order="C")
+    return np.ascontiguousarray(pixels[:, :, :3])
 
 
 def _png_size(data: bytes, topic: str, path: str | Path) -> None:
@@ -167,6 +168,8 @@ def decode_image(
     """An Image or CompressedImage message as depth (float32 m), colour (RGB) or labels.
 
     ``role`` ('rgb', 'depth', 'labels') picks the output; without it the encoding decides.
+    Colour and labels already in the output layout (unpadded rgb8, native-order labels) are
+    views of ``msg.data``, so they are read-only when the message data is.
     """
     if hasattr(msg, "format"):
         return decode_compressed(msg, topic, path, role)
@@ -176,7 +179,7 @@ def decode_image(
     if role == "labels":
         if pixels.ndim != 2:
             raise _fail(path, topic, f"labels must be one channel, got {msg.encoding!r}")
-        return pixels.astype(pixels.dtype.newbyteorder("="), copy=True)
+        return np.ascontiguousarray(pixels, pixels.dtype.newbyteorder("="))
     if role == "depth":
         if encoding == "32fc1":
             return depth_metres(pixels, millimetres=False)

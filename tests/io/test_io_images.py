@@ -139,3 +139,16 @@ def test_short_step_and_unknown_encoding_are_refused() -> None:
         decode_image(image(np.zeros((2, 2), np.uint8), "yuv422"), "/cam", "f")
     with pytest.raises(DecodeError, match="neither PNG nor JPEG"):
         decode_image(compressed(b"garbage-bytes", "jpeg"), "/cam", "f")
+
+
+def test_unpadded_rgb8_and_native_labels_are_views_of_the_message_data() -> None:
+    rgb = RNG.integers(0, 256, (5, 7, 3), dtype=np.uint8)
+    msg = image(rgb, "rgb8")
+    colour = decode_image(msg, "/t", "f")
+    assert np.shares_memory(colour, msg.data) and colour.flags.c_contiguous
+    labels = RNG.integers(0, 4, (5, 7), dtype=np.uint8)
+    mask = image(labels, "mono8")
+    out = decode_image(mask, "/t", "f", role="labels")
+    assert np.array_equal(out, labels) and np.shares_memory(out, mask.data)
+    padded = decode_image(image(rgb, "rgb8", pad=3), "/t", "f")
+    assert padded.flags.c_contiguous and np.array_equal(padded, rgb)
