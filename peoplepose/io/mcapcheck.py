@@ -10,6 +10,7 @@ library allocate more than the file holds.
 
 from __future__ import annotations
 
+import os
 import struct
 from pathlib import Path
 from typing import IO
@@ -61,6 +62,32 @@ class BoundedFile:
     def seekable(self) -> bool:
         """Always: the view is over a regular file."""
         return True
+
+
+class PositionalFile:
+    """A read-only view of a file descriptor read with ``os.pread``: it keeps its own position
+    and leaves the descriptor's offset alone, so it may read in another thread beside the
+    file's other readers. Reads never ask for more than is left of ``size`` bytes."""
+
+    def __init__(self, fd: int, size: int) -> None:
+        self._fd = fd
+        self._size = size
+        self._position = 0
+
+    def read(self, n: int = -1, /) -> bytes:
+        """At most ``n`` bytes from the position on, and never more than remain."""
+        left = max(0, self._size - self._position)
+        data = os.pread(self._fd, left if n < 0 else min(n, left), self._position)
+        self._position += len(data)
+        return data
+
+    def seek(self, offset: int, whence: int = os.SEEK_SET, /) -> int:
+        """Move the read position (from the start, the position or the end)."""
+        base = {os.SEEK_SET: 0, os.SEEK_CUR: self._position, os.SEEK_END: self._size}[whence]
+        if base + offset < 0:
+            raise ValueError(f"negative seek position {base + offset}")
+        self._position = base + offset
+        return self._position
 
 
 def _frame_content_size(compression: str, head: bytes) -> int | None:

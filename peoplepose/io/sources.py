@@ -6,8 +6,10 @@ file's own bytes (MCAP magic, ``#ROSBAG V2.0``, a folder with ``metadata.yaml``)
 
 from __future__ import annotations
 
+import contextlib
 import heapq
 import itertools
+import os
 import struct
 from collections.abc import Callable, Collection, Iterator, Mapping
 from dataclasses import dataclass
@@ -23,7 +25,7 @@ from rosbags.rosbag2 import Reader as Rosbag2Reader
 from rosbags.typesys.msg import denormalize_msgtype, normalize_msgtype
 
 from peoplepose.errors import PeopleposeError, RecordingError
-from peoplepose.io.mcapcheck import BoundedFile, check_records
+from peoplepose.io.mcapcheck import BoundedFile, PositionalFile, check_records
 from peoplepose.io.mcapchunk import ChunkMessage, chunk_messages, chunk_prefix
 from peoplepose.io.mcapsummary import read_summary
 from peoplepose.io.mcapwriter import (
@@ -33,6 +35,7 @@ from peoplepose.io.mcapwriter import (
     read_chunk_record,
 )
 from peoplepose.io.msgs import Encoding, typestore
+from peoplepose.io.prefetch import prefetched
 from peoplepose.io.raw import Payload, RawMessage
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
@@ -213,23 +216,36 @@ class McapSource:
         Only for files whose ``copyable_chunks`` is not None.
         """
         assert self.copyable_chunks is not None
+        wanted = [
+            index
+            for index in self.copyable_chunks
+            if (end_ns is None or index.message_start_time < end_ns)
+            and (start_ns is None or index.message_end_time >= start_ns)
+        ]
+        kept, self._last_chunk = self._last_chunk, None
+        fd = os.dup(self._file.fileno())  # the thread's own: closing the source leaves it be
+
+        def load(index: ChunkIndex) -> tuple[bytes, bytes, list[ChunkMessage]]:
+            if kept is not None and kept[0] == index.chunk_start_offset:
+                return kept[1]
+            record, indexes = read_chunk_bytes(PositionalFile(fd, self._size), index)
+            return record, indexes, chunk_messages(record)
+
         try:
-            for index in self.copyable_chunks:
-                if (end_ns is not None and index.message_start_time >= end_ns) or (
-                    start_ns is not None and index.message_end_time < start_ns
-                ):
-                    continue
-                record, indexes, stored_messages = self._read_chunk(index)
-                messages, counts = self._chunk_messages(stored_messages, start_ns, end_ns)
-                inside = (copy_start is None or index.message_start_time >= copy_start) and (
-                    copy_end is None or index.message_end_time < copy_end
-                )
-                stored = StoredChunk(record, indexes, index, counts) if inside else None
-                yield stored, messages
+            with contextlib.closing(prefetched(wanted, load)) as chunks:
+                for index, (record, indexes, stored_messages) in chunks:
+                    messages, counts = self._chunk_messages(stored_messages, start_ns, end_ns)
+                    inside = (copy_start is None or index.message_start_time >= copy_start) and (
+                        copy_end is None or index.message_end_time < copy_end
+                    )
+                    stored = StoredChunk(record, indexes, index, counts) if inside else None
+                    yield stored, messages
         except RecordingError:
             raise
         except _FOREIGN_ERRORS as err:
             raise _wrap(self.path, err) from err
+        finally:
+            os.close(fd)
 
     def first_messages(self, topics: Collection[str], peek: bool = False) -> dict[str, RawMessage]:
         """The first message (by log time) of each of ``topics`` that has messages, reading
