@@ -4,8 +4,9 @@ Run ``python benchmarks/jobs.py [--cache DIR] [--long-frames 3000] [--repeat 3]`
 synthetic inputs are generated once into the cache folder. Each timing is the median of
 ``--repeat`` runs (at least ``CHEAP_REPEAT`` for the sub-second own-cost rows), the runs
 being compared taken in turn, each started after ``os.sync`` so that the disk writeback of
-one run does not slow the next. ``--jobs 1`` is one core (OpenCV on one thread), so the
-speed-ups are those of adding cores. Prints one table; not a timed test.
+one run does not slow the next. ``--jobs 1`` is one worker (OpenCV on one thread; its MCAP
+chunks are read ahead in a second thread), so the speed-ups are those of adding workers. The
+own-cost rows give CPU time too. Prints one table; not a timed test.
 """
 
 from __future__ import annotations
@@ -21,12 +22,14 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 from mcap.reader import make_reader
 
 from peoplepose.detectors import REGISTRY, DetectorSpec
 from peoplepose.detectors.params import Params
 from peoplepose.frame import Frame
+from peoplepose.io.prefetch import READ_AHEAD_VARIABLE
 from peoplepose.jobs.runner import run
 from peoplepose.people import PeoplePoseList
 from peoplepose.pipeline.settings import RunSettings
@@ -96,16 +99,24 @@ def inputs(cache: Path, long_frames: int) -> tuple[list[Path], Path, Path]:
     return many, long, short
 
 
-def timed(action: Callable[[], object]) -> float:
-    """Wall time of one call, seconds, started with the disk idle (``os.sync`` first): the
-    writeback of what an earlier run wrote does not count against this one."""
+class Timing(NamedTuple):
+    """Wall seconds of a call, and CPU seconds of this process (every thread) in it; a
+    1-worker run runs in this process, so that is its whole CPU time."""
+
+    wall: float
+    cpu: float
+
+
+def timed(action: Callable[[], object]) -> Timing:
+    """Time one call, started with the disk idle (``os.sync`` first): the writeback of what an
+    earlier run wrote does not count against this one."""
     os.sync()
-    started = time.perf_counter()
+    started, cpu = time.perf_counter(), time.process_time()
     action()
-    return time.perf_counter() - started
+    return Timing(time.perf_counter() - started, time.process_time() - cpu)
 
 
-def timed_run(paths: list[Path], out: Path, settings: RunSettings, jobs: int) -> float:
+def timed_run(paths: list[Path], out: Path, settings: RunSettings, jobs: int) -> Timing:
     """Wall time of a fresh run (its output folder emptied first)."""
     shutil.rmtree(out, ignore_errors=True)
 
@@ -117,16 +128,19 @@ def timed_run(paths: list[Path], out: Path, settings: RunSettings, jobs: int) ->
     return timed(go)
 
 
-def medians(runs: dict[str, Callable[[], float]], repeat: int) -> dict[str, float]:
-    """The median time of each run, the runs taken in turn ``repeat`` times."""
-    times: dict[str, list[float]] = {name: [] for name in runs}
+def medians(runs: dict[str, Callable[[], Timing]], repeat: int) -> dict[str, Timing]:
+    """The median wall and CPU times of each run, the runs taken in turn ``repeat`` times."""
+    times: dict[str, list[Timing]] = {name: [] for name in runs}
     for _ in range(repeat):
         for name, action in runs.items():
             times[name].append(action())
-    return {name: statistics.median(values) for name, values in times.items()}
+    return {
+        name: Timing(*(statistics.median(column) for column in zip(*values, strict=True)))
+        for name, values in times.items()
+    }
 
 
-def raw_iteration(paths: list[Path]) -> float:
+def raw_iteration(paths: list[Path]) -> Timing:
     """Wall time of iterating every raw message of ``paths`` with the mcap reader."""
 
     def go() -> None:
@@ -136,6 +150,19 @@ def raw_iteration(paths: list[Path]) -> float:
                     pass
 
     return timed(go)
+
+
+def without_read_ahead(action: Callable[[], Timing]) -> Timing:
+    """``action`` with chunks read in the worker's own thread (``PEOPLEPOSE_READ_AHEAD=0``)."""
+    before = os.environ.get(READ_AHEAD_VARIABLE)
+    os.environ[READ_AHEAD_VARIABLE] = "0"
+    try:
+        return action()
+    finally:
+        if before is None:
+            del os.environ[READ_AHEAD_VARIABLE]
+        else:
+            os.environ[READ_AHEAD_VARIABLE] = before
 
 
 def peak_memory(path: Path, out: Path) -> dict[str, float]:
@@ -167,7 +194,7 @@ def main() -> int:
     tracked = RunSettings(detectors=("multimask", "ppm", "tabletop"))
     register_none()
     nothing_set = RunSettings(detectors=("none",))
-    found = medians(
+    timings = medians(
         {
             "one": lambda: timed_run(many, work, default, 1),
             "two": lambda: timed_run(many, work, default, 2),
@@ -176,15 +203,19 @@ def main() -> int:
         },
         args.repeat,
     )
-    found |= medians(  # sub-second and noisy: more runs for a steadier median
+    timings |= medians(  # sub-second and noisy: more runs for a steadier median
         {
             "nothing": lambda: timed_run(many, work, nothing_set, 1),
+            "nothing_in_turn": lambda: without_read_ahead(
+                lambda: timed_run(many, work, nothing_set, 1)
+            ),
             "raw": lambda: raw_iteration(many),
             "long_nothing": lambda: timed_run([long], work, nothing_set, 1),
             "long_raw": lambda: raw_iteration([long]),
         },
         max(args.repeat, CHEAP_REPEAT),
     )
+    found = {name: timing.wall for name, timing in timings.items()}
     one, two, nothing, raw = found["one"], found["two"], found["nothing"], found["raw"]
     rows.append(
         (
@@ -221,6 +252,22 @@ def main() -> int:
             "raw mcap iteration of the same inputs",
             f"{raw:.3f} s",
             f"pipeline at {raw / nothing:.3f}x its speed (target >= 0.5)",
+        )
+    )
+    cpu_nothing, cpu_raw = timings["nothing"].cpu, timings["raw"].cpu
+    rows.append(
+        (
+            "  CPU time of both (the pipeline reads chunks ahead in a thread)",
+            f"{cpu_nothing:.3f} / {cpu_raw:.3f} s",
+            f"pipeline at {cpu_raw / cpu_nothing:.3f}x raw per CPU second",
+        )
+    )
+    in_turn = found["nothing_in_turn"]
+    rows.append(
+        (
+            "  same run, chunks not read ahead (PEOPLEPOSE_READ_AHEAD=0)",
+            f"{in_turn:.3f} s",
+            f"pipeline at {raw / in_turn:.3f}x raw",
         )
     )
     long_nothing, long_raw = found["long_nothing"], found["long_raw"]

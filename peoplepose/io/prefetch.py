@@ -8,16 +8,32 @@ raised, and closing the iterator stops the thread.
 
 from __future__ import annotations
 
+import os
 import queue
 import threading
 from collections.abc import Callable, Generator, Iterable
 from typing import Generic, NamedTuple, TypeVar
 
+from peoplepose.errors import ParameterError
+
 Item = TypeVar("Item")
 Loaded = TypeVar("Loaded")
 READ_AHEAD = 2
 """Items loaded ahead of the one in use: memory holds at most this many more than one."""
+READ_AHEAD_VARIABLE = "PEOPLEPOSE_READ_AHEAD"
 _POLL_S = 0.05
+
+
+def read_ahead() -> int:
+    """How many chunks a reader loads ahead: ``$PEOPLEPOSE_READ_AHEAD`` (0: no thread), else
+    ``READ_AHEAD``."""
+    text = os.environ.get(READ_AHEAD_VARIABLE, "").strip()
+    if not text:
+        return READ_AHEAD
+    if not text.isdigit():
+        msg = f"{READ_AHEAD_VARIABLE}={text!r}: must be a whole number of chunks, 0 for none"
+        raise ParameterError(msg)
+    return int(text)
 
 
 class _Done(NamedTuple):

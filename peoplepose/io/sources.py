@@ -35,7 +35,7 @@ from peoplepose.io.mcapwriter import (
     read_chunk_record,
 )
 from peoplepose.io.msgs import Encoding, typestore
-from peoplepose.io.prefetch import prefetched
+from peoplepose.io.prefetch import prefetched, read_ahead
 from peoplepose.io.raw import Payload, RawMessage
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
@@ -222,6 +222,7 @@ class McapSource:
             if (end_ns is None or index.message_start_time < end_ns)
             and (start_ns is None or index.message_end_time >= start_ns)
         ]
+        ahead = read_ahead()
         kept, self._last_chunk = self._last_chunk, None
         fd = os.dup(self._file.fileno())  # the thread's own: closing the source leaves it be
 
@@ -232,7 +233,7 @@ class McapSource:
             return record, indexes, chunk_messages(record)
 
         try:
-            with contextlib.closing(prefetched(wanted, load)) as chunks:
+            with contextlib.closing(prefetched(wanted, load, ahead)) as chunks:
                 for index, (record, indexes, stored_messages) in chunks:
                     messages, counts = self._chunk_messages(stored_messages, start_ns, end_ns)
                     inside = (copy_start is None or index.message_start_time >= copy_start) and (

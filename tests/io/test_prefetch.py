@@ -5,15 +5,17 @@ from __future__ import annotations
 
 import os
 import threading
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 from mcap.reader import make_reader
 
-from peoplepose.errors import RecordingError
+from peoplepose.errors import ParameterError, RecordingError
+from peoplepose.frame import Frame
 from peoplepose.io.mcapcheck import PositionalFile
-from peoplepose.io.prefetch import prefetched
-from peoplepose.io.recording import open_recording
+from peoplepose.io.prefetch import READ_AHEAD, READ_AHEAD_VARIABLE, prefetched, read_ahead
+from peoplepose.io.recording import Recording, open_recording
 from peoplepose.io.sources import McapSource
 from peoplepose.synth import write_recording
 
@@ -102,7 +104,7 @@ def test_a_corrupt_chunk_mid_file_ends_the_frames_with_an_error_naming_the_file(
     offsets = chunk_offsets(path)
     assert len(offsets) >= 8
     with open_recording(path) as recording:
-        whole = [frame.index for frame in recording.frames()]
+        whole = [frame.index for frame in copied_frames(recording)]
     data = bytearray(path.read_bytes())
     bad = offsets[-3]
     data[bad + 120 : bad + 160] = bytes(40)  # inside its compressed records
@@ -111,6 +113,46 @@ def test_a_corrupt_chunk_mid_file_ends_the_frames_with_an_error_naming_the_file(
     seen: list[int] = []
     corrupt = pytest.raises(RecordingError, match=r"broken\.mcap: corrupt")
     with corrupt, open_recording(broken) as recording:
-        seen.extend(frame.index for frame in recording.frames())
+        seen.extend(frame.index for frame in copied_frames(recording))
     assert seen == whole[: len(seen)] and 0 < len(seen) < len(whole)
     assert not prefetch_threads()
+
+
+def test_read_ahead_comes_from_the_environment(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv(READ_AHEAD_VARIABLE, raising=False)
+    assert read_ahead() == READ_AHEAD
+    monkeypatch.setenv(READ_AHEAD_VARIABLE, "0")
+    assert read_ahead() == 0
+    monkeypatch.setenv(READ_AHEAD_VARIABLE, "-1")
+    with pytest.raises(ParameterError, match="PEOPLEPOSE_READ_AHEAD='-1'"):
+        read_ahead()
+
+
+def copied_frames(recording: Recording) -> Iterator[Frame]:
+    """The frames as a run reads them: stored chunks to a chunk tap, other messages to a tap
+    (the path that reads chunks ahead)."""
+    assert recording.copies_chunks
+    return recording.frames(None, None, lambda raw: None, lambda stored: None)
+
+
+def frame_bytes(path: Path) -> tuple[list[bytes], bool]:
+    """Every frame's stamp and pixels, and whether a prefetch thread ran meanwhile."""
+    frames, threaded = [], False
+    with open_recording(path) as recording:
+        for frame in copied_frames(recording):
+            assert frame.depth is not None and frame.rgb is not None
+            frames.append(frame.stamp_ns.to_bytes(8) + frame.depth.tobytes() + frame.rgb.tobytes())
+            threaded = threaded or bool(prefetch_threads())
+    return frames, threaded
+
+
+@pytest.mark.parametrize("ahead", ["0", "1", "4"])
+def test_frames_do_not_depend_on_the_read_ahead(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, ahead: str
+) -> None:
+    path = write_recording(tmp_path / "rec.mcap", frames=12, width=320, height=240)
+    monkeypatch.delenv(READ_AHEAD_VARIABLE, raising=False)
+    default, threaded = frame_bytes(path)
+    assert threaded and len(default) == 12
+    monkeypatch.setenv(READ_AHEAD_VARIABLE, ahead)
+    assert frame_bytes(path) == (default, ahead != "0")
