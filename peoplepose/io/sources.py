@@ -213,7 +213,8 @@ class McapSource:
         """Per chunk in file order, its messages in [start, end) in log-time order, with the
         stored chunk itself when it lies wholly in [copy_start, copy_end) (else None).
 
-        Only for files whose ``copyable_chunks`` is not None.
+        The chunks are read and decompressed ``prefetch.read_ahead()`` ahead in a thread. Only
+        for files whose ``copyable_chunks`` is not None.
         """
         assert self.copyable_chunks is not None
         wanted = [
