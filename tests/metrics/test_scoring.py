@@ -194,3 +194,13 @@ def test_frame_truth_prefers_ground_truth_and_is_none_without_either() -> None:
     assert from_labels is not None
     assert from_labels.source == "labels"
     assert frame_truth(Frame(None, depth, camera)) is None
+
+
+def test_synthetic_truth_ids_are_the_rendered_person_ids() -> None:
+    from peoplepose.synth import synth_frame
+
+    frame = synth_frame("lab", seed=0, index=0, width=160, height=120)  # persons 1 and 3 seen
+    truth = frame_truth(frame)
+    assert truth is not None and frame.ground_truth is not None
+    named = [int(p.attributes["person_id"]) for p in frame.ground_truth.poses]
+    assert named == [1, 3] and truth.ids.tolist() == named
