@@ -43,18 +43,14 @@ def truth_from_labels(
     return stacked, unique[keep].astype(np.int64)
 
 
-TRUTH_ID_ATTRIBUTES = ("id", "person_id", "track_id")
-"""Ground-truth attributes naming a person, the first present wins (synth writes person_id)."""
-
-
 def _ground_truth_ids(frame: Frame) -> npt.NDArray[np.int64]:
-    """Each true person's id from its attributes, else its place in the list (from 1)."""
+    """Each true person's id: its first non-empty ``id``, ``person_id`` (what synth writes) or
+    ``track_id`` attribute, else its place in the list (from 1)."""
     assert frame.ground_truth is not None
     ids = []
     for index, person in enumerate(frame.ground_truth.poses):
-        raw = next(
-            (person.attributes[k] for k in TRUTH_ID_ATTRIBUTES if k in person.attributes), ""
-        )
+        get = person.attributes.get
+        raw = get("id") or get("person_id") or get("track_id") or ""
         ids.append(int(raw) if raw.lstrip("-").isdigit() else index + 1)
     return np.array(ids, dtype=np.int64)
 
