@@ -28,14 +28,18 @@ def rewritten(
     compression: CompressionType = CompressionType.ZSTD,
     index_types: IndexType = IndexType.ALL,
     payload: Callable[[str, bytes], bytes] | None = None,
+    before: Callable[[Writer], None] | None = None,
 ) -> Path:
     """``src``'s messages in log-time order written again with one schema record per topic,
-    each payload passed through ``payload(topic, data)`` when given."""
+    each payload passed through ``payload(topic, data)`` when given; ``before(writer)`` may
+    add records ahead of the messages."""
     with src.open("rb") as handle, out.open("wb") as sink:
         writer = Writer(
             sink, chunk_size=chunk_size, compression=compression, index_types=index_types
         )
         writer.start(profile="ros2", library="test")
+        if before is not None:
+            before(writer)
         ids: dict[str, int] = {}
         for schema, channel, message in make_reader(handle).iter_messages():
             assert schema is not None

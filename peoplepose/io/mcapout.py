@@ -15,7 +15,7 @@ from mcap.writer import CompressionType
 
 from peoplepose.errors import OutputError
 from peoplepose.io.filecopy import start_writeback
-from peoplepose.io.mcapwriter import McapWriter, StoredChunk
+from peoplepose.io.mcapwriter import FileRecords, McapWriter, StoredChunk
 from peoplepose.io.msgs import Encoding, schema_name, schema_text
 from peoplepose.io.raw import Payload
 
@@ -217,6 +217,17 @@ class AtomicMcapWriter(AtomicOutput):
                 log_time_ns if publish_time_ns is None else publish_time_ns,
                 sequence,
             )
+        except OSError as err:
+            self.abort()
+            raise OutputError(f"{self.path}: write failed: {err.strerror or err}") from err
+
+    def copy_file_records(self, records: FileRecords) -> None:
+        """Append an input's metadata and attachment records as they are."""
+        try:
+            for metadata in records.metadata:
+                self._writer.add_metadata(metadata)
+            for attachment in records.attachments:
+                self._writer.add_attachment(attachment)
         except OSError as err:
             self.abort()
             raise OutputError(f"{self.path}: write failed: {err.strerror or err}") from err

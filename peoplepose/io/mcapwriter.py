@@ -21,12 +21,16 @@ import zstandard
 from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
 from mcap.records import (
+    Attachment,
+    AttachmentIndex,
     Channel,
     ChunkIndex,
     DataEnd,
     Footer,
     Header,
     McapRecord,
+    Metadata,
+    MetadataIndex,
     Schema,
     Statistics,
     SummaryOffset,
@@ -48,6 +52,14 @@ class StoredChunk:
     message_indexes: bytes
     index: ChunkIndex
     counts: dict[int, int]
+
+
+@dataclasses.dataclass(frozen=True)
+class FileRecords:
+    """The metadata and attachment records of an MCAP file, in file order."""
+
+    metadata: tuple[Metadata, ...] = ()
+    attachments: tuple[Attachment, ...] = ()
 
 
 class Seekable(Protocol):
@@ -198,6 +210,8 @@ class McapWriter:
         self._messages = 0
         self._start_time: int | None = None
         self._end_time = 0
+        self._attachments: list[AttachmentIndex] = []
+        self._metadata: list[MetadataIndex] = []
 
     def start(self, profile: str, library: str) -> None:
         """Write the magic and the header."""
@@ -237,6 +251,32 @@ class McapWriter:
         channel.write(self._builder)
         _emit(self._builder, self._out)
         return channel_id
+
+    def add_attachment(self, attachment: Attachment) -> None:
+        """Write an attachment record (between chunks), indexed in the summary."""
+        self.flush_chunk()
+        offset = self._out.tell()
+        attachment.write(self._builder)
+        index = AttachmentIndex(
+            offset=offset,
+            length=self._builder.count,
+            log_time=attachment.log_time,
+            create_time=attachment.create_time,
+            data_size=len(attachment.data),
+            name=attachment.name,
+            media_type=attachment.media_type,
+        )
+        _emit(self._builder, self._out)
+        self._attachments.append(index)
+
+    def add_metadata(self, metadata: Metadata) -> None:
+        """Write a metadata record (between chunks), indexed in the summary."""
+        self.flush_chunk()
+        offset = self._out.tell()
+        metadata.write(self._builder)
+        index = MetadataIndex(offset=offset, length=self._builder.count, name=metadata.name)
+        _emit(self._builder, self._out)
+        self._metadata.append(index)
 
     def _span(self, start: int, end: int) -> None:
         self._start_time = start if self._start_time is None else min(self._start_time, start)
@@ -364,8 +404,8 @@ class McapWriter:
             message_count=self._messages,
             schema_count=len(self.schemas),
             channel_count=len(self.channels),
-            attachment_count=0,
-            metadata_count=0,
+            attachment_count=len(self._attachments),
+            metadata_count=len(self._metadata),
             chunk_count=len(self._chunks),
             message_start_time=self._start_time or 0,
             message_end_time=self._end_time,
@@ -379,6 +419,10 @@ class McapWriter:
             _group(builder, start, Opcode.STATISTICS, [statistics]),
             _group(builder, start, Opcode.CHUNK_INDEX, self._chunks),
         ]
+        if self._attachments:
+            groups.append(_group(builder, start, Opcode.ATTACHMENT_INDEX, self._attachments))
+        if self._metadata:
+            groups.append(_group(builder, start, Opcode.METADATA_INDEX, self._metadata))
         offsets_start = start + builder.count
         for group in groups:
             group.write(builder)

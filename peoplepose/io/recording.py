@@ -29,7 +29,7 @@ from peoplepose.io.discovery import CAMERA_INFO, COMPRESSED, IMAGE, choose_roles
 from peoplepose.io.fastimage import IMAGE_LAYOUT_TYPES, parse_image
 from peoplepose.io.fastpeople import PEOPLE_LAYOUT_TYPES, parse_pose_list
 from peoplepose.io.images import decode_image
-from peoplepose.io.mcapwriter import StoredChunk
+from peoplepose.io.mcapwriter import FileRecords, StoredChunk
 from peoplepose.io.msgs import PEOPLE_POSE_LIST, Encoding, pose_list_from_msg, typestore
 from peoplepose.io.raw import Payload, RawMessage, StreamInfo
 from peoplepose.io.sources import Channel, McapSource, Source, open_source
@@ -282,6 +282,11 @@ class Recording:
         """Whether ``frames`` can hand whole stored chunks to a ``chunk_tap``."""
         source = self._source
         return isinstance(source, McapSource) and source.copyable_chunks is not None
+
+    def file_records(self) -> FileRecords:
+        """An MCAP input's metadata and attachment records (none from a bag)."""
+        source = self._source
+        return source.file_records() if isinstance(source, McapSource) else FileRecords()
 
     def frames(
         self,

@@ -29,6 +29,7 @@ from peoplepose.io.mcapcheck import BoundedFile, PositionalFile, check_records
 from peoplepose.io.mcapchunk import ChunkMessage, chunk_messages, chunk_prefix
 from peoplepose.io.mcapsummary import read_summary
 from peoplepose.io.mcapwriter import (
+    FileRecords,
     StoredChunk,
     message_index_records,
     read_chunk_bytes,
@@ -248,6 +249,18 @@ class McapSource:
             raise _wrap(self.path, err) from err
         finally:
             os.close(fd)
+
+    def file_records(self) -> FileRecords:
+        """The file's metadata and attachment records, in the order its summary lists them."""
+        summary = self._summary
+        if not summary.metadata_indexes and not summary.attachment_indexes:
+            return FileRecords()
+        try:
+            return FileRecords(
+                tuple(self._reader.iter_metadata()), tuple(self._reader.iter_attachments())
+            )
+        except _FOREIGN_ERRORS as err:
+            raise _wrap(self.path, err) from err
 
     def first_messages(self, topics: Collection[str], peek: bool = False) -> dict[str, RawMessage]:
         """The first message (by log time) of each of ``topics`` that has messages, reading

@@ -177,6 +177,8 @@ def detect_slice(
                 )
                 for d in detectors
             }
+            if start_ns is None:  # the first slice carries the input's file records
+                writer.copy_file_records(recording.file_records())
             chunk_tap = ordered.add_chunk if copy else None
             for frame in recording.frames(start_ns, end_ns, ordered.add_input, chunk_tap):
                 log_time = _frame_log_time(frame)

@@ -1,0 +1,76 @@
+"""An MCAP input's metadata and attachment records reach the output MCAP, sliced or not."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+from mcap.reader import make_reader
+from mcap.writer import Writer
+from mcaptools import rewritten
+
+from peoplepose.jobs.runner import run
+from peoplepose.pipeline.settings import RunSettings
+from peoplepose.synth import write_recording
+
+SETTINGS = RunSettings(detectors=("multimask",))
+CALIBRATION = b"camera_matrix: [525, 0, 319.5, 0, 525, 239.5, 0, 0, 1]\n"
+
+
+def with_file_records(writer: Writer) -> None:
+    writer.add_metadata("robot", {"name": "maggie", "site": "uc3m"})
+    writer.add_attachment(5, 7, "calibration.yaml", "application/yaml", CALIBRATION)
+    writer.add_metadata("session", {"operator": "ana"})
+
+
+def file_records(path: Path) -> tuple[list[tuple[str, dict[str, str]]], list[tuple]]:
+    """(name, entries) of every metadata record and every attachment's fields, CRCs checked,
+    with the counts the summary statistics give."""
+    with path.open("rb") as handle:
+        reader = make_reader(handle, validate_crcs=True)
+        metadata = [(m.name, dict(m.metadata)) for m in reader.iter_metadata()]
+        attachments = [
+            (a.name, a.media_type, a.log_time, a.create_time, bytes(a.data))
+            for a in reader.iter_attachments()
+        ]
+        summary = reader.get_summary()
+    assert summary is not None and summary.statistics is not None
+    assert summary.statistics.metadata_count == len(metadata)
+    assert summary.statistics.attachment_count == len(attachments)
+    return metadata, attachments
+
+
+@pytest.fixture(scope="module")
+def recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("records")
+    plain = write_recording(folder / "plain.mcap", frames=18, seed=4, width=96, height=72)
+    return rewritten(plain, folder / "robot.mcap", before=with_file_records)
+
+
+@pytest.mark.parametrize(("slice_frames", "jobs"), [(500, 1), (5, 1), (5, 2)])
+def test_metadata_and_attachments_are_copied_once(
+    recording: Path,
+    tmp_path: Path,
+    slice_frames: int,
+    jobs: int,
+    nothing_lost: Callable[[Path, Path], None],
+) -> None:
+    out = tmp_path / "out"
+    result = run([recording], out, SETTINGS, jobs=jobs, slice_frames=slice_frames, report=False)
+    assert not result.failures
+    metadata, attachments = file_records(out / "robot.mcap")
+    assert metadata == [
+        ("robot", {"name": "maggie", "site": "uc3m"}),
+        ("session", {"operator": "ana"}),
+    ]
+    assert attachments == [("calibration.yaml", "application/yaml", 7, 5, CALIBRATION)]
+    assert file_records(recording) == (metadata, attachments)
+    nothing_lost(recording, out / "robot.mcap")
+
+
+def test_a_file_without_records_gets_none(recording: Path, tmp_path: Path) -> None:
+    plain = recording.parent / "plain.mcap"
+    result = run([plain], tmp_path / "out", SETTINGS, jobs=1, slice_frames=5, report=False)
+    assert not result.failures
+    assert file_records(tmp_path / "out" / "plain.mcap") == ([], [])
