@@ -26,7 +26,8 @@ def verify(source: Path, output: Path) -> list[str]:
     """Differences between ``source`` and the run output ``output`` (empty: all is well).
 
     Every input message must be in the output with the same topic, log time and bytes; the
-    output may add only ``/people/*`` channels, each with one message per depth frame.
+    output may add only ``/people/*`` channels, each with one message per depth frame. An MCAP
+    input's metadata and attachment records must be there as they were.
     """
     expected: Counter[tuple[str, int, bytes]] = Counter()
     with open_recording(source) as recording:
@@ -34,12 +35,18 @@ def verify(source: Path, output: Path) -> list[str]:
         frames = 0 if depth is None else depth.count
         for message in recording.messages():
             expected[_key(message.topic, message.log_time_ns, message.data)] += 1
+        records = recording.file_records()
     input_topics = {topic for topic, _, _ in expected}
     problems: list[str] = []
     people: Counter[str] = Counter()
     try:
         with output.open("rb") as handle:
-            for _, channel, record in make_reader(handle).iter_messages():
+            reader = make_reader(handle)
+            if list(reader.iter_metadata()) != list(records.metadata):
+                problems.append("the input's metadata records are not in the output as they were")
+            if list(reader.iter_attachments()) != list(records.attachments):
+                problems.append("the input's attachments are not in the output as they were")
+            for _, channel, record in reader.iter_messages():
                 topic = channel.topic
                 if topic.startswith(PEOPLE_PREFIX) and topic not in input_topics:
                     people[topic] += 1

@@ -74,3 +74,15 @@ def test_a_file_without_records_gets_none(recording: Path, tmp_path: Path) -> No
     result = run([plain], tmp_path / "out", SETTINGS, jobs=1, slice_frames=5, report=False)
     assert not result.failures
     assert file_records(tmp_path / "out" / "plain.mcap") == ([], [])
+
+
+def test_verify_names_the_file_records_an_output_lost(recording: Path, tmp_path: Path) -> None:
+    from peoplepose.pipeline.verify import verify
+
+    plain = recording.parent / "plain.mcap"
+    assert not run([plain], tmp_path / "out", SETTINGS, jobs=1, report=False).failures
+    assert verify(recording, tmp_path / "out" / "plain.mcap") == [
+        "the input's metadata records are not in the output as they were",
+        "the input's attachments are not in the output as they were",
+    ]
+    assert verify(plain, tmp_path / "out" / "plain.mcap") == []
