@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 import struct
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
 
@@ -24,6 +25,8 @@ MAX_CHUNK_BYTES = 512 * 2**20
 MAGIC_SIZE = 8
 FOOTER = 0x02
 CHUNK = 0x06
+ATTACHMENT = 0x09
+METADATA = 0x0C
 COMPRESSIONS = ("", "zstd", "lz4")
 RECORD_HEAD = struct.Struct("<BQ")  # opcode, body length: the start of every record
 CHUNK_HEAD = struct.Struct("<QQQII")  # start, end, uncompressed size, crc, compression length
@@ -156,9 +159,19 @@ def _check_chunk(handle: IO[bytes], offset: int, length: int) -> str | None:
     return None
 
 
-def check_records(handle: IO[bytes], path: Path, size: int) -> set[int]:
-    """Walk the top-level records; return the offsets of the chunks, refuse any false claim."""
-    chunks: set[int] = set()
+@dataclass
+class TopLevelRecords:
+    """Where a file's chunks are, and its metadata and attachment records with their lengths
+    (opcode and length prefix included, as an MCAP summary index gives them)."""
+
+    chunks: set[int] = field(default_factory=set)
+    metadata: dict[int, int] = field(default_factory=dict)
+    attachments: dict[int, int] = field(default_factory=dict)
+
+
+def check_records(handle: IO[bytes], path: Path, size: int) -> TopLevelRecords:
+    """Walk the top-level records, refusing any false claim; say where they are."""
+    found = TopLevelRecords()
     pos = MAGIC_SIZE
     end = size - MAGIC_SIZE
     while True:
@@ -173,7 +186,11 @@ def check_records(handle: IO[bytes], path: Path, size: int) -> set[int]:
             problem = _check_chunk(handle, pos, length)
             if problem is not None:
                 raise RecordingError(path, f"{problem} (chunk at offset {pos})")
-            chunks.add(pos)
-        if opcode == FOOTER:
-            return chunks
+            found.chunks.add(pos)
+        elif opcode == METADATA:
+            found.metadata[pos] = 9 + length
+        elif opcode == ATTACHMENT:
+            found.attachments[pos] = 9 + length
+        elif opcode == FOOTER:
+            return found
         pos += 9 + length

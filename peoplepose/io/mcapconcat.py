@@ -1,8 +1,8 @@
 """Put MCAP files that cover consecutive time ranges one after another, chunks copied as stored.
 
-Nothing is decompressed or compressed again: each part's metadata and attachment records come
-first, then its chunk records and message indexes, copied byte for byte, a run of back-to-back
-chunks in one in-kernel copy (``McapWriter.copy_chunk_run``), under one new summary. The parts
+Nothing is decompressed or compressed again: each part's metadata and attachment records, then
+its chunk records and message indexes, are copied byte for byte, a run of back-to-back chunks
+in one in-kernel copy (``McapWriter.copy_chunk_run``), under one new summary. The parts
 must give each channel and schema id the same meaning.
 """
 
@@ -20,6 +20,7 @@ from mcap.summary import Summary
 from peoplepose.errors import RecordingError
 from peoplepose.io.mcapout import WritebackWriter, atomic_path
 from peoplepose.io.mcapwriter import (
+    FileRecords,
     McapWriter,
     chunk_run_end,
     index_counts,
@@ -89,12 +90,10 @@ def concat_chunks(files: Sequence[Path], out: Path) -> Path:
         for path, (_, summary) in zip(files, summaries, strict=True):
             with path.open("rb") as src:
                 try:
-                    if summary.metadata_indexes or summary.attachment_indexes:
-                        reader = SeekingReader(src)
-                        for metadata in reader.iter_metadata():
-                            writer.add_metadata(metadata)
-                        for attachment in reader.iter_attachments():
-                            writer.add_attachment(attachment)
+                    records = FileRecords(
+                        path, tuple(summary.metadata_indexes), tuple(summary.attachment_indexes)
+                    )
+                    writer.copy_file_records(src, records)
                     for run in _back_to_back(summary.chunk_indexes):
                         counts: Counter[int] = Counter()
                         for index in run:

@@ -13,7 +13,7 @@ from typing import IO, TYPE_CHECKING, Self
 
 from mcap.writer import CompressionType
 
-from peoplepose.errors import OutputError
+from peoplepose.errors import OutputError, RecordingError
 from peoplepose.io.filecopy import start_writeback
 from peoplepose.io.mcapwriter import FileRecords, McapWriter, StoredChunk
 from peoplepose.io.msgs import Encoding, schema_name, schema_text
@@ -222,12 +222,15 @@ class AtomicMcapWriter(AtomicOutput):
             raise OutputError(f"{self.path}: write failed: {err.strerror or err}") from err
 
     def copy_file_records(self, records: FileRecords) -> None:
-        """Append an input's metadata and attachment records as they are."""
+        """Append an input's metadata and attachment records as they are stored."""
+        if not records or records.path is None:
+            return
         try:
-            for metadata in records.metadata:
-                self._writer.add_metadata(metadata)
-            for attachment in records.attachments:
-                self._writer.add_attachment(attachment)
+            with records.path.open("rb") as source:
+                self._writer.copy_file_records(source, records)
+        except EOFError as err:
+            self.abort()
+            raise RecordingError(records.path, f"a record ends past the file ({err})") from err
         except OSError as err:
             self.abort()
             raise OutputError(f"{self.path}: write failed: {err.strerror or err}") from err

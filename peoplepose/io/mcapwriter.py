@@ -14,6 +14,7 @@ import struct
 import zlib
 from collections import defaultdict
 from collections.abc import Iterator, Mapping, Sequence
+from pathlib import Path
 from typing import IO, Protocol
 
 import lz4.frame
@@ -21,7 +22,6 @@ import zstandard
 from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
 from mcap.records import (
-    Attachment,
     AttachmentIndex,
     Channel,
     ChunkIndex,
@@ -29,7 +29,6 @@ from mcap.records import (
     Footer,
     Header,
     McapRecord,
-    Metadata,
     MetadataIndex,
     Schema,
     Statistics,
@@ -56,10 +55,14 @@ class StoredChunk:
 
 @dataclasses.dataclass(frozen=True)
 class FileRecords:
-    """The metadata and attachment records of an MCAP file, in file order."""
+    """The metadata and attachment records of the MCAP file at ``path``, by their indexes."""
 
-    metadata: tuple[Metadata, ...] = ()
-    attachments: tuple[Attachment, ...] = ()
+    path: Path | None = None
+    metadata: tuple[MetadataIndex, ...] = ()
+    attachments: tuple[AttachmentIndex, ...] = ()
+
+    def __bool__(self) -> bool:
+        return bool(self.metadata or self.attachments)
 
 
 class Seekable(Protocol):
@@ -252,31 +255,18 @@ class McapWriter:
         _emit(self._builder, self._out)
         return channel_id
 
-    def add_attachment(self, attachment: Attachment) -> None:
-        """Write an attachment record (between chunks), indexed in the summary."""
+    def copy_file_records(self, source: IO[bytes], records: FileRecords) -> None:
+        """Copy the metadata and attachment records ``records`` indexes in ``source`` as they
+        are stored (in-kernel, in file order), indexed anew in the summary."""
         self.flush_chunk()
-        offset = self._out.tell()
-        attachment.write(self._builder)
-        index = AttachmentIndex(
-            offset=offset,
-            length=self._builder.count,
-            log_time=attachment.log_time,
-            create_time=attachment.create_time,
-            data_size=len(attachment.data),
-            name=attachment.name,
-            media_type=attachment.media_type,
-        )
-        _emit(self._builder, self._out)
-        self._attachments.append(index)
-
-    def add_metadata(self, metadata: Metadata) -> None:
-        """Write a metadata record (between chunks), indexed in the summary."""
-        self.flush_chunk()
-        offset = self._out.tell()
-        metadata.write(self._builder)
-        index = MetadataIndex(offset=offset, length=self._builder.count, name=metadata.name)
-        _emit(self._builder, self._out)
-        self._metadata.append(index)
+        indexes: list[MetadataIndex | AttachmentIndex] = [*records.metadata, *records.attachments]
+        for index in sorted(indexes, key=lambda found: found.offset):
+            moved = dataclasses.replace(index, offset=self._out.tell())
+            copy_range(source, index.offset, index.length, self._out)
+            if isinstance(moved, MetadataIndex):
+                self._metadata.append(moved)
+            else:
+                self._attachments.append(moved)
 
     def _span(self, start: int, end: int) -> None:
         self._start_time = start if self._start_time is None else min(self._start_time, start)

@@ -9,17 +9,18 @@ from __future__ import annotations
 import contextlib
 import heapq
 import itertools
+import logging
 import os
 import struct
 from collections.abc import Callable, Collection, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any, Protocol
+from typing import IO, Any, Protocol, TypeVar
 
 import numpy as np
 import numpy.typing as npt
 from mcap.reader import SeekingReader
-from mcap.records import ChunkIndex
+from mcap.records import AttachmentIndex, ChunkIndex, MetadataIndex
 from rosbags.rosbag1 import Reader as Rosbag1Reader
 from rosbags.rosbag2 import Reader as Rosbag2Reader
 from rosbags.typesys.msg import denormalize_msgtype, normalize_msgtype
@@ -40,6 +41,8 @@ from peoplepose.io.prefetch import prefetched, read_ahead
 from peoplepose.io.raw import Payload, RawMessage
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
+Indexed = TypeVar("Indexed", MetadataIndex, AttachmentIndex)
+log = logging.getLogger(__name__)
 ROSBAG1_MAGIC = b"#ROSBAG V2.0\n"
 # What the reading libraries raise on a corrupt file: their own errors (McapError, rosbags'
 # ReaderError), struct / zstd / lz4 / bz2 / sqlite3 failures, and ValueError, KeyError,
@@ -137,7 +140,7 @@ class McapSource:
                 self.path, "truncated MCAP: the file does not end in the MCAP magic"
             )
         self._size = size
-        chunk_offsets = check_records(self._file, self.path, size)
+        records = check_records(self._file, self.path, size)
         self._file.seek(0)
         self._bounded = BoundedFile(self._file, size)
         self._reader = SeekingReader(self._bounded)  # type: ignore[arg-type]
@@ -145,7 +148,7 @@ class McapSource:
         if summary is None:
             raise RecordingError(self.path, "MCAP has no summary section (re-index it)")
         for index in summary.chunk_indexes:
-            if index.chunk_start_offset not in chunk_offsets:
+            if index.chunk_start_offset not in records.chunks:
                 msg = f"chunk index points at offset {index.chunk_start_offset}, not a chunk"
                 raise RecordingError(self.path, msg)
         for cid, channel in summary.channels.items():
@@ -153,6 +156,11 @@ class McapSource:
                 msg = f"channel {cid} names schema {channel.schema_id}, which is missing"
                 raise RecordingError(self.path, msg, channel.topic)
         self._summary = summary
+        self._file_records = FileRecords(
+            self.path,
+            tuple(self._indexed(summary.metadata_indexes, records.metadata, "metadata")),
+            tuple(self._indexed(summary.attachment_indexes, records.attachments, "attachment")),
+        )
         times = self._message_times()
         self.channels = {}
         for cid, channel in summary.channels.items():
@@ -250,17 +258,29 @@ class McapSource:
         finally:
             os.close(fd)
 
+    def _indexed(
+        self, indexes: list[Indexed], found: Mapping[int, int], kind: str
+    ) -> Iterator[Indexed]:
+        """The summary's ``indexes`` of ``kind`` records that point at such a record of their
+        length (``found``: offset -> length); a log warning names each other one."""
+        for index in indexes:
+            if found.get(index.offset) == index.length:
+                yield index
+            else:
+                log.warning(
+                    "%s: %s index %r points at offset %d, not at a %d-byte %s record; "
+                    "it is not copied",
+                    self.path,
+                    kind,
+                    getattr(index, "name", ""),
+                    index.offset,
+                    index.length,
+                    kind,
+                )
+
     def file_records(self) -> FileRecords:
-        """The file's metadata and attachment records, in the order its summary lists them."""
-        summary = self._summary
-        if not summary.metadata_indexes and not summary.attachment_indexes:
-            return FileRecords()
-        try:
-            return FileRecords(
-                tuple(self._reader.iter_metadata()), tuple(self._reader.iter_attachments())
-            )
-        except _FOREIGN_ERRORS as err:
-            raise _wrap(self.path, err) from err
+        """The file's metadata and attachment records (their summary indexes, checked at open)."""
+        return self._file_records
 
     def first_messages(self, topics: Collection[str], peek: bool = False) -> dict[str, RawMessage]:
         """The first message (by log time) of each of ``topics`` that has messages, reading
@@ -379,10 +399,14 @@ class _BagSource:
         """Messages in log-time order, payloads as rosbags returns them."""
         names = self._conns.keys() if topics is None else topics
         conns = [c for t in names for c in self._conns.get(t, [])]
+        asked = {c.topic for c in conns}
         if not conns:
             return
         try:
             for conn, timestamp, data in self._reader.messages(conns, start_ns, end_ns):
+                if conn.topic not in asked:
+                    msg = f"a message of {conn.topic} where the index has one of another topic"
+                    raise RecordingError(self.path, f"corrupt bag: {msg}")
                 yield self.channels[conn.topic].message(timestamp, timestamp, bytes(data))
         except _FOREIGN_ERRORS as err:
             raise _wrap(self.path, err) from err

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
+from mcap.records import Attachment, Metadata
 
 from peoplepose.errors import RecordingError
 from peoplepose.io.raw import Payload
@@ -20,6 +21,16 @@ MAX_LISTED = 20
 
 def _key(topic: str, log_time_ns: int, data: Payload) -> tuple[str, int, bytes]:
     return topic, log_time_ns, hashlib.blake2b(data, digest_size=16).digest()
+
+
+def _file_records(path: Path) -> tuple[list[Metadata], list[Attachment]]:
+    """The metadata and attachment records of an MCAP file, read in full."""
+    try:
+        with path.open("rb") as handle:
+            reader = make_reader(handle)
+            return list(reader.iter_metadata()), list(reader.iter_attachments())
+    except (McapError, OSError, ValueError, EOFError) as err:
+        raise RecordingError(path, f"cannot read its metadata or attachments: {err}") from err
 
 
 def verify(source: Path, output: Path) -> list[str]:
@@ -35,16 +46,17 @@ def verify(source: Path, output: Path) -> list[str]:
         frames = 0 if depth is None else depth.count
         for message in recording.messages():
             expected[_key(message.topic, message.log_time_ns, message.data)] += 1
-        records = recording.file_records()
+        has_records = bool(recording.file_records())
     input_topics = {topic for topic, _, _ in expected}
     problems: list[str] = []
     people: Counter[str] = Counter()
     try:
         with output.open("rb") as handle:
             reader = make_reader(handle)
-            if list(reader.iter_metadata()) != list(records.metadata):
+            metadata, attachments = _file_records(source) if has_records else ([], [])
+            if list(reader.iter_metadata()) != metadata:
                 problems.append("the input's metadata records are not in the output as they were")
-            if list(reader.iter_attachments()) != list(records.attachments):
+            if list(reader.iter_attachments()) != attachments:
                 problems.append("the input's attachments are not in the output as they were")
             for _, channel, record in reader.iter_messages():
                 topic = channel.topic

@@ -71,9 +71,10 @@ def time_bound(seconds: int = CASE_SECONDS) -> Iterator[None]:
 
 
 def exercise(path: Path) -> int:
-    """Open, describe, stream frames and messages of ``path``; the package's errors only.
+    """Open, describe, read the file records, frames and messages of ``path``; the package's
+    errors only.
 
-    Returns how many frames and messages were read. Any exception other than a
+    Returns how many file records, frames and messages were read. Any exception other than a
     PeopleposeError naming ``path`` (or FileNotFoundError) propagates and fails the case.
     """
     count = 0
@@ -81,6 +82,8 @@ def exercise(path: Path) -> int:
         with time_bound():
             describe(path)
             with open_recording(path) as rec:
+                records = rec.file_records()
+                count += len(records.metadata) + len(records.attachments)
                 if "depth" in rec.roles:
                     for frame in rec.frames():
                         assert frame.depth.ndim == 2
@@ -96,11 +99,17 @@ def exercise(path: Path) -> int:
     return count
 
 
-def recompress(src: Path, out: Path, compression: CompressionType, chunk_size: int) -> Path:
-    """A copy of an MCAP file with another chunk compression and chunk size."""
+def recompress(
+    src: Path, out: Path, compression: CompressionType, chunk_size: int, records: bool = False
+) -> Path:
+    """A copy of an MCAP file with another chunk compression and chunk size; with
+    ``records``, a metadata record and an attachment ahead of the messages."""
     with src.open("rb") as handle, out.open("wb") as sink:
         writer = Writer(sink, compression=compression, chunk_size=chunk_size)
         writer.start(profile="ros2", library="fuzz-seed")
+        if records:
+            writer.add_metadata("robot", {"name": "fuzz", "site": "lab"})
+            writer.add_attachment(1, 2, "calibration.yaml", "application/yaml", b"fx: 525\n")
         schemas: dict[int, int] = {}
         channels: dict[int, int] = {}
         for schema, channel, message in make_reader(handle).iter_messages():
@@ -126,7 +135,9 @@ def make_seeds(root: Path) -> dict[str, Path]:
     synth = write_recording(root / "synth.mcap", scene="lab", frames=3, width=160, height=120)
     seeds["synth_zstd"] = synth
     seeds["synth_none"] = recompress(synth, root / "synth_none.mcap", CompressionType.NONE, 4096)
-    seeds["synth_lz4"] = recompress(synth, root / "synth_lz4.mcap", CompressionType.LZ4, 16384)
+    seeds["synth_lz4"] = recompress(
+        synth, root / "synth_lz4.mcap", CompressionType.LZ4, 16384, records=True
+    )
     uc3m = root / "uc3m_src"
     uc3m.mkdir()
     for part in (

@@ -11,11 +11,11 @@ from fuzz_seeds import CASES, exercise, fuzz_settings, mutated_copy, storage_fil
 from hypothesis import given
 from hypothesis import strategies as st
 
-# seeds whose unmutated reading yields at least this many frames + messages
+# seeds whose unmutated reading yields this many file records + frames + messages
 EXPECTED_READS = {
     "synth_zstd": 18,
     "synth_none": 18,
-    "synth_lz4": 18,
+    "synth_lz4": 20,  # and its metadata record and attachment
     "uc3m": 5,
     "bag_ros1": 12,
     "bag_ros2_sqlite": 12,

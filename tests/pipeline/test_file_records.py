@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import logging
+import struct
 from collections.abc import Callable
 from pathlib import Path
 
@@ -86,3 +88,41 @@ def test_verify_names_the_file_records_an_output_lost(recording: Path, tmp_path:
         "the input's attachments are not in the output as they were",
     ]
     assert verify(plain, tmp_path / "out" / "plain.mcap") == []
+
+
+def record_bytes(path: Path) -> list[bytes]:
+    """The stored bytes of every metadata and attachment record, in file order."""
+    data = path.read_bytes()
+    with path.open("rb") as handle:
+        summary = make_reader(handle).get_summary()
+    assert summary is not None
+    indexes = [*summary.metadata_indexes, *summary.attachment_indexes]
+    return [data[i.offset : i.offset + i.length] for i in sorted(indexes, key=lambda i: i.offset)]
+
+
+def test_the_records_are_copied_as_stored(recording: Path, tmp_path: Path) -> None:
+    assert not run([recording], tmp_path / "out", SETTINGS, jobs=1, report=False).failures
+    stored = record_bytes(recording)
+    assert len(stored) == 3 and record_bytes(tmp_path / "out" / "robot.mcap") == stored
+
+
+def test_an_index_pointing_at_no_record_is_skipped_with_a_warning(
+    recording: Path, tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    data = bytearray(recording.read_bytes())
+    with recording.open("rb") as handle:
+        summary = make_reader(handle).get_summary()
+    assert summary is not None
+    robot = next(i for i in summary.metadata_indexes if i.name == "robot")
+    fields = struct.pack("<QQ", robot.offset, robot.length)
+    at = data.index(fields, summary.chunk_indexes[-1].chunk_start_offset)  # in the summary
+    data[at : at + 8] = struct.pack("<Q", robot.offset + 1)
+    data[-8 - 4 : -8] = bytes(4)  # the footer's summary CRC: 0, not computed
+    lying = tmp_path / "lying.mcap"
+    lying.write_bytes(bytes(data))
+    with caplog.at_level(logging.WARNING):
+        result = run([lying], tmp_path / "out", SETTINGS, jobs=1, report=False)
+    assert not result.failures
+    assert "metadata index 'robot' points at offset" in caplog.text and "lying.mcap" in caplog.text
+    metadata, attachments = file_records(tmp_path / "out" / "lying.mcap")
+    assert metadata == [("session", {"operator": "ana"})] and len(attachments) == 1

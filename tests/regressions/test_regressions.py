@@ -18,6 +18,7 @@ CASES = {
     "ros1_lz4_chunk_zeroed.bag": "LZ4F_decompress failed",  # RuntimeError from lz4
     "ros1_bz2_chunk_zeroed.bag": "Invalid data stream",  # OSError from bz2
     "ros2_mcap_chunk_length_lie": "past the end of the file",  # read 12 messages from a lie
+    "ros1_message_of_another_topic.bag": "index has one of another topic",  # KeyError
 }
 
 
