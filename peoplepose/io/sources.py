@@ -272,7 +272,7 @@ class McapSource:
                     "it is not copied",
                     self.path,
                     kind,
-                    getattr(index, "name", ""),
+                    index.name,
                     index.offset,
                     index.length,
                     kind,
