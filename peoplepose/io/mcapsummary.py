@@ -27,10 +27,9 @@ from mcap.records import (
 )
 from mcap.summary import Summary
 
-from peoplepose.io.mcapcheck import RECORD_HEAD
+from peoplepose.io.mcapcheck import MAGIC_SIZE, RECORD_HEAD
 from peoplepose.io.mcapwriter import Seekable
 
-MAGIC_SIZE = 8
 _FOOTER = struct.Struct("<BQQQI")  # opcode, length, summary start, summary offsets start, crc
 _INDEX_HEAD = struct.Struct("<QQQQI")  # start, end, chunk offset, chunk length, offsets bytes
 _INDEX_TAIL = struct.Struct("<QI")  # message index length, compression string length
