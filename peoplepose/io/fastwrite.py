@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from peoplepose.io.msgs import Encoding, crop_pixels
+from peoplepose.io.msgs import Encoding, clip_int16, crop_pixels
 from peoplepose.io.wire import layout_struct
 from peoplepose.people import PeoplePose, PeoplePoseList
 
@@ -138,10 +138,6 @@ def _empty_image(encoding: Encoding, header: bytes) -> bytes:
     return writer.body()
 
 
-def _clip16(value: int) -> int:
-    return int(min(max(value, -32768), 32767))
-
-
 def _pose(writer: Writer, person: PeoplePose, header: bytes, empty: bytes) -> None:
     """One people_msgs/PeoplePose, its header (and its crops') the list's."""
     writer.block(header)
@@ -158,7 +154,7 @@ def _pose(writer: Writer, person: PeoplePose, header: bytes, empty: bytes) -> No
             writer.block(empty)
         else:
             _image(writer, crop, header)
-    writer.fields("2h", 2, _clip16(person.offset_x), _clip16(person.offset_y))
+    writer.fields("2h", 2, clip_int16(person.offset_x), clip_int16(person.offset_y))
     writer.strings(list(person.attributes.keys()))
     writer.strings(list(person.attributes.values()))
     writer.string(person.person_name)

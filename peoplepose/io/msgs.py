@@ -151,6 +151,11 @@ def stamp_of(header: Any) -> int:
     return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
 
 
+def clip_int16(value: int) -> int:
+    """A crop offset as the int16 ``images_offsetx`` / ``images_offsety`` field holds it."""
+    return int(min(max(value, -32768), 32767))
+
+
 def crop_pixels(array: npt.NDArray[Any]) -> tuple[str, int, npt.NDArray[Any]]:
     """The sensor_msgs/Image encoding of a PeoplePose crop, its row step in bytes and its
     pixels, contiguous: HxWx3 -> rgb8, float32 -> 32FC1 (little-endian), else mono8.
@@ -225,8 +230,8 @@ def pose_list_to_msg(people: PeoplePoseList, encoding: Encoding) -> Any:
                 rgb=_image(store, person.rgb, header),
                 depth=_image(store, person.depth, header),
                 user=_image(store, person.user, header),
-                images_offsetx=int(np.clip(person.offset_x, -32768, 32767)),
-                images_offsety=int(np.clip(person.offset_y, -32768, 32767)),
+                images_offsetx=clip_int16(person.offset_x),
+                images_offsety=clip_int16(person.offset_y),
                 attributes_names=list(person.attributes.keys()),
                 attributes_values=list(person.attributes.values()),
                 person_name=person.person_name,
