@@ -31,6 +31,7 @@ from peoplepose.io.mcapchunk import ChunkMessage, chunk_messages, chunk_prefix
 from peoplepose.io.mcapsummary import read_summary
 from peoplepose.io.mcapwriter import (
     FileRecords,
+    Seekable,
     StoredChunk,
     message_index_records,
     read_chunk_bytes,
@@ -113,6 +114,12 @@ def _wrap(path: Path, err: Exception) -> RecordingError:
     if isinstance(err, PeopleposeError):
         return RecordingError(path, str(err))
     return RecordingError(path, f"corrupt or truncated recording ({type(err).__name__}: {err})")
+
+
+def _load_chunk(handle: Seekable, index: ChunkIndex) -> tuple[bytes, bytes, list[ChunkMessage]]:
+    """The chunk record ``index`` points at, its message indexes and its messages."""
+    record, indexes = read_chunk_bytes(handle, index)
+    return record, indexes, chunk_messages(record)
 
 
 class McapSource:
@@ -239,8 +246,7 @@ class McapSource:
         def load(index: ChunkIndex) -> tuple[bytes, bytes, list[ChunkMessage]]:
             if kept is not None and kept[0] == index.chunk_start_offset:
                 return kept[1]
-            record, indexes = read_chunk_bytes(PositionalFile(fd, self._size), index)
-            return record, indexes, chunk_messages(record)
+            return _load_chunk(PositionalFile(fd, self._size), index)
 
         try:
             with contextlib.closing(prefetched(wanted, load, ahead)) as chunks:
@@ -335,8 +341,7 @@ class McapSource:
         last = self._last_chunk
         if last is not None and last[0] == index.chunk_start_offset:
             return last[1]
-        record, indexes = read_chunk_bytes(self._bounded, index)
-        found = (record, indexes, chunk_messages(record))
+        found = _load_chunk(self._bounded, index)
         self._last_chunk = (index.chunk_start_offset, found)
         return found
 
