@@ -117,7 +117,7 @@ def timed(action: Callable[[], object]) -> Timing:
 
 
 def timed_run(paths: list[Path], out: Path, settings: RunSettings, jobs: int) -> Timing:
-    """Wall time of a fresh run (its output folder emptied first)."""
+    """Wall and CPU time of a fresh run (its output folder emptied first)."""
     shutil.rmtree(out, ignore_errors=True)
 
     def go() -> None:
@@ -141,7 +141,7 @@ def medians(runs: dict[str, Callable[[], Timing]], repeat: int) -> dict[str, Tim
 
 
 def raw_iteration(paths: list[Path]) -> Timing:
-    """Wall time of iterating every raw message of ``paths`` with the mcap reader."""
+    """Wall and CPU time of iterating every raw message of ``paths`` with the mcap reader."""
 
     def go() -> None:
         for path in paths:
