@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from peoplepose.metrics.matching import match
+from peoplepose.metrics.matching import Match, match
 
 
 @dataclass(frozen=True)
@@ -25,15 +25,19 @@ class FrameScore:
         """Sum of the pair distances, metres."""
         return float(self.errors.sum())
 
+    @classmethod
+    def of_match(cls, result: Match) -> FrameScore:
+        """The counts of a gated match: pairs TP, unpaired people FN, unpaired detections FP,
+        and one TN when the frame has neither people nor detections."""
+        tp = len(result.pairs)
+        fp = len(result.unmatched_det)
+        fn = len(result.unmatched_truth)
+        return cls(tp, fp, fn, int(tp + fp + fn == 0), result.distances)
+
 
 def score_frame(truth: npt.ArrayLike, detections: npt.ArrayLike, gate_m: float = 0.5) -> FrameScore:
     """Score one frame: paired = TP, unpaired people = FN, unpaired detections = FP, empty = TN."""
-    result = match(truth, detections, gate_m)
-    tp = len(result.pairs)
-    fp = len(result.unmatched_det)
-    fn = len(result.unmatched_truth)
-    tn = int(tp + fp + fn == 0)
-    return FrameScore(tp, fp, fn, tn, result.distances)
+    return FrameScore.of_match(match(truth, detections, gate_m))
 
 
 def _ratio(numerator: float, denominator: float) -> float | None:

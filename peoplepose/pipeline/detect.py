@@ -27,6 +27,7 @@ from peoplepose.io.fastwrite import pose_list_bytes
 from peoplepose.io.mcapout import AtomicMcapWriter
 from peoplepose.io.msgs import IMAGE_ANNOTATIONS, PEOPLE_POSE_LIST
 from peoplepose.io.recording import Recording, open_recording
+from peoplepose.metrics.scoring import score_people
 from peoplepose.metrics.tables import TableWriter, truth_rows
 from peoplepose.metrics.truth import frame_truth
 from peoplepose.people import PeoplePoseList
@@ -204,8 +205,8 @@ def detect_slice(
                         frame.stamp_ns,
                         people,
                         truth,
+                        score_people(truth, people, settings.gate_m),
                         runtime_ms,
-                        settings.gate_m,
                         error,
                     )
                     part.frame_errors += error is not None

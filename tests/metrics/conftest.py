@@ -12,6 +12,7 @@ from peoplepose.io.mcapout import AtomicMcapWriter
 from peoplepose.io.msgs import PEOPLE_POSE_LIST, Encoding, serialize_pose_list
 from peoplepose.io.sensormsgs import image_message
 from peoplepose.io.uc3m import read_frame, to_frame
+from peoplepose.metrics.scoring import score_people
 from peoplepose.metrics.tables import (
     TableWriter,
     summarize,
@@ -103,8 +104,9 @@ def build_run(out_dir: Path, gate_m: float = 0.5) -> Path:
                     people = detect(method, frame)
                     data = serialize_pose_list(people, Encoding.CDR)
                     mcap.write(channels[method], frame.stamp_ns, data)
+                    scored = score_people(truth, people, gate_m)
                     tables.add_result(
-                        stem, frame.index, frame.stamp_ns, people, truth, 12.5, gate_m
+                        stem, frame.index, frame.stamp_ns, people, truth, scored, 12.5
                     )
         frames_tables.append(out_dir / "frames" / f"{stem}.parquet")
     statuses = {"lab": ("ok", None), "broken": ("failed", "broken.mcap: truncated")}

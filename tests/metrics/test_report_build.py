@@ -11,7 +11,7 @@ import pytest
 
 from peoplepose.cli import main
 from peoplepose.metrics.report import format_summary, write_report
-from peoplepose.metrics.snapshots import read_snapshots
+from peoplepose.metrics.report.snapshots import read_snapshots
 from peoplepose.metrics.tables import read_table
 
 

@@ -13,7 +13,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 
-from peoplepose.metrics.snapshots import Snapshot
+from peoplepose.metrics.report.snapshots import Snapshot
 from peoplepose.palette import colour
 from peoplepose.people import PeoplePoseList
 

@@ -1,0 +1,147 @@
+"""The Parquet schemas of a run's tables: columns, types, nullability, the schema version.
+
+``DIR/detections/<stem>.parquet`` has one row per detection, ``DIR/frames/<stem>.parquet`` one
+row per frame and detector, ``DIR/truth/<stem>.parquet`` one row per true person and frame, and
+``DIR/summary.parquet`` one row per recording and detector plus ``ALL`` rows per detector.
+Ratios (accuracy, hit_rate, ...) are fractions in 0..1, null when their denominator is zero.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import pyarrow as pa
+
+from peoplepose.errors import PeopleposeError
+
+SCHEMA_VERSION = "1"
+VERSION_KEY = b"peoplepose.schema_version"
+TABLE_KEY = b"peoplepose.table"
+ALL = "ALL"
+Row = dict[str, Any]
+
+
+class TableError(PeopleposeError):
+    """A table is missing its schema version, has another version, or lacks a column."""
+
+
+def _schema(name: str, fields: Sequence[tuple[str, pa.DataType, bool]]) -> pa.Schema:
+    metadata = {VERSION_KEY: SCHEMA_VERSION.encode(), TABLE_KEY: name.encode()}
+    return pa.schema([pa.field(n, t, nullable=null) for n, t, null in fields], metadata=metadata)
+
+
+_KEY = [
+    ("recording", pa.string(), False),
+    ("frame_index", pa.int64(), False),
+    ("stamp_ns", pa.int64(), False),
+]
+
+DETECTIONS_SCHEMA = _schema(
+    "detections",
+    [
+        *_KEY,
+        ("method", pa.string(), False),
+        ("person_index", pa.int32(), False),
+        ("x", pa.float64(), False),
+        ("y", pa.float64(), False),
+        ("z", pa.float64(), False),
+        ("confidence", pa.float32(), False),
+        ("bbox_x", pa.int32(), False),
+        ("bbox_y", pa.int32(), False),
+        ("bbox_w", pa.int32(), False),
+        ("bbox_h", pa.int32(), False),
+        ("mask_pixels", pa.int64(), False),
+        ("std_dev", pa.float32(), False),
+        ("track_id", pa.string(), True),
+        ("person_name", pa.string(), False),
+        ("attributes", pa.string(), False),
+    ],
+)
+
+FRAMES_SCHEMA = _schema(
+    "frames",
+    [
+        *_KEY,
+        ("method", pa.string(), False),
+        ("n_detections", pa.int32(), True),
+        ("n_truth", pa.int32(), True),
+        ("tp", pa.int32(), True),
+        ("fp", pa.int32(), True),
+        ("fn", pa.int32(), True),
+        ("tn", pa.int32(), True),
+        ("runtime_ms", pa.float64(), False),
+        ("available", pa.bool_(), False),
+        ("truth_source", pa.string(), True),
+        ("error_sum_m", pa.float64(), True),
+        ("status", pa.string(), False),
+        ("error", pa.string(), True),
+    ],
+)
+
+TRUTH_SCHEMA = _schema(
+    "truth",
+    [
+        *_KEY,
+        ("truth_id", pa.int64(), False),
+        ("x", pa.float64(), False),
+        ("y", pa.float64(), False),
+        ("z", pa.float64(), False),
+        ("source", pa.string(), False),
+    ],
+)
+
+SUMMARY_SCHEMA = _schema(
+    "summary",
+    [
+        ("recording", pa.string(), False),
+        ("method", pa.string(), False),
+        ("frames", pa.int64(), False),
+        ("tp", pa.int64(), True),
+        ("tn", pa.int64(), True),
+        ("fp", pa.int64(), True),
+        ("fn", pa.int64(), True),
+        ("accuracy", pa.float64(), True),
+        ("hit_rate", pa.float64(), True),
+        ("precision", pa.float64(), True),
+        ("recall", pa.float64(), True),
+        ("f1", pa.float64(), True),
+        ("mean_error_m", pa.float64(), True),
+        ("fps", pa.float64(), True),
+        ("status", pa.string(), False),
+        ("error", pa.string(), True),
+        ("truth_source", pa.string(), True),
+        ("frames_scored", pa.int64(), False),
+        ("frames_run", pa.int64(), False),
+        ("runtime_ms", pa.float64(), False),
+        ("error_sum_m", pa.float64(), False),
+        ("gate_m", pa.float64(), True),
+        ("mota", pa.float64(), True),
+        ("motp_m", pa.float64(), True),
+        ("id_switches", pa.int64(), True),
+        ("idf1", pa.float64(), True),
+    ],
+)
+
+TABLE_SCHEMAS = {
+    "detections": DETECTIONS_SCHEMA,
+    "frames": FRAMES_SCHEMA,
+    "truth": TRUTH_SCHEMA,
+    "summary": SUMMARY_SCHEMA,
+}
+METHOD_ORDER = ("multimask", "tabletop", "face", "ppm", "hog", "fusion")
+
+
+def method_key(method: str) -> tuple[int, str]:
+    """Sort key: the paper's detector order, then the rest by name."""
+    return (METHOD_ORDER.index(method) if method in METHOD_ORDER else len(METHOD_ORDER), method)
+
+
+def to_table(rows: Sequence[Row], schema: pa.Schema) -> pa.Table:
+    """Rows as a table of ``schema``; a null in a non-nullable column raises ValueError."""
+    table = pa.Table.from_pylist(list(rows), schema=schema)
+    for field in schema:
+        if not field.nullable and table.column(field.name).null_count:
+            msg = f"column {field.name!r} of table {schema.metadata[TABLE_KEY]!r} must not be null"
+            raise ValueError(msg)
+    return table
