@@ -128,7 +128,7 @@ def _settings(args: argparse.Namespace) -> RunSettings:
 def _print_run(result: RunResult) -> int:
     from peoplepose.metrics.report import format_summary
 
-    print(format_summary(result.summary))
+    print(format_summary(result.summary, result.agreement))
     if result.report is not None:
         print(f"report: {result.report}")
     if result.failures:

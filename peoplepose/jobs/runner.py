@@ -17,6 +17,8 @@ from peoplepose.jobs.manifest import Manifest
 from peoplepose.jobs.plan import SLICE_FRAMES, RecordingPlan, Unit, plan_run
 from peoplepose.jobs.progress import ProgressBar, ProgressWatcher
 from peoplepose.jobs.schedule import RETRIES, UnitOutcome, Work, progress_path, run_unit, schedule
+from peoplepose.metrics.agreement import agreement_table, confirmations, people_stats
+from peoplepose.metrics.review import write_reviews
 from peoplepose.metrics.tables import read_frames, read_tables, summarize, write_table
 from peoplepose.metrics.track_scores import tracked_recordings, tracking_scores
 from peoplepose.pipeline.assemble import TABLE_KINDS, RecordingOutputs, assemble
@@ -36,6 +38,7 @@ class RunResult:
     failures: dict[str, str] = field(default_factory=dict)
     report: Path | None = None
     outputs: dict[str, RecordingOutputs] = field(default_factory=dict)
+    agreement: pa.Table | None = None
 
 
 def assemble_unit(
@@ -229,7 +232,6 @@ def finish(
     fresh = fresh_frames or {}
     statuses: dict[str, tuple[str, str | None]] = {}
     frames_parts = []
-    maybe_tracked = []
     for plan in plans:
         if plan.stem in failures:
             statuses[plan.stem] = ("failed", failures[plan.stem])
@@ -242,18 +244,22 @@ def finish(
             frames_parts += [read_frames(fresh[key]) for key in keys]
         else:
             frames_parts.append(read_frames([out_dir / "frames" / f"{plan.stem}.parquet"]))
-        if any(units[key].get("tracked") is not False for key in keys):
-            maybe_tracked.append(plan.stem)
     frames = pa.concat_tables(frames_parts) if frames_parts else read_frames([])
-    detections = read_tables(out_dir, "detections", maybe_tracked)
+    ran = [plan.stem for plan in plans if plan.stem not in failures]
+    detections = read_tables(out_dir, "detections", ran)
     tracked = tracked_recordings(detections)
-    truth = read_tables(out_dir, "truth", [stem for stem in maybe_tracked if stem in tracked])
+    truth = read_tables(out_dir, "truth", sorted(tracked))
     tracking = tracking_scores(frames, detections, truth, gate_m)
-    summary = summarize(frames, statuses, gate_m=gate_m, tracking=tracking)
+    found = confirmations(detections, frames, gate_m)
+    write_reviews(out_dir, ran, frames, detections, found.confirmed)
+    agreement = agreement_table(found)
+    write_table(agreement, out_dir / "agreement.parquet")
+    people = people_stats(detections, found)
+    summary = summarize(frames, statuses, gate_m=gate_m, tracking=tracking, people=people)
     write_table(summary, out_dir / "summary.parquet")
     report_path = None
     if report:
         from peoplepose.metrics.report import write_report
 
         report_path = write_report(out_dir)
-    return RunResult(out_dir, summary, failures, report_path)
+    return RunResult(out_dir, summary, failures, report_path, agreement=agreement)

@@ -20,7 +20,7 @@ from peoplepose.metrics.tables import TABLE_SCHEMAS, write_table
 from peoplepose.pipeline.detect import PART_COMPRESSION, SlicePart
 
 log = logging.getLogger(__name__)
-TABLE_KINDS = ("detections", "frames", "truth")
+TABLE_KINDS = ("detections", "frames", "truth", "matches")
 ENCODING_OF_PROFILE = {profile: encoding for encoding, profile in PROFILE.items()}
 
 
@@ -93,7 +93,7 @@ def concat_tables(parts: Sequence[SlicePart], kind: str, out: Path) -> Path:
 
 
 def assemble(stem: str, parts: Sequence[SlicePart], out_dir: Path) -> RecordingOutputs:
-    """Write DIR/<stem>.mcap and DIR/{detections,frames,truth}/<stem>.parquet.
+    """Write DIR/<stem>.mcap and DIR/{detections,frames,truth,matches}/<stem>.parquet.
 
     A recording done in one slice has its part MCAP renamed into place; several slices are
     copied one after another.

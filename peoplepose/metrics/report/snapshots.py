@@ -19,6 +19,7 @@ IMAGE_SCHEMAS = {"sensor_msgs/msg/Image", "sensor_msgs/Image"}
 COLOUR_ORDER = {"rgb8": (0, 1, 2), "rgba8": (0, 1, 2), "bgr8": (2, 1, 0), "bgra8": (2, 1, 0)}
 WIRE = {"cdr": Encoding.CDR, "ros1": Encoding.ROS1}
 WINDOW_NS = 100_000_000
+LAG_NS = 1_000_000_000  # how far a list's log time may trail its stamp (recorder latency)
 
 
 @dataclass
@@ -47,17 +48,22 @@ def image_to_rgb(message: Any) -> npt.NDArray[np.uint8] | None:
 
 
 def _messages(
-    path: Path, topics: list[str], stamps: Collection[int]
+    path: Path, topics: list[str], stamps: Collection[int], after_ns: int = WINDOW_NS
 ) -> Iterator[tuple[Any, Any, Any]]:
+    """The messages of ``topics`` logged from 0.1 s before each stamp to ``after_ns`` after."""
     with path.open("rb") as stream:
         reader = make_reader(stream)
         for stamp in sorted(stamps):
-            start, end = max(stamp - WINDOW_NS, 0), stamp + WINDOW_NS + 1
+            start, end = max(stamp - WINDOW_NS, 0), stamp + after_ns + 1
             yield from reader.iter_messages(topics=topics, starting_at=start, ending_before=end)
 
 
 def read_snapshots(path: Path, stamps: Collection[int], methods: Collection[str]) -> list[Snapshot]:
-    """The RGB image nearest each stamp (within 0.1 s) and the people of ``methods`` at it."""
+    """The RGB image nearest each stamp (within 0.1 s) and the people of ``methods`` at it.
+
+    People lists are found by their header stamp (the frame's), not their log time: a run
+    logs them at the depth message's log time, which trails the stamp in a recorded log.
+    """
     if not path.is_file():
         raise FileNotFoundError(2, "no such file", str(path))
     snapshots = {s: Snapshot(s) for s in stamps}
@@ -78,10 +84,10 @@ def read_snapshots(path: Path, stamps: Collection[int], methods: Collection[str]
             image_topics.append(channel.topic)
         elif name.endswith("PeoplePoseList") and channel.topic.removeprefix("/people/") in methods:
             people_topics.append(channel.topic)
-    for _, channel, message in _messages(path, people_topics, snapshots):
-        if message.log_time in snapshots:
-            people = deserialize_pose_list(message.data, WIRE[channel.message_encoding])
-            snapshots[message.log_time].people[people.method] = people
+    for _, channel, message in _messages(path, people_topics, snapshots, LAG_NS):
+        people = deserialize_pose_list(message.data, WIRE[channel.message_encoding])
+        if people.stamp_ns in snapshots:
+            snapshots[people.stamp_ns].people[people.method] = people
     for _, channel, message in _messages(path, image_topics, snapshots):
         try:
             image = deserialize(

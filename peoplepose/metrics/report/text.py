@@ -9,6 +9,12 @@ from typing import Any
 import pyarrow as pa
 
 from peoplepose.metrics.report.figures import PAPER_ACCURACY
+from peoplepose.metrics.report.unlabelled import (
+    agreement_table,
+    people_rows,
+    people_table,
+    unlabelled_recordings,
+)
 from peoplepose.metrics.tables import ALL, method_key
 
 Row = dict[str, Any]
@@ -89,19 +95,30 @@ def text_table(lines: list[list[str]]) -> str:
     )
 
 
-def format_summary(summary: pa.Table) -> str:
-    """The ALL rows of a summary table in the paper's layout, for the terminal."""
-    rows = [r for r in summary.to_pylist() if r["recording"] == ALL]
+def format_summary(summary: pa.Table, agreement: pa.Table | None = None) -> str:
+    """The summary for the terminal: the ALL rows in the paper's layout when some frame was
+    scored, then the people counts of the recordings without truth and, from ``agreement``,
+    how far the detectors agree on them."""
+    every = summary.to_pylist()
+    rows = [r for r in every if r["recording"] == ALL]
     if not rows:
         return "no detector ran"
     failed = sorted(
-        {
-            r["recording"]
-            for r in summary.to_pylist()
-            if r["recording"] != ALL and r["status"] != "ok"
-        }
+        {r["recording"] for r in every if r["recording"] != ALL and r["status"] != "ok"}
     )
-    text = text_table(paper_table(rows))
+    parts = []
+    if any(r["frames_scored"] for r in rows):
+        parts.append(text_table(paper_table(rows)))
+    unlabelled = unlabelled_recordings(every)
+    if unlabelled:
+        parts.append(
+            f"without labels ({len(unlabelled)} recording(s)):\n"
+            + text_table(people_table(people_rows(every, unlabelled)))
+        )
+        if agreement is not None and agreement.num_rows:
+            matrix = text_table(agreement_table(agreement, unlabelled))
+            parts.append(f"agreement % (row's detections confirmed within the gate):\n{matrix}")
+    text = "\n\n".join(parts)
     return text + (f"\nnot ok: {', '.join(failed)}" if failed else "")
 
 

@@ -7,12 +7,15 @@ from peoplepose.metrics.tables.parquet import (
     read_tables,
     write_table,
 )
-from peoplepose.metrics.tables.rows import detection_rows, frame_row, truth_rows
+from peoplepose.metrics.tables.rows import detection_rows, frame_row, match_rows, truth_rows
 from peoplepose.metrics.tables.schemas import (
+    AGREEMENT_SCHEMA,
     ALL,
     DETECTIONS_SCHEMA,
     FRAMES_SCHEMA,
+    MATCHES_SCHEMA,
     METHOD_ORDER,
+    REVIEW_SCHEMA,
     SCHEMA_VERSION,
     SUMMARY_SCHEMA,
     TABLE_KEY,
@@ -27,10 +30,13 @@ from peoplepose.metrics.tables.schemas import (
 from peoplepose.metrics.tables.summary import summarize
 
 __all__ = [
+    "AGREEMENT_SCHEMA",
     "ALL",
     "DETECTIONS_SCHEMA",
     "FRAMES_SCHEMA",
+    "MATCHES_SCHEMA",
     "METHOD_ORDER",
+    "REVIEW_SCHEMA",
     "SCHEMA_VERSION",
     "SUMMARY_SCHEMA",
     "TABLE_KEY",
@@ -42,6 +48,7 @@ __all__ = [
     "TableWriter",
     "detection_rows",
     "frame_row",
+    "match_rows",
     "method_key",
     "read_frames",
     "read_table",

@@ -13,7 +13,7 @@ import pyarrow.parquet as pq
 from peoplepose.errors import OutputError
 from peoplepose.io.mcapout import AtomicOutput, atomic_path, atomic_replace, temporary_path
 from peoplepose.metrics.scoring import FrameMatch
-from peoplepose.metrics.tables.rows import detection_rows, frame_row
+from peoplepose.metrics.tables.rows import detection_rows, frame_row, match_rows
 from peoplepose.metrics.tables.schemas import (
     FRAMES_SCHEMA,
     SCHEMA_VERSION,
@@ -122,7 +122,7 @@ class _PartWriter:
 
 
 class TableWriter(AtomicOutput):
-    """The detections, frames and truth tables of one recording, in bounded memory.
+    """The detections, frames, truth and matches tables of one recording, in bounded memory.
 
     Rows are buffered and written as a row group every ``flush_rows`` rows; nothing appears
     at ``DIR/<kind>/<stem>.parquet`` until ``close()``; leaving the ``with`` block by an
@@ -132,8 +132,8 @@ class TableWriter(AtomicOutput):
     def __init__(self, out_dir: Path, stem: str, flush_rows: int = 4_096) -> None:
         if flush_rows < 1:
             raise ValueError(f"flush_rows must be >= 1, but got {flush_rows}")
-        self.paths = {k: Path(out_dir) / k / f"{stem}.parquet" for k in ("detections", "frames")}
-        self.paths["truth"] = Path(out_dir) / "truth" / f"{stem}.parquet"
+        kinds = ("detections", "frames", "truth", "matches")
+        self.paths = {k: Path(out_dir) / k / f"{stem}.parquet" for k in kinds}
         self._parts: dict[str, _PartWriter] = {}
         try:
             for kind, path in self.paths.items():
@@ -173,8 +173,11 @@ class TableWriter(AtomicOutput):
     ) -> None:
         """One method's people on one frame, with its score against ``truth`` (None when the
         frame has no truth or the method did not run; see ``scoring.score_people``): its
-        detection rows and its frame row."""
+        detection rows, its frame row and, when scored, its match rows."""
         self.add_detections(detection_rows(recording, frame_index, stamp_ns, people))
+        if scored is not None and truth is not None:
+            rows = match_rows(recording, frame_index, stamp_ns, people, truth, scored)
+            self._parts["matches"].add(rows)
         self.add_frame(
             frame_row(
                 recording,

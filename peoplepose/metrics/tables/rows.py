@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 from peoplepose.metrics.counts import FrameScore
+from peoplepose.metrics.scoring import FrameMatch
 from peoplepose.metrics.tables.schemas import Row
 from peoplepose.metrics.truth import Truth
 from peoplepose.people import PeoplePoseList
@@ -101,3 +102,55 @@ def frame_row(
         "status": status,
         "error": error,
     }
+
+
+def match_rows(
+    recording: str,
+    frame_index: int,
+    stamp_ns: int,
+    people: PeoplePoseList,
+    truth: Truth,
+    scored: FrameMatch,
+) -> list[Row]:
+    """One row per detection (TP with its truth person, or FP) and per missed person (FN)."""
+    key = {"recording": recording, "frame_index": frame_index, "stamp_ns": stamp_ns}
+    paired = {
+        int(d): (int(t), float(m))
+        for (t, d), m in zip(
+            scored.match.pairs.tolist(), scored.match.distances.tolist(), strict=True
+        )
+    }
+    rows = []
+    for index, person in enumerate(people.poses):
+        x, y, z = person.position
+        row: Row = {**key, "method": people.method, "person_index": index}
+        row.update(confidence=person.confidence, x=x, y=y, z=z)
+        if index in paired:
+            truth_index, distance = paired[index]
+            tx, ty, tz = truth.positions[truth_index].tolist()
+            row.update(outcome="TP", truth_id=int(truth.ids[truth_index]), distance_m=distance)
+            row.update(truth_x=tx, truth_y=ty, truth_z=tz)
+        else:
+            row.update(outcome="FP", truth_id=None, distance_m=None)
+            row.update(truth_x=None, truth_y=None, truth_z=None)
+        rows.append(row)
+    for truth_index in scored.match.unmatched_truth.tolist():
+        tx, ty, tz = truth.positions[truth_index].tolist()
+        rows.append(
+            {
+                **key,
+                "method": people.method,
+                "outcome": "FN",
+                "person_index": None,
+                "truth_id": int(truth.ids[truth_index]),
+                "distance_m": None,
+                "confidence": None,
+                "x": None,
+                "y": None,
+                "z": None,
+                "truth_x": tx,
+                "truth_y": ty,
+                "truth_z": tz,
+            }
+        )
+    return rows

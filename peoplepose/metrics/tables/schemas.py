@@ -120,6 +120,61 @@ SUMMARY_SCHEMA = _schema(
         ("motp_m", pa.float64(), True),
         ("id_switches", pa.int64(), True),
         ("idf1", pa.float64(), True),
+        ("people", pa.int64(), False),
+        ("frames_with_people", pa.int64(), False),
+        ("people_per_frame", pa.float64(), True),
+        ("people_max", pa.int64(), True),
+        ("mean_confidence", pa.float64(), True),
+        ("confirmed", pa.int64(), False),
+        ("agreement", pa.float64(), True),
+    ],
+)
+
+MATCHES_SCHEMA = _schema(
+    "matches",
+    [
+        *_KEY,
+        ("method", pa.string(), False),
+        ("outcome", pa.string(), False),
+        ("person_index", pa.int32(), True),
+        ("truth_id", pa.int64(), True),
+        ("distance_m", pa.float64(), True),
+        ("confidence", pa.float32(), True),
+        ("x", pa.float64(), True),
+        ("y", pa.float64(), True),
+        ("z", pa.float64(), True),
+        ("truth_x", pa.float64(), True),
+        ("truth_y", pa.float64(), True),
+        ("truth_z", pa.float64(), True),
+    ],
+)
+
+AGREEMENT_SCHEMA = _schema(
+    "agreement",
+    [
+        ("recording", pa.string(), False),
+        ("method", pa.string(), False),
+        ("other", pa.string(), False),
+        ("detections", pa.int64(), False),
+        ("confirmed", pa.int64(), False),
+        ("share", pa.float64(), True),
+    ],
+)
+
+REVIEW_SCHEMA = _schema(
+    "review",
+    [
+        ("recording", pa.string(), False),
+        ("rank", pa.int32(), False),
+        *_KEY[1:],
+        ("score", pa.float64(), False),
+        ("reasons", pa.string(), False),
+        ("fusion_people", pa.int32(), True),
+        ("others_people", pa.float64(), True),
+        ("detections", pa.int32(), False),
+        ("unconfirmed", pa.int32(), False),
+        ("tracks_born", pa.int32(), False),
+        ("tracks_ended", pa.int32(), False),
     ],
 )
 
@@ -128,6 +183,9 @@ TABLE_SCHEMAS = {
     "frames": FRAMES_SCHEMA,
     "truth": TRUTH_SCHEMA,
     "summary": SUMMARY_SCHEMA,
+    "matches": MATCHES_SCHEMA,
+    "agreement": AGREEMENT_SCHEMA,
+    "review": REVIEW_SCHEMA,
 }
 METHOD_ORDER = ("multimask", "tabletop", "face", "ppm", "hog", "fusion")
 

@@ -9,6 +9,7 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.compute as pc
 
+from peoplepose.metrics.agreement import PeopleStats
 from peoplepose.metrics.counts import Totals
 from peoplepose.metrics.tables.parquet import read_frames
 from peoplepose.metrics.tables.schemas import ALL, SUMMARY_SCHEMA, Row, method_key, to_table
@@ -35,8 +36,10 @@ def _summary_row(
     truth_source: str | None,
     gate_m: float | None,
     tracking: TrackingScores | None = None,
+    seen: PeopleStats | None = None,
 ) -> Row:
     scored = totals.frames > 0
+    seen = seen or PeopleStats()
     return {
         "recording": recording,
         "method": method,
@@ -64,6 +67,13 @@ def _summary_row(
         "motp_m": None if tracking is None else tracking.motp_m,
         "id_switches": None if tracking is None else tracking.id_switches,
         "idf1": None if tracking is None else tracking.idf1,
+        "people": seen.people,
+        "frames_with_people": seen.frames_with_people,
+        "people_per_frame": seen.people / totals.frames_run if totals.frames_run else None,
+        "people_max": seen.people_max,
+        "mean_confidence": seen.confidence_sum / seen.people if seen.people else None,
+        "confirmed": seen.confirmed,
+        "agreement": seen.confirmed / seen.people if seen.people else None,
     }
 
 
@@ -83,10 +93,13 @@ def summarize(
     statuses: Mapping[str, tuple[str, str | None]],
     gate_m: float | None = None,
     tracking: Mapping[tuple[str, str], TrackingScores] | None = None,
+    people: Mapping[tuple[str, str], PeopleStats] | None = None,
 ) -> pa.Table:
     """The summary: one row per recording and method from the frames tables, plus ALL rows.
 
-    ``tracking`` adds the CLEAR-MOT scores of the (recording, method) pairs that have tracks.
+    ``tracking`` adds the CLEAR-MOT scores of the (recording, method) pairs that have tracks;
+    ``people`` (see ``agreement.people_stats``) the mean confidence and the detections another
+    detector confirms. The people counts per frame come from the frames tables.
 
     ``statuses`` maps a recording to (``ok`` | ``failed`` | ``partial``, error); a recording
     missing there is ``ok``, one missing from the frames gets a row per method of the run with
@@ -107,15 +120,22 @@ def summarize(
             "ran": pc.cast(ran, pa.int64()),
             "runtime": pc.if_else(ran, frames["runtime_ms"], 0.0),
             "truth_source": frames["truth_source"],
+            "seen": pc.if_else(ran, frames["n_detections"], None),
+            "anyone": pc.cast(pc.and_(ran, pc.greater(frames["n_detections"], 0)), pa.int64()),
             **{
                 c: pc.if_else(scored, frames[c], None)
                 for c in ("tp", "tn", "fp", "fn", "error_sum_m")
             },
         }
     )
-    sums = ["scored", "ran", "runtime", "tp", "tn", "fp", "fn", "error_sum_m"]
+    sums = ["scored", "ran", "runtime", "tp", "tn", "fp", "fn", "error_sum_m", "seen", "anyone"]
     grouped = work.group_by(["recording", "method"]).aggregate(
-        [("recording", "count"), *((c, "sum") for c in sums), ("truth_source", "distinct")]
+        [
+            ("recording", "count"),
+            *((c, "sum") for c in sums),
+            ("seen", "max"),
+            ("truth_source", "distinct"),
+        ]
     )
     errors = _first_errors(frames)
     per_group: dict[tuple[str, str], Row] = {
@@ -127,12 +147,21 @@ def summarize(
     overall: dict[str, tuple[Totals, int, list[str], list[str | None]]] = {
         m: (Totals(), 0, [], []) for m in methods
     }
+    overall_seen = {m: PeopleStats() for m in methods}
     for recording in recordings:
         for method in methods:
             group = per_group.get((recording, method))
             status = statuses.get(recording, ("ok", None))
-            totals, n_frames, source = Totals(), 0, None
+            totals, n_frames, source, seen = Totals(), 0, None, PeopleStats()
             if group is not None:
+                known = (people or {}).get((recording, method), PeopleStats())
+                seen = PeopleStats(
+                    people=group["seen_sum"] or 0,
+                    confidence_sum=known.confidence_sum,
+                    confirmed=known.confirmed,
+                    frames_with_people=group["anyone_sum"] or 0,
+                    people_max=group["seen_max"],
+                )
                 totals = Totals(
                     tp=group["tp_sum"] or 0,
                     tn=group["tn_sum"] or 0,
@@ -151,8 +180,11 @@ def summarize(
                 status = (state, f"{count} of {n_frames} frames failed; first: {first}")
             scores = tracking.get((recording, method)) if tracking else None
             rows.append(
-                _summary_row(recording, method, n_frames, totals, status, source, gate_m, scores)
+                _summary_row(
+                    recording, method, n_frames, totals, status, source, gate_m, scores, seen
+                )
             )
+            overall_seen[method].merge(seen)
             run_totals, run_frames, run_statuses, run_sources = overall[method]
             run_totals.merge(totals)
             run_statuses.append(status[0])
@@ -163,6 +195,16 @@ def summarize(
         method_scores = [v for (_, m), v in (tracking or {}).items() if m == method]
         combined = combine_scores(method_scores) if method_scores else None
         rows.append(
-            _summary_row(ALL, method, n_frames, totals, status, _sources(sources), gate_m, combined)
+            _summary_row(
+                ALL,
+                method,
+                n_frames,
+                totals,
+                status,
+                _sources(sources),
+                gate_m,
+                combined,
+                overall_seen[method],
+            )
         )
     return to_table(rows, SUMMARY_SCHEMA)
