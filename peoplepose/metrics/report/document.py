@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -11,74 +12,27 @@ import numpy.typing as npt
 import pyarrow as pa
 import pyarrow.compute as pc
 
-from peoplepose.errors import PeopleposeError
 from peoplepose.io.mcapout import atomic_path
 from peoplepose.metrics.matching import match
 from peoplepose.metrics.report.figures import (
     accuracy_chart,
     birdseye_figure,
-    frames_figure,
 )
-from peoplepose.metrics.report.snapshots import read_snapshots
+from peoplepose.metrics.report.overlays import frames_overlay
+from peoplepose.metrics.report.sections import (
+    methods_of,
+    people_section,
+    review_section,
+    status_lines,
+    tracks_section,
+)
 from peoplepose.metrics.report.text import markdown_table, narrative, paper_table
-from peoplepose.metrics.tables import ALL, method_key, read_table, read_tables
+from peoplepose.metrics.report.unlabelled import unlabelled_recordings
+from peoplepose.metrics.tables import ALL, TABLE_SCHEMAS, method_key, read_table, read_tables
 
 log = logging.getLogger(__name__)
 Row = dict[str, Any]
-SNAPSHOT_FRAMES = 3
 DEFAULT_GATE_M = 0.5
-
-
-def _pick_frames(frames: pa.Table) -> list[tuple[int, int]]:
-    """Up to three telling frames (most misses, most false alarms, most people), then spread."""
-    by_frame: dict[tuple[int, int], list[int]] = {}
-    for row in frames.filter(frames["available"]).to_pylist():
-        key = (row["frame_index"], row["stamp_ns"])
-        totals = by_frame.setdefault(key, [0, 0, 0])
-        totals[0] += row["fn"] or 0
-        totals[1] += row["fp"] or 0
-        totals[2] += (row["tp"] or 0) + (row["n_detections"] or 0)
-    keys = sorted(by_frame)
-    chosen: list[tuple[int, int]] = []
-    for measure in range(3):
-        best = max(keys, key=lambda k: by_frame[k][measure], default=None)
-        if best is not None and by_frame[best][measure] > 0 and best not in chosen:
-            chosen.append(best)
-    for index in np.linspace(0, len(keys) - 1, num=min(len(keys), SNAPSHOT_FRAMES)).astype(int):
-        if len(chosen) >= SNAPSHOT_FRAMES:
-            break
-        if keys[index] not in chosen:
-            chosen.append(keys[index])
-    return sorted(chosen)
-
-
-def _caption(row: Row) -> str:
-    if row["status"] != "ok":
-        return str(row["status"])
-    if row["tp"] is None:
-        return f"{row['n_detections']} found"
-    return f"TP {row['tp']} FP {row['fp']} FN {row['fn']}"
-
-
-def _frames_figure(out_dir: Path, stem: str, frames: pa.Table, methods: list[str]) -> str:
-    mcap = out_dir / f"{stem}.mcap"
-    chosen = _pick_frames(frames)
-    if not chosen:
-        return "_No frame to show._"
-    if not mcap.is_file():
-        return f"_No frame images: `{mcap.name}` is missing._"
-    try:
-        snapshots = read_snapshots(mcap, [s for _, s in chosen], methods)
-    except PeopleposeError as err:
-        log.warning("%s", err)
-        return f"_No frame images: {err}._"
-    if all(s.rgb is None for s in snapshots):
-        return f"_No frame images: `{mcap.name}` has no rgb8/bgr8 image near these frames._"
-    captions = {(r["stamp_ns"], r["method"]): _caption(r) for r in frames.to_pylist()}
-    captions.update({(stamp, ""): f"frame {index}" for index, stamp in chosen})
-    path = out_dir / "figures" / f"{stem}_frames.png"
-    frames_figure(snapshots, methods, captions, path, f"{stem}: detections over the RGB image")
-    return f"![{stem}: detections over the RGB image](figures/{path.name})"
 
 
 def _paired(
@@ -126,10 +80,16 @@ def _of(table: pa.Table, column: str, value: str) -> pa.Table:
     return table.filter(pc.equal(table[column], value))
 
 
+def _read_optional(path: Path, kind: str) -> pa.Table:
+    """A table of the run that a run made before it existed may lack: empty then."""
+    return read_table(path, kind) if path.is_file() else TABLE_SCHEMAS[kind].empty_table()
+
+
 def write_report(out_dir: Path) -> Path:
     """Write DIR/report.md and DIR/figures/*.png from DIR's tables and output MCAPs."""
     out_dir = Path(out_dir)
     summary = read_table(out_dir / "summary.parquet", "summary")
+    agreement = _read_optional(out_dir / "agreement.parquet", "agreement")
     frames = read_tables(out_dir, "frames")
     detections = read_tables(out_dir, "detections")
     truth = read_tables(out_dir, "truth")
@@ -138,8 +98,8 @@ def write_report(out_dir: Path) -> Path:
         (r for r in rows if r["recording"] == ALL), key=lambda r: method_key(r["method"])
     )
     recordings = sorted({r["recording"] for r in rows if r["recording"] != ALL})
+    unlabelled = unlabelled_recordings(rows)
     methods = [r["method"] for r in overall]
-    failed = sorted({r["recording"] for r in rows if r["status"] == "failed"} - {ALL})
     gates = {r["gate_m"] for r in rows if r["gate_m"] is not None}
     gate_m = gates.pop() if len(gates) == 1 else DEFAULT_GATE_M
     sources = sorted({r["truth_source"] for r in overall if r["truth_source"]})
@@ -149,20 +109,25 @@ def write_report(out_dir: Path) -> Path:
     lines = [
         "# peoplepose report",
         "",
+        *status_lines(out_dir, rows),
+        "",
         f"{len(recordings)} recording(s), {total_frames} frames, {len(methods)} detector(s); "
-        f"matching gate {gate_m:g} m; truth from {', '.join(sources) or 'nowhere (no labels)'}.",
+        f"matching gate {gate_m:g} m; truth from {', '.join(sources) or 'nowhere (no labels)'}"
+        f"{f'; {len(unlabelled)} recording(s) without labels' if unlabelled and sources else ''}.",
         "Accuracy = (TP + TN) / (TP + TN + FP + FN), hit rate = TP / (TP + FN), as in Ramey et "
         "al. (2017); a frame with no people and no detections is one TN; frames a detector could "
         "not run on are not counted.",
         "",
-        f"Failed recordings: {', '.join(failed)}." if failed else "All recordings ran.",
-        "",
-        "## All recordings",
-        "",
-        markdown_table(paper_table(overall, paper=True)) if overall else "_No detector ran._",
-        "",
     ]
-    if overall:
+    scored = any(r["frames_scored"] for r in overall)
+    if scored or not unlabelled:
+        lines += [
+            "## All recordings",
+            "",
+            markdown_table(paper_table(overall, paper=True)) if overall else "_No detector ran._",
+            "",
+        ]
+    if overall and scored:
         chart = accuracy_chart(
             methods,
             [r["accuracy"] for r in overall],
@@ -171,36 +136,52 @@ def write_report(out_dir: Path) -> Path:
             "Accuracy and hit rate per detector, all recordings",
         )
         lines += [f"![Accuracy and hit rate per detector](figures/{chart.name})", ""]
+    if unlabelled:
+        lines += [f"## Without labels ({len(unlabelled)} recording(s))", ""]
+        lines += people_section(rows, agreement, unlabelled)
+    if overall:
         lines += ["## Detectors", ""]
         for row in overall:
             mine = [r for r in rows if r["method"] == row["method"] and r["recording"] != ALL]
             lines += [narrative(row["method"], row, mine), ""]
     lines += ["## Recordings", ""]
     for stem in recordings:
-        mine = [r for r in rows if r["recording"] == stem]
-        lines += [f"### {stem}", ""]
-        bad = {(r["status"], r["error"]) for r in mine if r["status"] != "ok"}
-        lines += [
-            f"Status: **{s}**{'' if e is None else f' — {e}'}" for s, e in sorted(bad, key=str)
-        ]
-        lines += ["", markdown_table(paper_table(mine)), ""]
-        rec_frames = _of(frames, "recording", stem)
-        ran = sorted({r["method"] for r in mine if r["frames_run"] > 0}, key=method_key)
-        if rec_frames.num_rows and ran:
-            lines += [_frames_figure(out_dir, stem, rec_frames, ran), ""]
-            lines += [
-                _birdseye(
-                    out_dir,
-                    stem,
-                    rec_frames,
-                    _of(detections, "recording", stem),
-                    _of(truth, "recording", stem),
-                    ran,
-                    gate_m,
-                ),
-                "",
-            ]
+        lines += _recording(out_dir, stem, rows, agreement, frames, detections, truth, gate_m)
     return _write_text(out_dir / "report.md", "\n".join(lines))
+
+
+def _recording(
+    out_dir: Path,
+    stem: str,
+    rows: Sequence[Row],
+    agreement: pa.Table,
+    frames: pa.Table,
+    detections: pa.Table,
+    truth: pa.Table,
+    gate_m: float,
+) -> list[str]:
+    mine = [r for r in rows if r["recording"] == stem]
+    lines = [f"### {stem}", ""]
+    bad = {(r["status"], r["error"]) for r in mine if r["status"] != "ok"}
+    lines += [f"Status: **{s}**{'' if e is None else f' — {e}'}" for s, e in sorted(bad, key=str)]
+    labelled = any(r["truth_source"] for r in mine)
+    lines += ["", markdown_table(paper_table(mine)), ""] if labelled else [""]
+    ran = methods_of(mine)
+    if ran and not labelled:
+        lines += people_section(mine, agreement, [stem])
+    rec_frames = _of(frames, "recording", stem)
+    if not (rec_frames.num_rows and ran):
+        return lines
+    rec_detections = _of(detections, "recording", stem)
+    lines += [frames_overlay(out_dir, stem, rec_frames, ran), ""]
+    if labelled:
+        rec_truth = _of(truth, "recording", stem)
+        birdseye = _birdseye(out_dir, stem, rec_frames, rec_detections, rec_truth, ran, gate_m)
+        lines += [birdseye, ""]
+    lines += tracks_section(out_dir, stem, rec_frames, rec_detections, ran)
+    review = _read_optional(out_dir / "review" / f"{stem}.parquet", "review")
+    lines += review_section(out_dir, stem, review, rec_frames, ran)
+    return lines
 
 
 def _write_text(path: Path, text: str) -> Path:

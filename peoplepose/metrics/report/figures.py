@@ -21,7 +21,7 @@ PAPER_ACCURACY = {"multimask": 90.8, "tabletop": 40.0, "face": 22.2, "ppm": 15.7
 MASK_ALPHA = 0.45
 
 
-def _save(figure: Figure, path: Path, dpi: int = 110) -> Path:
+def save_figure(figure: Figure, path: Path, dpi: int = 110) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(path, dpi=dpi)
     return path
@@ -77,7 +77,7 @@ def accuracy_chart(
         handles.append(Line2D([], [], color="black", linewidth=2, label="paper's accuracy"))
     axes.legend(handles=handles, loc="upper right", fontsize=8, ncols=3, frameon=False)
     axes.grid(axis="y", alpha=0.3)
-    return _save(figure, path)
+    return save_figure(figure, path)
 
 
 def tint(
@@ -160,7 +160,7 @@ def frames_figure(
             axes.set_title(f"{method}: {caption}", fontsize=8, color=colour(method))
             if c == 0:
                 axes.set_ylabel(captions.get((snapshot.stamp_ns, ""), ""), fontsize=8)
-    return _save(figure, path, dpi=85)
+    return save_figure(figure, path, dpi=85)
 
 
 def birdseye_figure(
@@ -222,4 +222,4 @@ def birdseye_figure(
         axes.set_ylabel("z (m, forward)", fontsize=8)
         if index == 0:
             axes.legend(fontsize=7, loc="upper left")
-    return _save(figure, path)
+    return save_figure(figure, path)

@@ -135,7 +135,11 @@ def narrative(method: str, overall: Row, per_recording: Sequence[Row]) -> str:
     if not_run:
         parts.append(f"it could not run on {not_run} (a stream it needs was missing, or it failed)")
     if overall["frames_scored"] == 0:
-        parts.append("no frame had truth, so it is not scored")
+        parts.append(
+            f"no frame had truth, so it is not scored; it found {overall['people']} people on "
+            f"{overall['frames_with_people']} frames, {_share(overall['agreement'])} of them "
+            "confirmed by another detector"
+        )
         return "; ".join(parts) + "."
     people = overall["tp"] + overall["fn"]
     parts.append(

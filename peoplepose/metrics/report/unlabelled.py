@@ -36,7 +36,7 @@ def people_rows(summary_rows: Sequence[Row], recordings: Collection[str]) -> lis
     """Per method, the people counts of ``recordings`` added up (one row per method)."""
     merged: dict[str, Row] = {}
     for row in summary_rows:
-        if row["recording"] not in recordings:
+        if row["recording"] not in recordings or not row["frames"]:
             continue
         into = merged.setdefault(
             row["method"],
