@@ -94,9 +94,9 @@ def tracks_birdseye_figure(
         axes.scatter(points[:, 0], points[:, 1], s=6, alpha=0.25, color=tone, label=method)
     palette = [matplotlib.colormaps["tab20b"](i / 19) for i in range(20)]
     for number, (track, (_, points)) in enumerate(tracks.items()):
-        tone = palette[number % len(palette)]
-        axes.plot(points[:, 0], points[:, 1], "-o", color=tone, markersize=2.5, linewidth=1.2)
-        axes.annotate(track, points[-1], fontsize=6, color=tone)
+        shade = palette[number % len(palette)]
+        axes.plot(points[:, 0], points[:, 1], "-o", color=shade, markersize=2.5, linewidth=1.2)
+        axes.annotate(track, points[-1], fontsize=6, color=shade)
     axes.scatter([0], [0], marker="^", s=60, color="grey", label="camera")
     reach_x = max(2.0, float(np.abs(finite[:, 0]).max()) + 0.5)
     axes.set_xlim(-reach_x, reach_x)
