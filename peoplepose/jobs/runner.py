@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 import shutil
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -69,7 +69,7 @@ def check_outputs(paths: Sequence[Path], plans: Iterable[RecordingPlan], out_dir
 
 def remove_stale_temporaries(out_dir: Path) -> None:
     """Drop the temporary files a killed run left behind (``.<name>.<random>.tmp``)."""
-    folders = [out_dir, *(out_dir / kind for kind in TABLE_KINDS)]
+    folders = [out_dir, out_dir / "review", *(out_dir / kind for kind in TABLE_KINDS)]
     stale = [p for folder in folders for p in folder.glob(".*.tmp")]
     stale += (out_dir / PARTS).rglob(".*.tmp")
     for path in stale:
@@ -168,7 +168,9 @@ def run(
         outputs = assemble_all(ready, manifest, out_dir, n_jobs, failures)
     if part_root.is_dir() and not any(part_root.iterdir()):
         part_root.rmdir()
-    result = finish(out_dir, plans, manifest, failures, report, settings.gate_m, fresh_frames)
+    result = finish(
+        out_dir, plans, manifest, failures, report, settings.gate_m, fresh_frames, set(outputs)
+    )
     result.outputs = outputs
     return result
 
@@ -223,8 +225,10 @@ def finish(
     report: bool,
     gate_m: float,
     fresh_frames: Mapping[str, pa.Table] | None = None,
+    assembled: Collection[str] = (),
 ) -> RunResult:
-    """Write the summary (and the report) over every recording of the run.
+    """Write the summary, the agreement table (and the report) over every recording of the
+    run, and the review table of each recording ``assembled`` in this run or lacking one.
 
     ``fresh_frames`` holds the frame rows of units done in this run, by unit key: a recording
     all of whose units are there is summarised from memory, the others from their tables.
@@ -251,7 +255,10 @@ def finish(
     truth = read_tables(out_dir, "truth", sorted(tracked))
     tracking = tracking_scores(frames, detections, truth, gate_m)
     found = confirmations(detections, frames, gate_m)
-    write_reviews(out_dir, ran, frames, detections, found.confirmed)
+    review = [
+        s for s in ran if s in assembled or not (out_dir / "review" / f"{s}.parquet").exists()
+    ]
+    write_reviews(out_dir, review, frames, detections, found.confirmed)
     agreement = agreement_table(found)
     write_table(agreement, out_dir / "agreement.parquet")
     people = people_stats(detections, found)

@@ -45,9 +45,8 @@ Progress = Callable[[int], None]
 class SlicePart:
     """What one slice produced: its part files and how it went.
 
-    ``tracked`` tells whether a detection carries a track id (None in a manifest written
-    before it was recorded); ``frames_table`` is the frame rows in memory, for the run's
-    summary, and is not kept in the manifest.
+    ``frames_table`` is the frame rows in memory, for the run's summary, and is not kept in
+    the manifest.
     """
 
     recording: str
@@ -58,7 +57,6 @@ class SlicePart:
     tables: dict[str, Path] = field(default_factory=dict)
     methods: tuple[str, ...] = ()
     frame_errors: int = 0
-    tracked: bool | None = None
     frames_table: pa.Table | None = field(default=None, repr=False, compare=False)
 
     def to_record(self) -> dict[str, Any]:
@@ -72,7 +70,6 @@ class SlicePart:
             "tables": {k: str(v) for k, v in self.tables.items()},
             "methods": list(self.methods),
             "frame_errors": self.frame_errors,
-            "tracked": self.tracked,
         }
 
     @classmethod
@@ -88,7 +85,6 @@ class SlicePart:
             tables={k: Path(v) for k, v in data["tables"].items()},
             methods=tuple(data["methods"]),
             frame_errors=int(data["frame_errors"]),
-            tracked=data.get("tracked"),
         )
 
     def complete(self) -> bool:
@@ -216,7 +212,6 @@ def detect_slice(
                     progress(1)
             ordered.flush_through(None)
         part.tables = tables.paths
-        part.tracked = tables.tracked
         part.frames_table = tables.frames_table()
     return part
 

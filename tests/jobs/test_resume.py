@@ -42,21 +42,6 @@ def test_rerun_redoes_nothing(recordings: list[Path], tmp_path: Path) -> None:
     assert list(second.summary.column("recording").to_pylist()).count("ALL") == 2
 
 
-def test_summary_of_a_manifest_without_tracked_flags(
-    recordings: list[Path], tmp_path: Path
-) -> None:
-    out = tmp_path / "out"
-    first = run(recordings, out, FAST, jobs=1, quiet=True, slice_frames=10, report=False)
-    manifest = json.loads((out / "manifest.json").read_text())
-    for entry in manifest["recordings"].values():
-        for unit in entry["units"].values():
-            del unit["tracked"]
-    (out / "manifest.json").write_text(json.dumps(manifest))
-    again = run(recordings, out, FAST, jobs=1, quiet=True, slice_frames=10, report=False)
-    assert again.outputs == {}
-    assert again.summary.equals(first.summary)
-
-
 def test_changed_input_or_settings_are_redone(tmp_path: Path) -> None:
     inputs = [
         write_recording(tmp_path / f"r{i}.mcap", frames=8, seed=i, width=160, height=120)

@@ -143,13 +143,9 @@ class TableWriter(AtomicOutput):
             self.abort()
             raise
         self._done = False
-        self.tracked = False
 
     def add_detections(self, rows: Iterable[Row]) -> None:
-        """Add detection rows (see ``detection_rows``); ``tracked`` tells whether one of them
-        has a ``track_id`` (what ``track_scores.tracked_recordings`` looks for)."""
-        rows = list(rows)
-        self.tracked = self.tracked or any(row["track_id"] is not None for row in rows)
+        """Add detection rows (see ``detection_rows``)."""
         self._parts["detections"].add(rows)
 
     def add_frame(self, row: Row) -> None:
