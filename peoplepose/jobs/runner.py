@@ -90,7 +90,8 @@ def pending_units(
         keys = [unit.key for unit in plan.units]
         outputs = entry.get("outputs", [])
         ok = entry["status"] == "ok" and entry.get("plan") == keys
-        if ok and all((out_dir / p).exists() for p in outputs):
+        tables = [out_dir / kind / f"{plan.stem}.parquet" for kind in TABLE_KINDS]
+        if ok and all(p.exists() for p in [*(out_dir / p for p in outputs), *tables]):
             continue
         entry["plan"], entry["status"], entry["error"] = keys, "pending", None
         done = {k: v for k, v in entry["units"].items() if k in keys}

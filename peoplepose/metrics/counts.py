@@ -1,4 +1,4 @@
-"""Per-frame counts (TP, FP, FN, TN) and their totals with the paper's ratios."""
+"""Per-frame counts (TP, FP, FN, TN) and their totals with the paper's ratios; people counts."""
 
 from __future__ import annotations
 
@@ -123,3 +123,24 @@ class Totals:
     def fps(self) -> float | None:
         """Frames per second of detector time."""
         return _ratio(self.frames_run, self.runtime_ms / 1000.0)
+
+
+@dataclass
+class PeopleStats:
+    """One method's detections over some frames: how many, how sure, how many confirmed, and
+    (from the frames table) on how many frames it saw anyone and the most it saw on one."""
+
+    people: int = 0
+    confidence_sum: float = 0.0
+    confirmed: int = 0
+    frames_with_people: int = 0
+    people_max: int | None = None
+
+    def merge(self, other: PeopleStats) -> None:
+        """Add another set of stats to these."""
+        self.people += other.people
+        self.confidence_sum += other.confidence_sum
+        self.confirmed += other.confirmed
+        self.frames_with_people += other.frames_with_people
+        if other.people_max is not None:
+            self.people_max = max(self.people_max or 0, other.people_max)

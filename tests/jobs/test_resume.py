@@ -42,6 +42,18 @@ def test_rerun_redoes_nothing(recordings: list[Path], tmp_path: Path) -> None:
     assert list(second.summary.column("recording").to_pylist()).count("ALL") == 2
 
 
+def test_a_recording_done_before_its_match_table_existed_is_redone(
+    recordings: list[Path], tmp_path: Path
+) -> None:
+    out = tmp_path / "out"
+    run(recordings, out, FAST, jobs=1, quiet=True, slice_frames=10, report=False)
+    stem = recordings[0].stem
+    (out / "matches" / f"{stem}.parquet").unlink()
+    again = run(recordings, out, FAST, jobs=1, quiet=True, slice_frames=10, report=False)
+    assert sorted(again.outputs) == [stem]
+    assert (out / "matches" / f"{stem}.parquet").is_file()
+
+
 def test_changed_input_or_settings_are_redone(tmp_path: Path) -> None:
     inputs = [
         write_recording(tmp_path / f"r{i}.mcap", frames=8, seed=i, width=160, height=120)

@@ -56,7 +56,7 @@ def test_report_paragraphs_follow_the_numbers(report: str) -> None:
     assert "**face** ran on 3 of 4 frames" in report
     assert "it could not run on 1" in report
     assert "Most misses (FN 3) on `lab`" in report  # hog misses all three people of lab
-    assert "Failed recordings: broken." in report
+    assert "**1 of 3 recording(s) failed:**\n- `broken`: broken.mcap: truncated" in report
 
 
 def test_snapshots_read_back_the_rgb_and_the_people(run_dir: Path) -> None:

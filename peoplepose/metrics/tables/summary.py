@@ -9,8 +9,7 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.compute as pc
 
-from peoplepose.metrics.agreement import PeopleStats
-from peoplepose.metrics.counts import Totals
+from peoplepose.metrics.counts import PeopleStats, Totals
 from peoplepose.metrics.tables.parquet import read_frames
 from peoplepose.metrics.tables.schemas import ALL, SUMMARY_SCHEMA, Row, method_key, to_table
 from peoplepose.metrics.track_scores import combine_scores
