@@ -179,8 +179,9 @@ def _recording(
         birdseye = _birdseye(out_dir, stem, rec_frames, rec_detections, rec_truth, ran, gate_m)
         lines += [birdseye, ""]
     lines += tracks_section(out_dir, stem, rec_frames, rec_detections, ran)
-    review = _read_optional(out_dir / "review" / f"{stem}.parquet", "review")
-    lines += review_section(out_dir, stem, review, rec_frames, ran)
+    review = out_dir / "review" / f"{stem}.parquet"
+    if review.is_file():
+        lines += review_section(out_dir, stem, read_table(review, "review"), rec_frames, ran)
     return lines
 
 
