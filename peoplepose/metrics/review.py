@@ -4,7 +4,8 @@ A frame scores one point per person of difference between fusion's count and the
 of the other detectors, one per fusion track born or ended on it in mid-view (not on the
 recording's first or last frame, its box clear of the border of the area where any box was
 seen: the tables do not hold the image size), and the share of its detections that no other
-detector confirms (see ``agreement``).
+detector confirms (see ``agreement``). The list keeps one frame per moment: each at least
+``SPACING_FRAMES`` frames from a better-ranked one.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from peoplepose.metrics.tables import REVIEW_SCHEMA, Row, to_table, write_table
 
 FUSION = "fusion"
 REVIEW_FRAMES = 20
+SPACING_FRAMES = 5
 EDGE_FRACTION = 0.03
 
 
@@ -88,8 +90,10 @@ def review_table(
     detections: pa.Table,
     confirmed: npt.NDArray[np.bool_],
     limit: int = REVIEW_FRAMES,
+    spacing: int = SPACING_FRAMES,
 ) -> pa.Table:
-    """The ``limit`` frames of one recording with the highest disagreement score, ranked.
+    """The ``limit`` frames of one recording with the highest disagreement score, ranked, each
+    at least ``spacing`` frames from a better one (one frame per moment).
 
     ``frames`` and ``detections`` are the recording's tables; ``confirmed`` flags each
     detection row that another detector confirms. Frames that score 0 are left out.
@@ -121,8 +125,12 @@ def review_table(
         if score > 0:
             scored.append((score, index, others))
     scored.sort(key=lambda item: (-item[0], item[1]))
+    chosen: list[tuple[float, int, float | None]] = []
+    for item in scored:
+        if len(chosen) < limit and all(abs(item[1] - c[1]) >= spacing for c in chosen):
+            chosen.append(item)
     rows: list[Row] = []
-    for rank, (score, index, others) in enumerate(scored[:limit], start=1):
+    for rank, (score, index, others) in enumerate(chosen, start=1):
         frame = by_frame[index]
         rows.append(
             {

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import itertools
 from pathlib import Path
 
 import cv2
@@ -129,6 +130,8 @@ def test_review_table_is_written_and_ranked(run: tuple[Path, str]) -> None:
     assert review.height > 0
     assert review["rank"].to_list() == list(range(1, review.height + 1))
     assert review["score"].to_list() == sorted(review["score"].to_list(), reverse=True)
+    shown = sorted(review["frame_index"].to_list())
+    assert all(b - a >= 5 for a, b in itertools.pairwise(shown))
 
 
 def _tables(counts: dict[int, dict[str, int]]) -> tuple[pa.Table, pa.Table]:
@@ -178,6 +181,7 @@ def test_review_ranks_a_planted_disagreement_first() -> None:
     agreeing = {"tabletop": 1, "hog": 1, "fusion": 1}
     counts = {i: dict(agreeing) for i in range(8)}
     counts[5] = {"tabletop": 1, "hog": 1, "fusion": 3}  # fusion sees two people nobody else does
+    counts[2] = {"tabletop": 2, "hog": 1, "fusion": 1}  # a smaller disagreement
     frames, detections = _tables(counts)
     found = confirmations(detections, frames, 0.5)
     review = review_table("r", frames, detections, found.confirmed).to_pylist()
@@ -185,7 +189,10 @@ def test_review_ranks_a_planted_disagreement_first() -> None:
     assert review[0]["fusion_people"] == 3 and review[0]["others_people"] == 1
     assert "fusion sees 3, the others 1" in review[0]["reasons"]
     assert review[0]["unconfirmed"] == 2
-    assert all(r["score"] < review[0]["score"] for r in review[1:])
+    assert [r["frame_index"] for r in review] == [5]  # frame 2 is within 5 frames of it
+    spaced = review_table("r", frames, detections, found.confirmed, spacing=1).to_pylist()
+    assert [r["frame_index"] for r in spaced] == [5, 2]
+    assert spaced[1]["score"] < spaced[0]["score"]
 
 
 def test_a_run_where_every_recording_fails_says_so(tmp_path: Path) -> None:
