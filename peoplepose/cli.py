@@ -81,13 +81,15 @@ def cmd_import(args: argparse.Namespace) -> int:
 
 
 def cmd_synth(args: argparse.Namespace) -> int:
-    """Write a synthetic recording, or list the scene presets."""
-    from peoplepose.synth import SCENES, write_recording
+    """Write a synthetic recording, or list the scene presets and families."""
+    from peoplepose.synth import FAMILIES, SCENES, write_recording
 
     if args.list:
-        width = max(len(name) for name in SCENES)
-        for name, scene in SCENES.items():
-            print(f"{name:<{width}}  {scene.description}")
+        width = max(len(name) for name in [*SCENES, *FAMILIES])
+        for kind, scenes in (("presets", SCENES), ("families (drawn per seed)", FAMILIES)):
+            print(f"{kind}:")
+            for name, scene in scenes.items():
+                print(f"  {name:<{width}}  {scene.description}")
         return 0
     if args.out is None:
         print("ERROR: synth needs OUT.mcap (or --list)", file=sys.stderr)
@@ -206,11 +208,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     synth = sub.add_parser("synth", help="write a synthetic RGB-D recording with ground truth")
     synth.add_argument("out", type=Path, nargs="?", metavar="OUT.mcap")
-    synth.add_argument("--scene", default="lab", help="scene preset (see --list)")
+    synth.add_argument("--scene", default="lab", help="scene preset or family (see --list)")
     synth.add_argument("--frames", type=int, default=60)
     synth.add_argument("--seed", type=int, default=0)
     synth.add_argument("--fps", type=float, default=30.0)
-    synth.add_argument("--list", action="store_true", help="list the scene presets")
+    synth.add_argument("--list", action="store_true", help="list the scene presets and families")
     synth.set_defaults(handler=cmd_synth)
 
     run = sub.add_parser("run", help="detect people in recordings; MCAP, tables and report")

@@ -39,7 +39,11 @@ class Activity(StrEnum):
 
 @dataclass(frozen=True)
 class PersonSpec:
-    """One person: body, clothes and what they do (walkers go back and forth from a to b)."""
+    """One person: body, clothes and what they do (walkers go back and forth from a to b).
+
+    ``group`` > 0 names a group walking abreast and ``slot`` the person's place in it, from
+    one side to the other (neighbours have consecutive slots).
+    """
 
     pid: int
     height: float
@@ -54,6 +58,8 @@ class PersonSpec:
     b: tuple[float, float]
     speed: float = 1.0
     start: float = 0.0
+    group: int = 0
+    slot: int = -1
 
     def place(self, t: float) -> tuple[float, float, float, float]:
         """(x, y, yaw, gait phase) at time ``t`` seconds; yaw 0 faces +y (away)."""

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
-from dataclasses import dataclass
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, replace
 from typing import Any
 from zlib import crc32
 
@@ -14,13 +14,15 @@ import numpy.typing as npt
 import open3d as o3d
 
 from peoplepose.errors import ParameterError
-from peoplepose.frame import CameraModel, Frame
+from peoplepose.frame import KINECT_FX, CameraModel, Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
 from peoplepose.synth.bodies import HeadFrame, PosedBody, pose_body
+from peoplepose.synth.families import scene_source
 from peoplepose.synth.kinect import kinect_depth
+from peoplepose.synth.layout import Layout
 from peoplepose.synth.materials import DEPTH_DROPOUT, Material, albedo
 from peoplepose.synth.meshes import F64, Soup
-from peoplepose.synth.scenes import Layout, preset
+from peoplepose.synth.truth import tags, visible_positions
 
 START_NS = 1_700_000_000_000_000_000
 LIGHT_WORLD = np.array([0.5, 3.0, 2.6])
@@ -43,6 +45,7 @@ class SynthFrame:
     heights_m: F64
     visible_fraction: F64
     activities: tuple[str, ...]
+    tags: tuple[Mapping[str, str], ...] = ()
 
     def ground_truth(self, frame_id: str = "camera") -> PeoplePoseList:
         """The people seen in this frame as a ``ground_truth`` PeoplePoseList."""
@@ -54,14 +57,16 @@ class SynthFrame:
                     "height_m": f"{h:.3f}",
                     "visible_fraction": f"{v:.3f}",
                     "activity": act,
-                },
+                }
+                | dict(extra),
             )
-            for pid, p, h, v, act in zip(
+            for pid, p, h, v, act, extra in zip(
                 self.ids,
                 self.positions,
                 self.heights_m,
                 self.visible_fraction,
                 self.activities,
+                self.tags or ({},) * len(self.ids),
                 strict=True,
             )
         ]
@@ -228,7 +233,51 @@ class Renderer:
         blurred = cv2.GaussianBlur(rgb.reshape(*shape, 3), (3, 3), 0.6)
         image = blurred + RGB_NOISE * rng.standard_normal(blurred.shape, np.float32)
         rgb8 = np.clip(image, 0, 255).astype(np.uint8)
+        if self.layout.visible_truth:
+            return self._visible_truth(
+                index, rgb8, depth_mm, labels.reshape(shape), z, bodies, people
+            )
         return self._truth(index, rgb8, depth_mm, labels.reshape(shape), bodies, people)
+
+    def _visible_truth(
+        self,
+        index: int,
+        rgb: npt.NDArray[np.uint8],
+        depth_mm: npt.NDArray[np.uint16],
+        labels: npt.NDArray[np.uint8],
+        z: npt.NDArray[np.float32],
+        bodies: list[PosedBody],
+        person_soups: list[Soup],
+    ) -> SynthFrame:
+        """The families' truth: people at their visible pixels, with tags (``synth.truth``)."""
+        shape = labels.shape
+        exact = (self.directions * np.where(np.isfinite(z), z, np.nan)[:, None]).reshape(*shape, 3)
+        pids = [s.pid for s in self.layout.people]
+        kept, positions = visible_positions(labels, exact, depth_mm > 0, pids)
+        counts = np.bincount(labels.reshape(-1), minlength=256)
+        order = [pids.index(pid) for pid in kept]
+        specs = [self.layout.people[k] for k in order]
+        visible = [
+            min(1.0, counts[s.pid] / max(self._visible_area(person_soups[k]), 1.0))
+            for s, k in zip(specs, order, strict=True)
+        ]
+        return SynthFrame(
+            index=index,
+            stamp_ns=START_NS + round(index * 1e9 / self.fps),
+            camera=self.camera,
+            rgb=rgb,
+            depth_mm=depth_mm,
+            labels=labels,
+            ids=np.array(kept, np.int64),
+            positions=positions,
+            heights_m=np.array([s.height for s in specs], np.float64),
+            visible_fraction=np.array(visible, np.float64),
+            activities=tuple(str(s.activity) for s in specs),
+            tags=tuple(
+                tags(s, bodies[k].centre[:2], v)
+                for s, k, v in zip(specs, order, visible, strict=True)
+            ),
+        )
 
     def _truth(
         self,
@@ -266,7 +315,7 @@ def check_parameters(
     scene: str, frames: int, seed: int, fps: float, width: int, height: int
 ) -> None:
     """ParameterError naming the parameter and what is allowed, for any value out of range."""
-    preset(scene)
+    scene_source(scene)
     if not isinstance(frames, int) or frames < 1:
         raise ParameterError(f"frames must be an integer >= 1, but got {frames!r}")
     if not isinstance(seed, int) or seed < 0:
@@ -278,14 +327,21 @@ def check_parameters(
             raise ParameterError(f"{name} must be an integer in 16..4096, but got {value!r}")
 
 
+def _renderer(scene: str, seed: int, fps: float, width: int, height: int) -> Renderer:
+    layout = scene_source(scene).layout(seed)
+    camera = CameraModel.kinect_default(width, height)
+    if layout.focal_px != KINECT_FX:
+        scale = layout.focal_px / KINECT_FX
+        camera = replace(camera, fx=camera.fx * scale, fy=camera.fy * scale)
+    return Renderer(layout, camera, seed, scene, fps)
+
+
 def render_frames(
     scene: str, frames: int, seed: int, fps: float = 30.0, width: int = 640, height: int = 480
 ) -> Iterator[SynthFrame]:
-    """The frames of a synthetic recording, in memory (for tests and benchmarks)."""
+    """The frames of a synthetic recording (a preset or a family), in memory."""
     check_parameters(scene, frames, seed, fps, width, height)
-    renderer = Renderer(
-        preset(scene).layout(seed), CameraModel.kinect_default(width, height), seed, scene, fps
-    )
+    renderer = _renderer(scene, seed, fps, width, height)
     for index in range(frames):
         yield renderer.render(index)
 
@@ -297,7 +353,4 @@ def synth_frame(
     check_parameters(scene, 1, seed, 30.0, width, height)
     if not isinstance(index, int) or index < 0:
         raise ParameterError(f"index must be an integer >= 0, but got {index!r}")
-    renderer = Renderer(
-        preset(scene).layout(seed), CameraModel.kinect_default(width, height), seed, scene, 30.0
-    )
-    return renderer.render(index).to_frame()
+    return _renderer(scene, seed, 30.0, width, height).render(index).to_frame()

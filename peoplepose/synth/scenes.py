@@ -13,67 +13,22 @@ from zlib import crc32
 import numpy as np
 
 from peoplepose.errors import ParameterError
-from peoplepose.synth.bodies import Activity, Colour, PersonSpec, chair
-from peoplepose.synth.materials import HAIR_COLOURS, SKIN_TONES, Material
-from peoplepose.synth.meshes import (
-    F64,
-    Mesh,
-    Soup,
-    Surface,
-    box,
-    cylinder,
-    ellipsoid,
+from peoplepose.synth.bodies import Activity, PersonSpec, chair
+from peoplepose.synth.furniture import (
+    Pieces,
+    coat_rack,
+    cupboard,
+    desk_with_screen,
+    door,
+    plant,
+    room,
+    sofa,
+    table,
+    television,
 )
-
-Pieces = list[tuple[Mesh, Surface]]
-CEILING_M = 2.8
-SHIRTS = (
-    (0.75, 0.15, 0.15),
-    (0.15, 0.35, 0.7),
-    (0.2, 0.55, 0.25),
-    (0.85, 0.7, 0.2),
-    (0.3, 0.3, 0.32),
-    (0.6, 0.3, 0.6),
-    (0.9, 0.9, 0.88),
-    (0.1, 0.1, 0.12),
-    (0.9, 0.45, 0.2),
-)
-TROUSERS = ((0.15, 0.2, 0.35), (0.1, 0.1, 0.1), (0.35, 0.3, 0.25), (0.25, 0.3, 0.45))
-
-
-@dataclass(frozen=True)
-class CameraPose:
-    """The camera's height above the floor (m) and its pitch (radians, up positive)."""
-
-    height_m: float
-    pitch_rad: float
-
-    def world_to_camera(self) -> tuple[F64, F64]:
-        """(R, t) with ``p_camera = R @ p_world + t``, camera optical axes x right, y down."""
-        p = self.pitch_rad
-        axes = np.array(
-            [[1.0, 0.0, 0.0], [0.0, np.sin(p), -np.cos(p)], [0.0, np.cos(p), np.sin(p)]]
-        )
-        centre = np.array([0.0, 0.0, self.height_m])
-        return axes, -axes @ centre
-
-
-CAMERAS: Mapping[str, CameraPose] = MappingProxyType(
-    {
-        "level": CameraPose(1.2, 0.0),
-        "low_up": CameraPose(0.3, np.radians(15.0)),
-        "high_down": CameraPose(1.6, np.radians(-15.0)),
-    }
-)
-
-
-@dataclass(frozen=True)
-class Layout:
-    """Everything that does not change during a recording, plus the people's specs."""
-
-    static: Soup
-    people: tuple[PersonSpec, ...]
-    camera: CameraPose
+from peoplepose.synth.layout import CAMERAS, CameraPose, Layout
+from peoplepose.synth.materials import HAIR_COLOURS, SHIRTS, SKIN_TONES, TROUSERS
+from peoplepose.synth.meshes import Soup
 
 
 @dataclass(frozen=True)
@@ -89,134 +44,6 @@ class ScenePreset:
         """The scene's layout for one seed (deterministic)."""
         rng = np.random.default_rng([seed, crc32(self.name.encode())])
         return self.build(rng, CAMERAS[self.camera])
-
-
-def _plain(colour: Colour, material: Material = Material.PLAIN) -> Surface:
-    return Surface(0, material, colour)
-
-
-def room(rng: np.random.Generator, width: float, depth: float) -> Pieces:
-    """Floor, ceiling and four walls; the camera stands near the front wall at the origin."""
-    wall = _plain(tuple(rng.uniform(0.78, 0.92, 3)), Material.WALL)
-    floor = _plain(tuple(rng.uniform(0.5, 0.7) * np.array([1.0, 0.85, 0.7])), Material.TILES)
-    hw = width / 2.0
-    return [
-        (box((width, depth + 1.0, 0.1), (0.0, depth / 2.0, -0.05)), floor),
-        (box((width, depth + 1.0, 0.1), (0.0, depth / 2.0, CEILING_M + 0.05)), wall),
-        (box((width, 0.1, CEILING_M), (0.0, depth + 0.05, CEILING_M / 2)), wall),
-        (box((width, 0.1, CEILING_M), (0.0, -0.55, CEILING_M / 2)), wall),
-        (box((0.1, depth + 1.0, CEILING_M), (-hw - 0.05, depth / 2.0, CEILING_M / 2)), wall),
-        (box((0.1, depth + 1.0, CEILING_M), (hw + 0.05, depth / 2.0, CEILING_M / 2)), wall),
-        (box((width, 0.02, 0.1), (0.0, depth - 0.01, 0.05)), _plain((0.3, 0.3, 0.3))),
-    ]
-
-
-def cupboard(x: float, y: float, width: float, height: float) -> Pieces:
-    """A tall two-door cupboard (human-sized, a classic false positive)."""
-    body = _plain((0.82, 0.82, 0.8))
-    return [
-        (box((width, 0.55, height), (x, y, height / 2)), body),
-        (box((0.01, 0.01, height - 0.1), (x, y - 0.28, height / 2)), _plain((0.2, 0.2, 0.2))),
-        (box((0.1, 0.03, 0.02), (x, y - 0.29, height * 0.55)), _plain((0.2, 0.25, 0.4))),
-    ]
-
-
-def door(x: float, wall_y: float) -> Pieces:
-    """A wooden door with a frame and a handle on the back wall."""
-    return [
-        (box((1.02, 0.06, 2.12), (x, wall_y - 0.03, 1.06)), _plain((0.85, 0.85, 0.82))),
-        (
-            box((0.9, 0.06, 2.05), (x, wall_y - 0.06, 1.025)),
-            _plain((0.72, 0.5, 0.32), Material.WOOD),
-        ),
-        (box((0.12, 0.05, 0.03), (x + 0.32, wall_y - 0.1, 1.0)), _plain((0.6, 0.6, 0.6))),
-    ]
-
-
-def coat_rack(x: float, y: float, rng: np.random.Generator) -> Pieces:
-    """A coat stand with a coat hanging on it."""
-    metal = _plain((0.2, 0.18, 0.16))
-    coat = Surface(0, Material.FABRIC, tuple(rng.uniform(0.1, 0.5, 3)))
-    hang = ellipsoid((0.2, 0.12, 0.45), 12).transformed(
-        np.eye(3), np.array([x + 0.05, y - 0.1, 1.25])
-    )
-    return [
-        (cylinder(0.25, 0.03, (x, y, 0.015)), metal),
-        (cylinder(0.025, 1.8, (x, y, 0.9)), metal),
-        (ellipsoid((0.05, 0.05, 0.05), 8).transformed(np.eye(3), np.array([x, y, 1.82])), metal),
-        (hang, coat),
-    ]
-
-
-def plant(x: float, y: float, height: float) -> Pieces:
-    """A tall potted plant."""
-    leaves = _plain((0.2, 0.45, 0.18), Material.FOLIAGE)
-    pieces: Pieces = [
-        (cylinder(0.2, 0.38, (x, y, 0.19)), _plain((0.55, 0.3, 0.2))),
-        (
-            cylinder(0.025, height - 0.5, (x, y, (height - 0.5) / 2 + 0.38)),
-            _plain((0.35, 0.25, 0.15)),
-        ),
-    ]
-    for k, (dx, dy, dz, r) in enumerate(
-        (
-            (0.0, 0.0, 0.0, 0.32),
-            (0.18, -0.05, -0.3, 0.25),
-            (-0.16, 0.05, -0.25, 0.26),
-            (0.0, -0.1, 0.3, 0.22),
-        )
-    ):
-        centre = np.array([x + dx, y + dy, height - 0.35 + dz])
-        shape = ellipsoid((r, r * 0.9, r * 1.2), 10 + k)
-        pieces.append((shape.transformed(np.eye(3), centre), leaves))
-    return pieces
-
-
-def table(x: float, y: float, width: float, depth: float, height: float) -> Pieces:
-    """A table: top and four legs."""
-    wood = _plain((0.6, 0.42, 0.28), Material.WOOD)
-    pieces: Pieces = [(box((width, depth, 0.04), (x, y, height - 0.02)), wood)]
-    for sx in (-1, 1):
-        for sy in (-1, 1):
-            leg = box(
-                (0.05, 0.05, height - 0.04),
-                (x + sx * (width / 2 - 0.05), y + sy * (depth / 2 - 0.05), (height - 0.04) / 2),
-            )
-            pieces.append((leg, wood))
-    return pieces
-
-
-def desk_with_screen(x: float, y: float) -> Pieces:
-    """A desk with a monitor whose glossy black screen gives no depth."""
-    return [
-        *table(x, y, 1.4, 0.7, 0.74),
-        (
-            box((0.6, 0.05, 0.38), (x, y + 0.1, 0.74 + 0.3)),
-            _plain((0.05, 0.05, 0.06), Material.SCREEN),
-        ),
-        (box((0.08, 0.08, 0.12), (x, y + 0.15, 0.8)), _plain((0.15, 0.15, 0.15))),
-    ]
-
-
-def sofa(x: float, y: float, width: float, colour: Colour) -> Pieces:
-    """A sofa against a wall."""
-    cloth = Surface(0, Material.FABRIC, colour)
-    return [
-        (box((width, 0.85, 0.42), (x, y, 0.21)), cloth),
-        (box((width, 0.2, 0.45), (x, y + 0.33, 0.62)), cloth),
-        (box((0.2, 0.85, 0.2), (x - width / 2 + 0.1, y, 0.52)), cloth),
-        (box((0.2, 0.85, 0.2), (x + width / 2 - 0.1, y, 0.52)), cloth),
-    ]
-
-
-def television(x: float, wall_y: float) -> Pieces:
-    """A wall-mounted television (no depth on the screen)."""
-    return [
-        (
-            box((1.1, 0.06, 0.65), (x, wall_y - 0.04, 1.35)),
-            _plain((0.03, 0.03, 0.04), Material.SCREEN),
-        )
-    ]
 
 
 def _person(
