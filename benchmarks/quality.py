@@ -282,7 +282,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     seeds = {"tune": args.seeds_tune or defaults["tune"], "val": args.seeds_val or defaults["val"]}
     frames = args.frames or (QUICK_FRAMES if args.quick else FRAMES)
     splits = ("tune", "val") if args.split == "both" else (args.split,)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     report: dict[str, Any] = {"gate_m": GATE_M, "frames": frames, "fps": FPS, "splits": {}}
     for split in splits:
         chosen = seeds_of(seeds[split])
@@ -301,9 +301,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             rows = {k: v for k, v in real.items() if v is not None}
             print(quality_table("real dev frames (stills)", rows, names))
             report["real"] = {k: {n: t.as_dict() for n, t in v.items()} for k, v in rows.items()}
-    seconds = time.perf_counter() - start
-    report["seconds"] = seconds
-    print(f"multimask* is an oracle (it reports the labels). {seconds:.0f} s.")
+    seconds, cpu_seconds = time.perf_counter() - start, time.process_time() - cpu
+    report |= {"seconds": seconds, "cpu_seconds": cpu_seconds, "jobs": args.jobs}
+    print(
+        f"multimask* is an oracle (it reports the labels). {seconds:.0f} s wall,"
+        f" {cpu_seconds:.0f} s CPU in this process ({args.jobs} job(s))."
+    )
     if args.json is not None:
         tmp = args.json.with_suffix(args.json.suffix + ".tmp")
         tmp.write_text(json.dumps(report, indent=1))

@@ -50,9 +50,9 @@ class Layout:
 
     ``focal_px`` is the sensor's focal length at 640x480 (a Kinect v1's 525 px by default).
     ``visible_truth`` (the scene families) puts each true person at the median 3-D point of
-    their visible pixels, keeps only people with depth readings in the truth and the labels,
-    and tags the truth (see ``peoplepose.synth.truth``); the presets keep the centre of the
-    whole body's 3-D box.
+    their labelled pixels with depth, keeps only people with depth readings in the truth and
+    the labels, and tags the truth (see ``peoplepose.synth.truth``); the presets keep the
+    centre of the whole body's 3-D box.
     """
 
     static: Soup

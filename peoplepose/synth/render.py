@@ -255,6 +255,7 @@ class Renderer:
         pids = [s.pid for s in self.layout.people]
         kept, positions = visible_positions(labels, exact, depth_mm > 0, pids)
         counts = np.bincount(labels.reshape(-1), minlength=256)
+        depth_counts = np.bincount(labels[depth_mm > 0], minlength=256)
         order = [pids.index(pid) for pid in kept]
         specs = [self.layout.people[k] for k in order]
         visible = [
@@ -274,7 +275,7 @@ class Renderer:
             visible_fraction=np.array(visible, np.float64),
             activities=tuple(str(s.activity) for s in specs),
             tags=tuple(
-                tags(s, bodies[k].centre[:2], v)
+                tags(s, bodies[k].centre[:2], v, depth_counts[s.pid] / max(counts[s.pid], 1))
                 for s, k, v in zip(specs, order, visible, strict=True)
             ),
         )

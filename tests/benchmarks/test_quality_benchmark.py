@@ -1,0 +1,79 @@
+"""benchmarks/quality.py: its target measures on hand-made frames and on a rendered family."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+from types import ModuleType
+
+import numpy as np
+import pytest
+
+from peoplepose.frame import CameraModel, Frame
+from peoplepose.people import PeoplePose, PeoplePoseList
+from peoplepose.synth import render_frames
+from peoplepose.synth.truth import GROUP, GROUP_SLOT, STANDING_VISIBLE
+
+SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "quality.py"
+
+
+@pytest.fixture(scope="module")
+def quality() -> ModuleType:
+    """The benchmark script, imported as a module."""
+    spec = importlib.util.spec_from_file_location("quality_benchmark", SCRIPT)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def _group_frame(xs: list[float]) -> Frame:
+    """A depth-less frame whose truth is a group abreast at x = xs, 3 m away."""
+    poses = [
+        PeoplePose(
+            position=(x, 0.0, 3.0),
+            attributes={
+                "person_id": str(k + 1),
+                GROUP: "1",
+                GROUP_SLOT: str(k),
+                STANDING_VISIBLE: "1",
+            },
+        )
+        for k, x in enumerate(xs)
+    ]
+    camera = CameraModel.kinect_default(64, 48)
+    return Frame(None, None, camera, ground_truth=PeoplePoseList("ground_truth", poses))
+
+
+def test_one_detection_between_two_neighbours_is_a_merge(quality: ModuleType) -> None:
+    frame = _group_frame([-0.6, 0.0, 0.6])
+    tally = quality.Tally()
+    quality.score_one(tally, frame, np.array([[-0.3, 0.0, 3.0], [0.6, 0.0, 3.0]]))
+    assert (tally.pairs, tally.merged_pairs) == (2, 1)
+    assert (tally.group_people, tally.group_found) == (3, 2)
+    assert (tally.standing, tally.standing_found) == (3, 2)
+    assert (tally.totals.tp, tally.totals.fp, tally.totals.fn) == (2, 0, 1)
+
+
+def test_a_detection_on_one_person_with_the_other_missed_is_no_merge(quality: ModuleType) -> None:
+    frame = _group_frame([-0.3, 0.3])
+    tally = quality.Tally()
+    quality.score_one(tally, frame, np.array([[-0.3, 0.0, 3.0]]))
+    assert (tally.pairs, tally.merged_pairs, tally.group_found) == (1, 0, 1)
+    quality.score_one(tally, frame, np.array([[-0.3, 0.0, 3.0], [0.3, 0.0, 3.0]]))
+    assert (tally.pairs, tally.merged_pairs, tally.group_found) == (2, 0, 3)
+
+
+def test_the_label_oracle_finds_every_person_of_a_rendered_group(quality: ModuleType) -> None:
+    frames = [f.to_frame() for f in render_frames("groups", 2, 0, width=320, height=240)]
+    tally = quality.score_frames(frames, ["multimask"], stills=False)["multimask"]
+    assert tally.group_people >= 6 and tally.group_found == tally.group_people
+    assert tally.merged_pairs == 0 and tally.pairs >= 4
+    assert tally.totals.fp == 0 and tally.totals.fn == 0
+
+
+def test_seed_ranges_parse(quality: ModuleType) -> None:
+    assert quality.seeds_of("0-2,7") == [0, 1, 2, 7]
+    assert quality.seeds_of("100-102") == [100, 101, 102]
