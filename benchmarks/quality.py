@@ -169,6 +169,15 @@ def family_tallies(
     return score_frames(rendered, names, stills=False)
 
 
+def _timed_unit(
+    family: str, seed: int, frames: int, names: Sequence[str]
+) -> tuple[dict[str, Tally], float]:
+    """``family_tallies`` and the CPU seconds it took in its process."""
+    cpu = time.process_time()
+    tallies = family_tallies(family, seed, frames, names)
+    return tallies, time.process_time() - cpu
+
+
 def real_tallies(folder: str, names: Sequence[str]) -> dict[str, Tally] | None:
     """Tallies on one uc3m folder as stills, None when ../shared/data is missing."""
     if not (DATA / folder).is_dir():
@@ -194,24 +203,25 @@ def evaluate(
     frames: int,
     names: Sequence[str] = DETECTORS,
     jobs: int = 1,
-) -> dict[str, dict[str, Tally]]:
-    """Tallies per family (and 'all families') and detector over the seeds."""
+) -> tuple[dict[str, dict[str, Tally]], float]:
+    """Tallies per family (and 'all families') and detector over the seeds, and the CPU
+    seconds the recordings took (rendering and detection, summed over the processes)."""
     units = [(family, seed) for family in families for seed in seeds]
     if jobs > 1:
         from joblib import Parallel, delayed
 
         results = Parallel(n_jobs=jobs)(
-            delayed(family_tallies)(family, seed, frames, names) for family, seed in units
+            delayed(_timed_unit)(family, seed, frames, names) for family, seed in units
         )
     else:
-        results = [family_tallies(family, seed, frames, names) for family, seed in units]
+        results = [_timed_unit(family, seed, frames, names) for family, seed in units]
     out: dict[str, dict[str, Tally]] = {f: {n: Tally() for n in names} for f in families}
     out["all families"] = {n: Tally() for n in names}
-    for (family, _), tallies in zip(units, results, strict=True):
+    for (family, _), (tallies, _) in zip(units, results, strict=True):
         for name, tally in tallies.items():
             out[family][name].merge(tally)
             out["all families"][name].merge(tally)
-    return out
+    return out, float(sum(cpu for _, cpu in results))
 
 
 def _ratio(numerator: int, denominator: int) -> str:
@@ -268,7 +278,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--detectors", default=",".join(DETECTORS))
     parser.add_argument("--quick", action="store_true", help="3 seeds a split, 2 frames each")
     parser.add_argument("--no-real", action="store_true", help="skip the uc3m dev frames")
-    parser.add_argument("--jobs", type=int, default=1, help="processes (one recording each)")
+    parser.add_argument(
+        "--jobs", type=int, default=os.cpu_count() or 1, help="processes (default: every core)"
+    )
     parser.add_argument("--json", type=Path, default=None, metavar="FILE")
     args = parser.parse_args(argv)
     cv2.setNumThreads(1)
@@ -282,11 +294,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     seeds = {"tune": args.seeds_tune or defaults["tune"], "val": args.seeds_val or defaults["val"]}
     frames = args.frames or (QUICK_FRAMES if args.quick else FRAMES)
     splits = ("tune", "val") if args.split == "both" else (args.split,)
-    start, cpu = time.perf_counter(), time.process_time()
+    start, cpu, cpu_units = time.perf_counter(), time.process_time(), 0.0
     report: dict[str, Any] = {"gate_m": GATE_M, "frames": frames, "fps": FPS, "splits": {}}
     for split in splits:
         chosen = seeds_of(seeds[split])
-        rows = evaluate(families, chosen, frames, names, args.jobs)
+        rows, unit_cpu = evaluate(families, chosen, frames, names, args.jobs)
+        cpu_units += unit_cpu
         title = f"{split} seeds {seeds[split]}, {frames} frames each"
         print(quality_table(title, rows, names))
         report["splits"][split] = {
@@ -301,11 +314,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             rows = {k: v for k, v in real.items() if v is not None}
             print(quality_table("real dev frames (stills)", rows, names))
             report["real"] = {k: {n: t.as_dict() for n, t in v.items()} for k, v in rows.items()}
-    seconds, cpu_seconds = time.perf_counter() - start, time.process_time() - cpu
+    seconds = time.perf_counter() - start
+    # this process's CPU, plus the workers' when the recordings ran in other processes
+    cpu_seconds = time.process_time() - cpu + (cpu_units if args.jobs > 1 else 0.0)
     report |= {"seconds": seconds, "cpu_seconds": cpu_seconds, "jobs": args.jobs}
     print(
         f"multimask* is an oracle (it reports the labels). {seconds:.0f} s wall,"
-        f" {cpu_seconds:.0f} s CPU in this process ({args.jobs} job(s))."
+        f" {cpu_seconds:.0f} s CPU ({args.jobs} job(s))."
     )
     if args.json is not None:
         tmp = args.json.with_suffix(args.json.suffix + ".tmp")

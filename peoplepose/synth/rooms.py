@@ -156,7 +156,7 @@ def build_office(
         if plan.free(spec.a, 0.3):
             plan.take_person(spec)
             people.append(spec)
-    aisles = [(y + 0.9, y + 1.1) for y in rows[:-1]] + [(1.0, 1.2)]
+    aisles = [(y + 0.95, y + 1.1) for y in rows]
     for _ in range(int(rng.integers(0, 3))):
         people.append(_walker(rng, plan, 0, aisles[int(rng.integers(len(aisles)))]))
     pieces += cupboard(-width / 2 + 0.35, float(rng.uniform(2.5, 5.0)), 1.0, 1.95)
@@ -256,6 +256,24 @@ def build_corridor(
     return pieces, _some(people)
 
 
+def _crosser(rng: np.random.Generator, plan: FloorPlan, leftwards: bool) -> PersonSpec | None:
+    """Someone crossing the whole view 2-5.5 m away, clear of the other paths (so people pass
+    in front of each other, not through), near the middle of their path at the start."""
+    for _ in range(20):
+        y = float(rng.uniform(2.0, 5.5))
+        reach = IN_VIEW_SLOPE * y
+        a, b = (-reach, y), (reach, y + float(rng.uniform(-0.2, 0.2)))
+        if leftwards:
+            a, b = b, a
+        if plan.free(a, 0.35, b):
+            walker = adult(rng, 0, Activity.WALK, a, b)
+            length = float(np.hypot(b[0] - a[0], b[1] - a[1]))
+            walker = replace(walker, start=float(rng.uniform(0.3, 0.7)) * length)
+            plan.take_person(walker)
+            return walker
+    return None
+
+
 def build_hall(
     rng: np.random.Generator, plan: FloorPlan, camera: CameraPose
 ) -> tuple[Pieces, list[PersonSpec]]:
@@ -266,19 +284,9 @@ def build_hall(
     people: list[PersonSpec | None] = []
     for k in range(count):
         if k < count - 1 or rng.random() < 0.5:
-            y = float(rng.uniform(2.0, 5.5))
-            reach = IN_VIEW_SLOPE * y
-            a, b = (-reach, y), (reach, y + float(rng.uniform(-0.6, 0.6)))
-            if k % 2:
-                a, b = b, a
-            walker = adult(rng, 0, Activity.WALK, a, b)
-            length = float(np.hypot(b[0] - a[0], b[1] - a[1]))
-            people.append(replace(walker, start=float(rng.uniform(0.3, 0.7)) * length))
+            people.append(_crosser(rng, plan, k % 2 == 1))
         else:
             people.append(_stander(rng, plan, 0, (2.0, 5.0)))
-    for person in people:
-        if person is not None:
-            plan.take_person(person)
     pieces += _distractors(rng, plan, int(rng.integers(2, 5)), width, depth)
     return pieces, _some(people)
 
