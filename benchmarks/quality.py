@@ -20,6 +20,7 @@ multimask reports the label multimask itself: an oracle of the truth, shown for 
 
     python benchmarks/quality.py [--families groups,office] [--split tune|val|both] [--quick]
         [--seeds-tune 0-9] [--seeds-val 100-109] [--frames 3] [--jobs 2] [--json FILE]
+        [--detectors fusion,ppm] [--config params.toml] [--no-real]
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ import argparse  # noqa: E402
 import json  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
-from collections.abc import Iterable, Sequence  # noqa: E402
+from collections.abc import Iterable, Mapping, Sequence  # noqa: E402
 from dataclasses import dataclass, field  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
@@ -41,7 +42,7 @@ from typing import Any  # noqa: E402
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
-from peoplepose.detectors import make_detector  # noqa: E402
+from peoplepose.detectors import load_config, make_detector  # noqa: E402
 from peoplepose.frame import Frame  # noqa: E402
 from peoplepose.metrics.counts import Totals, score_frame  # noqa: E402
 from peoplepose.metrics.matching import match  # noqa: E402
@@ -56,6 +57,7 @@ SPLITS = {"tune": "0-9", "val": "100-109"}
 QUICK_SEEDS = {"tune": "0-2", "val": "100-102"}
 FRAMES, QUICK_FRAMES, FPS = 3, 2, 10.0
 GATE_M = 0.5
+Params = Mapping[str, Mapping[str, Any]]
 
 
 @dataclass
@@ -145,10 +147,14 @@ def score_one(tally: Tally, frame: Frame, detections: np.ndarray) -> None:
         tally.merged_pairs += _merged(truth.positions, found, detections, i, j)
 
 
-def score_frames(frames: Iterable[Frame], names: Sequence[str], stills: bool) -> dict[str, Tally]:
+def score_frames(
+    frames: Iterable[Frame], names: Sequence[str], stills: bool, params: Params | None = None
+) -> dict[str, Tally]:
     """Tallies of each detector over frames run in order (one shared cache per frame);
-    ``stills`` resets the stateful detectors before every frame, else once at the start."""
-    detectors = {name: make_detector(name) for name in names}
+    ``stills`` resets the stateful detectors before every frame, else once at the start;
+    ``params`` maps a detector to its parameter overrides (as ``run --config``)."""
+    chosen = params or {}
+    detectors = {name: make_detector(name, **chosen.get(name, {})) for name in names}
     tallies = {name: Tally() for name in names}
     for index, frame in enumerate(frames):
         for name, detector in detectors.items():
@@ -162,30 +168,37 @@ def score_frames(frames: Iterable[Frame], names: Sequence[str], stills: bool) ->
 
 
 def family_tallies(
-    family: str, seed: int, frames: int, names: Sequence[str], fps: float = FPS
+    family: str,
+    seed: int,
+    frames: int,
+    names: Sequence[str],
+    params: Params | None = None,
+    fps: float = FPS,
 ) -> dict[str, Tally]:
     """Render one family recording (640x480) and score every detector on it."""
     rendered = (f.to_frame() for f in render_frames(family, frames, seed, fps))
-    return score_frames(rendered, names, stills=False)
+    return score_frames(rendered, names, stills=False, params=params)
 
 
 def _timed_unit(
-    family: str, seed: int, frames: int, names: Sequence[str]
+    family: str, seed: int, frames: int, names: Sequence[str], params: Params | None
 ) -> tuple[dict[str, Tally], float]:
     """``family_tallies`` and the CPU seconds it took in its process."""
     cpu = time.process_time()
-    tallies = family_tallies(family, seed, frames, names)
+    tallies = family_tallies(family, seed, frames, names, params)
     return tallies, time.process_time() - cpu
 
 
-def real_tallies(folder: str, names: Sequence[str]) -> dict[str, Tally] | None:
+def real_tallies(
+    folder: str, names: Sequence[str], params: Params | None = None
+) -> dict[str, Tally] | None:
     """Tallies on one uc3m folder as stills, None when ../shared/data is missing."""
     if not (DATA / folder).is_dir():
         return None
     from peoplepose.io.uc3m import read_frames, to_frame
 
     frames = [to_frame(f, index=i) for i, f in enumerate(read_frames(DATA / folder))]
-    return score_frames(frames, names, stills=True)
+    return score_frames(frames, names, stills=True, params=params)
 
 
 def seeds_of(text: str) -> list[int]:
@@ -203,6 +216,7 @@ def evaluate(
     frames: int,
     names: Sequence[str] = DETECTORS,
     jobs: int = 1,
+    params: Params | None = None,
 ) -> tuple[dict[str, dict[str, Tally]], float]:
     """Tallies per family (and 'all families') and detector over the seeds, and the CPU
     seconds the recordings took (rendering and detection, summed over the processes)."""
@@ -211,10 +225,10 @@ def evaluate(
         from joblib import Parallel, delayed
 
         results = Parallel(n_jobs=jobs)(
-            delayed(_timed_unit)(family, seed, frames, names) for family, seed in units
+            delayed(_timed_unit)(family, seed, frames, names, params) for family, seed in units
         )
     else:
-        results = [_timed_unit(family, seed, frames, names) for family, seed in units]
+        results = [_timed_unit(family, seed, frames, names, params) for family, seed in units]
     out: dict[str, dict[str, Tally]] = {f: {n: Tally() for n in names} for f in families}
     out["all families"] = {n: Tally() for n in names}
     for (family, _), (tallies, _) in zip(units, results, strict=True):
@@ -282,6 +296,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--jobs", type=int, default=os.cpu_count() or 1, help="processes (default: every core)"
     )
     parser.add_argument("--json", type=Path, default=None, metavar="FILE")
+    parser.add_argument("--config", type=Path, default=None, help="detector parameters (TOML)")
     args = parser.parse_args(argv)
     cv2.setNumThreads(1)
     families = [f for f in args.families.split(",") if f]
@@ -290,15 +305,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"ERROR: unknown families {unknown}; valid: {', '.join(FAMILIES)}", file=sys.stderr)
         return 2
     names = [n for n in args.detectors.split(",") if n]
+    params = None if args.config is None else load_config(args.config)
     defaults = QUICK_SEEDS if args.quick else SPLITS
     seeds = {"tune": args.seeds_tune or defaults["tune"], "val": args.seeds_val or defaults["val"]}
     frames = args.frames or (QUICK_FRAMES if args.quick else FRAMES)
     splits = ("tune", "val") if args.split == "both" else (args.split,)
     start, cpu, cpu_units = time.perf_counter(), time.process_time(), 0.0
     report: dict[str, Any] = {"gate_m": GATE_M, "frames": frames, "fps": FPS, "splits": {}}
+    report["config"] = None if args.config is None else str(args.config)
     for split in splits:
         chosen = seeds_of(seeds[split])
-        rows, unit_cpu = evaluate(families, chosen, frames, names, args.jobs)
+        rows, unit_cpu = evaluate(families, chosen, frames, names, args.jobs, params)
         cpu_units += unit_cpu
         title = f"{split} seeds {seeds[split]}, {frames} frames each"
         print(quality_table(title, rows, names))
@@ -307,7 +324,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "rows": {k: {n: t.as_dict() for n, t in v.items()} for k, v in rows.items()},
         }
     if not args.no_real:
-        real = {f"uc3m/{f}": real_tallies(f, names) for f in ("depth", "height")}
+        real = {f"uc3m/{f}": real_tallies(f, names, params) for f in ("depth", "height")}
         if any(v is None for v in real.values()):
             print(f"(real dev frames skipped: {DATA} is missing)\n")
         else:
