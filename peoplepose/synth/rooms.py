@@ -65,7 +65,7 @@ def _distractors(
 
 
 def _walker(
-    rng: np.random.Generator, plan: FloorPlan, pid: int, y_range: tuple[float, float]
+    rng: np.random.Generator, plan: FloorPlan, y_range: tuple[float, float]
 ) -> PersonSpec | None:
     """Someone walking across the view or towards / away from the camera, on a free path."""
     for _ in range(20):
@@ -79,7 +79,7 @@ def _walker(
             x = _in_view(rng, y, 0.3)
             a, b = (x, y), (x + float(rng.uniform(-0.3, 0.3)), y + float(rng.uniform(1.0, 2.0)))
         if plan.free(a, 0.35, b):
-            spec = adult(rng, pid, Activity.WALK, a, b)
+            spec = adult(rng, 0, Activity.WALK, a, b)
             plan.take_person(spec)
             return spec
     return None
@@ -88,7 +88,6 @@ def _walker(
 def _stander(
     rng: np.random.Generator,
     plan: FloorPlan,
-    pid: int,
     y_range: tuple[float, float],
     slopes: tuple[float, float] = (-IN_VIEW_SLOPE, IN_VIEW_SLOPE),
 ) -> PersonSpec | None:
@@ -99,20 +98,16 @@ def _stander(
         spot = (float(rng.uniform(*slopes)) * y, y)
         if plan.free(spot, 0.35):
             activity = Activity.AWAY if rng.random() < 0.3 else Activity.STAND
-            spec = adult(rng, pid, activity, spot)
+            spec = adult(rng, 0, activity, spot)
             plan.take_person(spec)
             return spec
     return None
 
 
 def _some(people: list[PersonSpec | None]) -> list[PersonSpec]:
+    """The people placed, numbered 1..n (their labels in the user mask)."""
     found = [p for p in people if p is not None]
-    return [replace_pid(p, k + 1) for k, p in enumerate(found)]
-
-
-def replace_pid(spec: PersonSpec, pid: int) -> PersonSpec:
-    """The spec with another person id (labels are numbered 1..n in every layout)."""
-    return replace(spec, pid=pid)
+    return [replace(p, pid=k + 1) for k, p in enumerate(found)]
 
 
 def build_office(
@@ -158,7 +153,7 @@ def build_office(
             people.append(spec)
     aisles = [(y + 0.95, y + 1.1) for y in rows]
     for _ in range(int(rng.integers(0, 3))):
-        people.append(_walker(rng, plan, 0, aisles[int(rng.integers(len(aisles)))]))
+        people.append(_walker(rng, plan, aisles[int(rng.integers(len(aisles)))]))
     pieces += cupboard(-width / 2 + 0.35, float(rng.uniform(2.5, 5.0)), 1.0, 1.95)
     pieces += _distractors(rng, plan, int(rng.integers(1, 3)), width, depth)
     return pieces, _some(people)[:6]
@@ -204,9 +199,9 @@ def build_home(
     pieces += television(float(rng.uniform(-1.5, 1.5)), depth)
     y0 = near + 1.2
     free = (-0.4, 0.1) if side > 0 else (-0.1, 0.4)
-    people = [_stander(rng, plan, 0, (max(y0, 1.9), min(depth - 1.2, 3.8)), free)]
+    people = [_stander(rng, plan, (max(y0, 1.9), min(depth - 1.2, 3.8)), free)]
     if rng.random() < 0.6:
-        people.append(_walker(rng, plan, 0, (max(y0, 2.0), depth - 1.5)))
+        people.append(_walker(rng, plan, (max(y0, 2.0), depth - 1.5)))
     if rng.random() < 0.3:
         y = float(rng.uniform(max(y0, 2.0), depth - 1.3))
         spec = adult(rng, 0, Activity.SIT, (_in_view(rng, y), y))
@@ -286,7 +281,7 @@ def build_hall(
         if k < count - 1 or rng.random() < 0.5:
             people.append(_crosser(rng, plan, k % 2 == 1))
         else:
-            people.append(_stander(rng, plan, 0, (2.0, 5.0)))
+            people.append(_stander(rng, plan, (2.0, 5.0)))
     pieces += _distractors(rng, plan, int(rng.integers(2, 5)), width, depth)
     return pieces, _some(people)
 
@@ -305,10 +300,9 @@ def build_groups(
         plan.take_person(spec)
     people: list[PersonSpec | None] = list(group)
     if count < 6 and rng.random() < 0.4:
-        people.append(_stander(rng, plan, 0, (y + 1.2, y + 2.5)))
+        people.append(_stander(rng, plan, (y + 1.2, y + 2.5)))
     pieces += _distractors(rng, plan, int(rng.integers(0, 3)), width, depth)
-    found = [p for p in people if p is not None]
-    return pieces, [replace_pid(p, k + 1) for k, p in enumerate(found)]
+    return pieces, _some(people)
 
 
 def build_wall(
@@ -327,7 +321,7 @@ def build_wall(
                 people.append(spec)
                 break
     if rng.random() < 0.5:
-        people.append(_walker(rng, plan, 0, (1.5, max(1.6, depth - 1.2))))
+        people.append(_walker(rng, plan, (1.5, max(1.6, depth - 1.2))))
     for _ in range(int(rng.integers(0, 2))):
         spot = plan.draw(rng, (-width / 2 + 0.6, width / 2 - 0.6), (depth - 0.3, depth - 0.28), 0.4)
         if spot is not None:
@@ -353,6 +347,6 @@ def build_border(
                 plan.take_person(spec)
                 people.append(spec)
                 break
-    people.append(_stander(rng, plan, 0, (2.2, 4.0)))
+    people.append(_stander(rng, plan, (2.2, 4.0)))
     pieces += _distractors(rng, plan, int(rng.integers(0, 2)), width, depth)
     return pieces, _some(people)
