@@ -252,10 +252,11 @@ def quality_table(title: str, rows: dict[str, dict[str, Tally]], names: Sequence
     """Markdown: F1 (precision/recall) per row and detector, then the target measures."""
     heads = [f"{n}*" if n == "multimask" else n for n in names]
     lines = [f"### {title}: F1 (precision/recall)", ""]
-    lines += ["| set | " + " | ".join(heads) + " |", "|---" * (len(names) + 1) + "|"]
+    lines += ["| set | people | " + " | ".join(heads) + " |", "|---" * (len(names) + 2) + "|"]
     for label, tallies in rows.items():
+        people = max(t.totals.tp + t.totals.fn for t in tallies.values())
         cells = [_f1_cell(tallies[n].totals) for n in names]
-        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+        lines.append(f"| {label} | {people} | " + " | ".join(cells) + " |")
     standing = {k: v for k, v in rows.items() if any(t.standing for t in v.values())}
     if standing:
         lines += ["", f"### {title}: standing people in full view 1-5 m away, found", ""]

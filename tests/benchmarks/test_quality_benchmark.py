@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import json
 import sys
 from pathlib import Path
 from types import ModuleType
@@ -77,3 +78,19 @@ def test_the_label_oracle_finds_every_person_of_a_rendered_group(quality: Module
 def test_seed_ranges_parse(quality: ModuleType) -> None:
     assert quality.seeds_of("0-2,7") == [0, 1, 2, 7]
     assert quality.seeds_of("100-102") == [100, 101, 102]
+
+
+def test_the_command_prints_tables_and_writes_json(
+    quality: ModuleType, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "quality.json"
+    argv = ["--families", "groups", "--split", "tune", "--seeds-tune", "0", "--frames", "1"]
+    argv += ["--detectors", "multimask", "--no-real", "--jobs", "1", "--json", str(out)]
+    assert quality.main(argv) == 0
+    printed = capsys.readouterr().out
+    assert "| groups |" in printed and "multimask*" in printed and "walking abreast" in printed
+    report = json.loads(out.read_text())
+    row = report["splits"]["tune"]["rows"]["groups"]["multimask"]
+    assert report["splits"]["tune"]["seeds"] == [0]
+    assert row["f1"] == 1.0 and row["group_people"] >= 3 and row["merged_pairs"] == 0
+    assert quality.main(["--families", "nowhere"]) == 2
