@@ -1,0 +1,106 @@
+"""Scene families: rooms, people and cameras drawn at random per seed, for recordings that
+nobody tuned on (next to the six fixed presets of ``peoplepose.synth.scenes``).
+
+Every family draws its camera (``rigs.draw_camera``: 0.3-2.8 m high, pitch -45..+10 deg, roll
+up to 5 deg, a Kinect v1 or an Xtion), its room and furniture, 1-6 people and human-sized
+distractors from one numpy Generator seeded by (seed, family name): same seed, same bytes.
+Their truth puts people at their visible pixels and tags them (``peoplepose.synth.truth``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+from zlib import crc32
+
+import numpy as np
+
+from peoplepose.errors import ParameterError
+from peoplepose.synth.bodies import Activity, PersonSpec, chair
+from peoplepose.synth.crowds import FloorPlan
+from peoplepose.synth.furniture import Pieces
+from peoplepose.synth.layout import CameraPose, Layout
+from peoplepose.synth.meshes import Soup
+from peoplepose.synth.rigs import draw_camera, draw_sensor
+from peoplepose.synth.rooms import (
+    build_border,
+    build_corridor,
+    build_groups,
+    build_hall,
+    build_home,
+    build_office,
+    build_wall,
+)
+from peoplepose.synth.scenes import SCENES, ScenePreset
+
+Builder = Callable[[np.random.Generator, FloorPlan, CameraPose], tuple[Pieces, list[PersonSpec]]]
+
+
+@dataclass(frozen=True)
+class Family:
+    """A named class of scenes: a one-line description and a builder of rooms and people."""
+
+    name: str
+    description: str
+    build: Builder
+
+    def layout(self, seed: int) -> Layout:
+        """The family's layout for one seed (deterministic): camera, room, people."""
+        rng = np.random.default_rng([seed, crc32(self.name.encode())])
+        camera, sensor = draw_camera(rng), draw_sensor(rng)
+        pieces, people = self.build(rng, FloorPlan(), camera)
+        for spec in people:
+            if spec.activity is Activity.SIT:
+                x, y, yaw, _ = spec.place(0.0)
+                seat = min(0.45, 0.26 * spec.height)
+                pieces += chair(x, y, yaw, seat, tuple(rng.uniform(0.2, 0.6, 3)))
+        return Layout(Soup.of(pieces), tuple(people), camera, sensor.focal_px, visible_truth=True)
+
+
+FAMILIES: Mapping[str, Family] = MappingProxyType(
+    {
+        f.name: f
+        for f in (
+            Family(
+                "office",
+                "rows of desks and chairs; people seated behind desks, walking the aisles",
+                build_office,
+            ),
+            Family(
+                "home",
+                "living room, a sofa or table close to the camera (large areas without depth)",
+                build_home,
+            ),
+            Family(
+                "corridor",
+                "long narrow corridor, people walking along it, one by a side wall",
+                build_corridor,
+            ),
+            Family(
+                "hall", "open hall, 2-6 people crossing and standing, distractors about", build_hall
+            ),
+            Family(
+                "groups",
+                "3-6 people walking abreast away from or towards the camera, 0.05-0.3 m apart",
+                build_groups,
+            ),
+            Family(
+                "wall",
+                "people standing a few cm in front of the back wall, 3-6.5 m away",
+                build_wall,
+            ),
+            Family("border", "people close to the camera, cut by the image border", build_border),
+        )
+    }
+)
+
+
+def scene_source(name: str) -> ScenePreset | Family:
+    """The preset or family called ``name``; ParameterError naming the allowed ones otherwise."""
+    if name in SCENES:
+        return SCENES[name]
+    if name in FAMILIES:
+        return FAMILIES[name]
+    msg = f"scene must be one of {', '.join([*SCENES, *FAMILIES])}, but got {name!r}"
+    raise ParameterError(msg)
