@@ -5,9 +5,10 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
 import joblib
+from joblib.parallel import get_active_backend
 
 from peoplepose.errors import ParameterError
 
@@ -37,21 +38,34 @@ def lost_worker_errors() -> tuple[type[BaseException], ...]:
     return tuple(errors)
 
 
+def results_as() -> str:
+    """joblib's ``return_as`` for the active backend: each result as it finishes where the
+    backend can hand results over one by one, else all at once (ray's joblib backend)."""
+    backend, _ = get_active_backend()
+    return "generator_unordered" if backend.supports_return_generator else "list"
+
+
 @contextlib.contextmanager
 def _ray(jobs: int, scheduler: str | None) -> Iterator[int]:
+    """joblib on ray: the cluster at ``scheduler``, a local one, or the one this process is
+    already connected to (which is left connected)."""
     try:
         import ray
         from ray.util.joblib import register_ray
     except ImportError as err:
         msg = "--backend ray needs ray, which is not installed: pip install 'peoplepose[ray]'"
         raise ParameterError(msg) from err
-    register_ray()
-    ray.init(address=scheduler, ignore_reinit_error=True, log_to_driver=False)
+    register: Callable[[], None] = register_ray  # untyped in ray
+    register()
+    connected = ray.is_initialized()
+    if not connected:
+        ray.init(address=scheduler, log_to_driver=False)
     try:
         with joblib.parallel_config(backend="ray"):
             yield jobs
     finally:
-        ray.shutdown()
+        if not connected:
+            ray.shutdown()
 
 
 @contextlib.contextmanager

@@ -12,7 +12,7 @@ import pyarrow as pa
 from joblib import Parallel, delayed
 
 from peoplepose.errors import OutputError, describe_failure
-from peoplepose.jobs.backends import default_jobs, parallel_backend
+from peoplepose.jobs.backends import default_jobs, parallel_backend, results_as
 from peoplepose.jobs.manifest import Manifest
 from peoplepose.jobs.plan import SLICE_FRAMES, RecordingPlan, Unit, plan_run
 from peoplepose.jobs.progress import ProgressBar, ProgressWatcher
@@ -192,7 +192,7 @@ def assemble_all(
         )
         for plan in ready
     ]
-    parallel = Parallel(n_jobs=n_jobs, return_as="generator_unordered")
+    parallel = Parallel(n_jobs=n_jobs, return_as=results_as())
     assembled = []
     for stem, produced, error in parallel(tasks):
         entry = manifest.recordings[stem]

@@ -11,7 +11,7 @@ import cv2
 from joblib import Parallel, delayed
 
 from peoplepose.errors import describe_failure
-from peoplepose.jobs.backends import lost_worker_errors
+from peoplepose.jobs.backends import lost_worker_errors, results_as
 from peoplepose.jobs.plan import Unit
 from peoplepose.jobs.progress import PROGRESS_SUFFIX, ProgressFile
 from peoplepose.pipeline.detect import SlicePart, detect_slice
@@ -99,7 +99,7 @@ def schedule(
         by_key = {unit.key: unit for unit in current}
         for unit in current:
             progress_path(part_root / unit.stem, unit).unlink(missing_ok=True)
-        parallel = Parallel(n_jobs=n_jobs, return_as="generator_unordered")
+        parallel = Parallel(n_jobs=n_jobs, return_as=results_as())
         threads = threads_per_unit(n_jobs, len(current))
         try:
             for outcome in parallel(
