@@ -122,7 +122,13 @@ def _settings(args: argparse.Namespace) -> RunSettings:
             msg = f"--detectors: unknown detector {bad!r}; valid: {valid}"
             raise ParameterError(msg)
     params = load_config(args.config) if args.config else {}
-    return RunSettings(detectors=names, params=params, gate_m=args.gate_m, **_overrides(args))
+    return RunSettings(
+        detectors=names,
+        params=params,
+        gate_m=args.gate_m,
+        scene=args.scene,
+        **_overrides(args),
+    )
 
 
 def _print_run(result: RunResult) -> int:
@@ -223,6 +229,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--config", type=Path, metavar="params.toml", help="detector parameters")
     run.add_argument("--gate-m", type=float, default=0.5, help="scoring gate in metres (inf: none)")
+    run.add_argument(
+        "--no-scene",
+        dest="scene",
+        action="store_false",
+        help="leave out the /people/<method>/scene channels (3-D people for Foxglove)",
+    )
     _job_flags(run)
     _topic_flags(run)
     run.set_defaults(handler=cmd_run)

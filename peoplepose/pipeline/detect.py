@@ -33,6 +33,7 @@ from peoplepose.people import PeoplePoseList
 from peoplepose.pipeline.annotations import annotations_bytes
 from peoplepose.pipeline.naming import people_topic
 from peoplepose.pipeline.ordered import OrderedWriter
+from peoplepose.pipeline.scene import scene_bytes, scene_channel
 from peoplepose.pipeline.settings import RunSettings
 
 log = logging.getLogger(__name__)
@@ -153,8 +154,8 @@ def detect_slice(
 ) -> SlicePart:
     """Detect people in the frames of ``path`` whose log time is in [start_ns, end_ns).
 
-    People lists and annotations are logged at their depth message's log time and stamped
-    with the frame's stamp.
+    People lists, annotations and scenes are logged at their depth message's log time and
+    stamped with the frame's stamp.
     """
     tag = "all" if start_ns is None and end_ns is None else f"{start_ns}-{end_ns}"
     part = SlicePart(recording=stem, start_ns=start_ns, end_ns=end_ns)
@@ -177,6 +178,11 @@ def detect_slice(
                 )
                 for d in detectors
             }
+            scenes = {
+                d.name: scene_channel(writer, f"{people_topic(d.name)}/scene")
+                for d in detectors
+                if settings.scene
+            }
             if start_ns is None:  # the first slice carries the input's file records
                 writer.copy_file_records(recording.file_records())
             chunk_tap = ordered.add_chunk if copy else None
@@ -198,6 +204,8 @@ def detect_slice(
                         log_time,
                         annotations_bytes(people, frame.camera, encoding),
                     )
+                    if detector.name in scenes:
+                        ordered.add(scenes[detector.name], log_time, scene_bytes(people, encoding))
                     tables.add_result(
                         stem,
                         frame.index,

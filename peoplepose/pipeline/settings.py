@@ -27,6 +27,7 @@ class RunSettings:
 
     ``detectors`` None means every registered detector whose streams the recording has.
     ``params`` maps a detector name to its parameter overrides (from ``--config``).
+    ``scene`` writes the ``/people/<method>/scene`` channels (3-D people; ``--no-scene``).
     """
 
     detectors: tuple[str, ...] | None = None
@@ -36,6 +37,7 @@ class RunSettings:
     depth_topic: str | None = None
     info_topic: str | None = None
     labels_topic: str | None = None
+    scene: bool = True
 
     def __post_init__(self) -> None:
         if math.isnan(self.gate_m) or self.gate_m <= 0:

@@ -73,21 +73,26 @@ def test_output_mcap_keeps_the_input_and_adds_one_list_per_frame(
     assert verify(uc3m_depth_mcap, run_dir / "uc3m_depth.mcap") == []
     lists: dict[str, int] = defaultdict(int)
     notes: dict[str, int] = defaultdict(int)
+    scenes: dict[str, int] = defaultdict(int)
     for topic, message in decoded(run_dir / "uc3m_depth.mcap"):
         if topic.endswith("/annotations"):
             notes[topic.split("/")[2]] += 1
             assert len(message.texts) == len(message.circles)
+        elif topic.endswith("/scene"):
+            scenes[topic.split("/")[2]] += 1
+            assert len(message.deletions) == 1
         elif topic.startswith("/people/"):
             assert message.method == topic.split("/")[2]
             lists[topic.split("/")[2]] += 1
     assert dict(lists) == dict.fromkeys(METHODS, 14)
     assert dict(notes) == dict.fromkeys(METHODS, 14)
+    assert dict(scenes) == dict.fromkeys(METHODS, 14)
 
 
 def test_every_detection_row_is_a_pose_in_the_mcap(run_dir: Path) -> None:
     poses = {}
     for topic, message in decoded(run_dir / "uc3m_depth.mcap"):
-        if topic.startswith("/people/") and not topic.endswith("/annotations"):
+        if topic.startswith("/people/") and not topic.endswith(("/annotations", "/scene")):
             stamp = message.header.stamp.sec * 10**9 + message.header.stamp.nanosec
             for index, pose in enumerate(message.poses):
                 position = pose.pose.position
