@@ -6,6 +6,8 @@ from pathlib import Path
 
 import pytest
 
+from peoplepose.jobs.runner import run
+from peoplepose.pipeline.settings import RunSettings
 from peoplepose.synth import write_recording
 
 SIZE = {"width": 160, "height": 120}
@@ -27,3 +29,17 @@ def long_recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """One recording long enough to be cut into several slices (48 frames)."""
     out = tmp_path_factory.mktemp("long") / "long.mcap"
     return write_recording(out, scene="lab", frames=48, seed=7, **SIZE)
+
+
+@pytest.fixture(scope="session")
+def one_worker_run(
+    recordings: list[Path], long_recording: Path, tmp_path_factory: pytest.TempPathFactory
+) -> tuple[list[Path], Path]:
+    """The inputs and output folder of the reference run: every recording, multimask and ppm,
+    one worker, slices of 16 frames (what the other backends must reproduce)."""
+    inputs = [*recordings, long_recording]
+    out = tmp_path_factory.mktemp("one_worker") / "out"
+    settings = RunSettings(detectors=("multimask", "ppm"))
+    result = run(inputs, out, settings, jobs=1, quiet=True, slice_frames=16, report=False)
+    assert not result.failures
+    return inputs, out

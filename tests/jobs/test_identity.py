@@ -31,14 +31,11 @@ def dask_scheduler() -> Iterator[str]:
 
 @pytest.mark.slow
 def test_loky_and_dask_give_the_outputs_of_one_worker(
-    recordings: list[Path], long_recording: Path, tmp_path: Path, dask_scheduler: str
+    one_worker_run: tuple[list[Path], Path], tmp_path: Path, dask_scheduler: str
 ) -> None:
-    inputs = [*recordings, long_recording]
+    inputs, one = one_worker_run
     stems = [p.stem for p in inputs]
     results = {
-        "one": run(
-            inputs, tmp_path / "one", FAST, jobs=1, quiet=True, slice_frames=16, report=False
-        ),
         "loky": run(
             inputs, tmp_path / "loky", FAST, jobs=2, quiet=True, slice_frames=16, report=False
         ),
@@ -54,7 +51,7 @@ def test_loky_and_dask_give_the_outputs_of_one_worker(
         ),
     }
     assert all(not r.failures for r in results.values())
-    reference = run_outputs(tmp_path / "one", stems)
+    reference = run_outputs(one, stems)
     assert len(reference["long.mcap"]) > 0
     assert len(reference["frames/long"]) == 48 * 2
     for name in ("loky", "dask"):

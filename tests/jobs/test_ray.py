@@ -9,12 +9,8 @@ import pytest
 from outputs import assert_verified, run_args, run_outputs
 
 from peoplepose.cli import main
-from peoplepose.jobs.runner import run
-from peoplepose.pipeline.settings import RunSettings
 
 ray = pytest.importorskip("ray", reason="ray is not installed: pip install 'peoplepose[ray]'")
-
-FAST = RunSettings(detectors=("multimask", "ppm"))
 
 
 @pytest.fixture(scope="session")
@@ -29,16 +25,14 @@ def ray_cluster() -> Iterator[None]:
 
 @pytest.mark.slow
 def test_ray_gives_the_outputs_of_one_worker(
-    recordings: list[Path], long_recording: Path, tmp_path: Path, ray_cluster: None
+    one_worker_run: tuple[list[Path], Path], tmp_path: Path, ray_cluster: None
 ) -> None:
-    inputs = [*recordings, long_recording]
+    inputs, one = one_worker_run
     stems = [p.stem for p in inputs]
-    one = run(inputs, tmp_path / "one", FAST, jobs=1, quiet=True, slice_frames=16, report=False)
-    assert not one.failures
     args = run_args(inputs, tmp_path / "ray", "--backend", "ray", "--slice-frames", "16")
     assert main(args) == 0
     assert ray.is_initialized(), "the backend leaves a cluster it did not start connected"
-    reference = run_outputs(tmp_path / "one", stems)
+    reference = run_outputs(one, stems)
     assert len(reference["frames/long"]) == 48 * 2
     assert any(topic.endswith("/scene") for topic, _, _ in reference["long.mcap"])
     assert run_outputs(tmp_path / "ray", stems) == reference
