@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import shutil
+import sys
 from pathlib import Path
 
 import pyarrow.parquet as pq
@@ -129,13 +130,8 @@ def test_a_unit_that_always_kills_its_worker_is_reported(
     assert Manifest.load(out, FAST.fingerprint()).recordings["long"]["status"] == "failed"
 
 
-def test_ray_backend_without_ray_names_the_extra() -> None:
-    try:
-        import ray  # noqa: F401
-    except ImportError:
-        pass
-    else:
-        pytest.skip("ray is installed")
+def test_ray_backend_without_ray_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(sys.modules, "ray", None)  # what `import ray` meets where it is absent
     with (
         pytest.raises(ParameterError, match=r"pip install 'peoplepose\[ray\]'"),
         parallel_backend("ray", 2, None),
