@@ -19,7 +19,7 @@ SETTINGS = RunSettings(detectors=("multimask", "ppm"))
 
 
 def without_people(found: list[Message]) -> list[Message]:
-    """The messages that are not this package's people lists and annotations."""
+    """The messages that are not this package's people lists, annotations and scenes."""
     return [m for m in found if not m[0].startswith(("/people/multimask", "/people/ppm"))]
 
 
@@ -100,7 +100,7 @@ def test_chunk_copy_writes_what_the_message_copy_writes(recording: Path, tmp_pat
     by_message = detect_slice(shuffled, "rec", SETTINGS, tmp_path / "b")
     assert by_chunk.mcap is not None and by_message.mcap is not None
     assert messages(by_chunk.mcap) == messages(by_message.mcap)
-    assert len(messages(by_chunk.mcap)) == 5 * 20 + 4 * 20
+    assert len(messages(by_chunk.mcap)) == 5 * 20 + 6 * 20
 
 
 def test_a_schema_repeated_per_topic_keeps_each_id(recording: Path, tmp_path: Path) -> None:
@@ -127,7 +127,7 @@ def test_chunks_without_message_indexes_are_counted(recording: Path, tmp_path: P
     assert summary is not None and summary.statistics is not None
     found = messages(part.mcap)
     assert without_people(found) == messages(bare)
-    assert summary.statistics.message_count == len(found) == 5 * 20 + 4 * 20
+    assert summary.statistics.message_count == len(found) == 5 * 20 + 6 * 20
     by_channel = summary.statistics.channel_message_counts.items()
     counts = {summary.channels[c].topic: n for c, n in by_channel}
     assert counts == dict.fromkeys({m[0] for m in found}, 20)
