@@ -69,6 +69,8 @@ class PeoplePoseList:
 
     ``available`` is False when the method could not run on the frame (a stream it
     needs was missing): scoring then counts the frame as "not run", not as "nobody".
+    ``floor`` says how the method got the frame's floor (``fitted``, ``carried`` from
+    earlier frames, ``none``), None for a method that uses no floor.
     """
 
     method: str
@@ -76,6 +78,7 @@ class PeoplePoseList:
     stamp_ns: int = 0
     frame_id: str = "camera"
     available: bool = True
+    floor: str | None = None
 
     def __len__(self) -> int:
         return len(self.poses)

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.floor import shared_floor
 from peoplepose.frame import Frame
 
 FACE_MIN_M = 0.13  # face box side, metres: smallest and largest the cascade reports
@@ -31,7 +32,7 @@ def face_bands(frame: Frame, sizes: list[tuple[float, float]]) -> list[Band]:
     depth = geo.depth_of(frame)[::GRID_PX, ::GRID_PX]
     h, w = frame.shape
     plausible = np.isfinite(depth)
-    plane = geo.ground_plane(frame)
+    plane = shared_floor(frame).plane
     if plane is not None:
         ray_x, ray_y = frame.camera.rays
         points = np.stack(

@@ -15,12 +15,16 @@ own, so track ids restart at every slice boundary.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import replace
+from types import MappingProxyType
 from typing import Any, Protocol
 
 import numpy as np
 
 from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.face import FaceDetector
+from peoplepose.detectors.floor import FloorTracker, shared_floor
 from peoplepose.detectors.fusion_depth import full_size, share_depth_work, subsampled
 from peoplepose.detectors.fusion_domain import (
     FrameDomain,
@@ -32,7 +36,11 @@ from peoplepose.detectors.fusion_domain import (
 from peoplepose.detectors.fusion_groups import Group, Hit, group_hits
 from peoplepose.detectors.fusion_params import FusionParams
 from peoplepose.detectors.fusion_rgb import face_in_box, hog_in_box
+from peoplepose.detectors.hog import HogDetector
+from peoplepose.detectors.multimask import MultimaskDetector
 from peoplepose.detectors.poses import fmt, missing_stream, unavailable
+from peoplepose.detectors.ppm import PpmDetector
+from peoplepose.detectors.tabletop import TabletopDetector
 from peoplepose.detectors.tracking import Track, Tracker, TrackerConfig
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
@@ -57,12 +65,20 @@ class BaseDetector(Protocol):
         ...
 
 
-def load_source(name: str, params: Any = None) -> BaseDetector:
-    """A base detector from the registry by name, with its default parameters unless given."""
-    from peoplepose.detectors.base import spec_of  # the registry imports this module
+SOURCE_CLASSES: Mapping[str, Callable[[Any], BaseDetector]] = MappingProxyType(
+    {
+        "tabletop": TabletopDetector,
+        "ppm": PpmDetector,
+        "hog": HogDetector,
+        "face": FaceDetector,
+        "multimask": MultimaskDetector,
+    }
+)
 
-    detector: BaseDetector = spec_of(name).cls(params)
-    return detector
+
+def load_source(name: str, params: Any = None) -> BaseDetector:
+    """A base detector by name, with its default parameters unless given."""
+    return SOURCE_CLASSES[name](params)
 
 
 def grown(box: Box, margin: float, width: int, height: int) -> Box:
@@ -96,6 +112,7 @@ class FusionDetector:
         self.tracker = Tracker(
             TrackerConfig(gate_m=p.track_gate_m, confirm_hits=p.confirm_hits, timeout_s=p.timeout_s)
         )
+        self.floors = FloorTracker()
         self._last_stamp: int | None = None
         self._frames = 0
 
@@ -106,7 +123,12 @@ class FusionDetector:
         if name == "ppm":  # the same pixels as on the full frame, and the same cell threshold
             step = max(1, base.params.step_px // p.depth_step_px)
             scaled = base.params.min_bin_points * (step / base.params.step_px) ** 2
-            return load_source(name, replace(base.params, step_px=step, min_bin_points=scaled))
+            ppm = replace(
+                base.params, step_px=step, min_bin_points=scaled, split_heads=p.split_heads
+            )
+            return load_source(name, ppm)
+        if name == "tabletop":
+            return load_source(name, replace(base.params, split_heads=p.split_heads))
         if name == "hog":
             full = replace(
                 base.params,
@@ -120,8 +142,13 @@ class FusionDetector:
         return base
 
     def reset(self) -> None:
-        """Start a new recording: forget the tracks and the frame count."""
+        """Start a new recording: forget the tracks, the floor and the frame count."""
         self.tracker.reset()
+        self.floors.reset()
+        for detector in self.detectors.values():
+            reset = getattr(detector, "reset", None)
+            if reset is not None:
+                reset()
         self._last_stamp = None
         self._frames = 0
 
@@ -132,7 +159,7 @@ class FusionDetector:
         p = self.params
         clamp = getattr(self.detectors.get("tabletop"), "params", None)
         small = subsampled(frame, p.depth_step_px)
-        geo.ground_plane(frame)  # fitted at full resolution, then shared with the small frame
+        floor = self.floors.floor(frame)  # at full resolution, then shared with the small frame
         share_depth_work(frame, small, p.depth_step_px, self._canny)
         found = {
             name: full_size(self.detectors[name].detect(small), frame, p.depth_step_px)
@@ -158,6 +185,7 @@ class FusionDetector:
                 )
         groups = group_hits([hits[n] for n in self.sources if n in hits], p.group_gate_m)
         out = self._track(frame, groups, [self._confidence(g, looked, domain) for g in groups])
+        out.floor = floor.source
         self._frames += 1
         return out
 
@@ -169,7 +197,7 @@ class FusionDetector:
         not reach down to the floor (its lowest points are over ``floating_m`` above it) and
         lies inside the tabletop blob that the first, standing cluster already stands for.
         """
-        plane = geo.ground_plane(frame)
+        plane = shared_floor(frame).plane
         gate = self.params.group_gate_m
         if plane is None or len(ppm) < 2:
             return ppm

@@ -16,15 +16,9 @@ import cv2
 import numpy as np
 
 from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.cache import cache_of
 from peoplepose.frame import CameraModel, Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
-
-PLANE_KEY = "ground_plane/"
-
-
-def canny_key(low: float, high: float) -> str:
-    """The ``frame.cache`` key of :func:`geometry.depth_canny`'s result for these thresholds."""
-    return f"depth_canny/{low:g}/{high:g}"
 
 
 def subsampled(frame: Frame, step: int) -> Frame:
@@ -51,13 +45,15 @@ def share_depth_work(frame: Frame, small: Frame, step: int, canny: tuple[float, 
     min-pooled over ``step`` x ``step`` blocks) to the small frame."""
     if small is frame:
         return
-    for key, value in frame.cache.items():
-        if key.startswith(PLANE_KEY):
-            small.cache.setdefault(key, value)
+    full, part = cache_of(frame), cache_of(small)
+    for settings, plane in full.planes.items():
+        part.planes.setdefault(settings, plane)
+    for settings, floor in full.floors.items():
+        part.floors.setdefault(settings, floor)
     free = geo.depth_canny(frame, *canny)
     pooled = cv2.erode(free, np.ones((step, step), np.uint8), anchor=(0, 0))
     h, w = small.shape
-    small.cache[canny_key(*canny)] = np.ascontiguousarray(pooled[::step, ::step][:h, :w])
+    part.free[canny] = np.ascontiguousarray(pooled[::step, ::step][:h, :w])
 
 
 def full_size(found: PeoplePoseList, frame: Frame, step: int) -> PeoplePoseList:
@@ -92,4 +88,5 @@ def full_size(found: PeoplePoseList, frame: Frame, step: int) -> PeoplePoseList:
         available=found.available,
         stamp_ns=found.stamp_ns,
         frame_id=found.frame_id,
+        floor=found.floor,
     )

@@ -8,6 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.floor import shared_floor
 from peoplepose.detectors.fusion_params import FusionParams
 from peoplepose.detectors.humans import human_box
 from peoplepose.frame import Frame
@@ -36,7 +37,7 @@ class FrameDomain:
 
         ``clamp_m`` is tabletop's farthest depth: its blobs near it are cut by the clamp.
         """
-        plane = geo.ground_plane(frame) if frame.depth is not None else None
+        plane = shared_floor(frame).plane if frame.depth is not None else None
         frac = plane.inlier_fraction if plane else 0.0
         down = -np.asarray(plane.normal) if plane else np.array([0.0, 1.0, 0.0])
         cam = frame.camera

@@ -70,6 +70,9 @@ class FusionParams(Params):
     head_frac: float = param(0.4, "top fraction of a proposal box searched for its face", 0.1, 1)
     face_size_slack: float = param(1.6, "faces from 1/slack to slack x the expected size", 1, 5)
     hog_scale: float = param(1.05, "HOG pyramid step on a proposal crop", 1.01, 2.0)
+    split_heads: bool = param(
+        True, "tabletop and ppm split their blobs at the heads (people who touch)"
+    )
     depth_step_px: int = param(2, "tabletop and ppm run on every n-th depth pixel", 1, 8)
     full_hog_resize: float = param(0.5, "image resize of the whole-frame hog pass", 0.1, 2.0)
     full_hog_scale: float = param(1.15, "HOG pyramid step of the whole-frame hog pass", 1.01, 2)

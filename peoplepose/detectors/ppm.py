@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import cv2
@@ -9,11 +10,14 @@ import numpy as np
 import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.floor import NONE, Floor, FloorTracker
+from peoplepose.detectors.ground import FloorSettings
+from peoplepose.detectors.heads import HeadSplit
 from peoplepose.detectors.humans import dims_text, human_box
 from peoplepose.detectors.params import Params, param
 from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
 from peoplepose.frame import Frame
-from peoplepose.people import PeoplePoseList
+from peoplepose.people import PeoplePose, PeoplePoseList
 
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
@@ -47,6 +51,9 @@ class PpmParams(Params):
     max_height_m: float = param(2.1, "tallest person box", 0.0, 5.0)
     min_thickness_m: float = param(0.0, "thinnest person box (front to back)", 0.0, 5.0)
     max_thickness_m: float = param(1.0, "thickest person box", 0.0, 5.0)
+    split_heads: bool = param(
+        False, "split each group at its heads (Munaro et al. 2012); off: the paper's groups"
+    )
 
 
 class PpmDetector:
@@ -57,22 +64,31 @@ class PpmDetector:
 
     def __init__(self, params: PpmParams | None = None) -> None:
         self.params = params or PpmParams()
+        self.floors = FloorTracker(FloorSettings(self.params.plane_distance_m))
+
+    def reset(self) -> None:
+        """Start a new recording: forget the carried floor."""
+        self.floors.reset()
+
+    def _floor(self, frame: Frame) -> Floor:
+        if self.params.projection != "ground":
+            return Floor(None, NONE)
+        return self.floors.floor(frame)
 
     def floor(self, frame: Frame) -> geo.GroundPlane:
         """The plane the points are projected on: the ground plane, or the camera's x-z plane."""
-        p = self.params
-        plane = None
-        if p.projection == "ground":
-            plane = geo.ground_plane(frame, p.plane_distance_m)
-        return plane or geo.GroundPlane.camera_axes(p.fallback_camera_height_m)
+        return self._floor(frame).or_camera_axes(self.params.fallback_camera_height_m)
 
     def detect(self, frame: Frame) -> PeoplePoseList:
         """The human-sized groups of dense polar cells."""
         if missing_stream(frame, self.requires):
             return unavailable(self.name, frame)
         p = self.params
-        out = PeoplePoseList(self.name, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
-        plane = self.floor(frame)
+        floor = self._floor(frame)
+        out = PeoplePoseList(
+            self.name, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id, floor=floor.source
+        )
+        plane = floor.or_camera_axes(p.fallback_camera_height_m)
         z = geo.depth_of(frame)[:: p.step_px, :: p.step_px]
         coeff = axis_coefficients(frame, plane, p.step_px)
         pixels, cells = self._cells(z, coeff, plane.offset)
@@ -88,8 +104,6 @@ class PpmDetector:
         # reverse map: every sampled pixel takes the component of its (undilated) cell
         cell_label = np.where(occupied, labels.reshape(-1), 0)
         groups = members_by_label(pixels, cell_label[cells])
-        check = human_box(p)
-        basis = np.stack(plane.axes())[[0, 2, 1]]  # rows: right, up, forward
         flat_z = z.reshape(-1)
         flat_coeff = [c.reshape(-1) for c in coeff]
         for label in kept:
@@ -98,17 +112,47 @@ class PpmDetector:
                 continue
             zm = flat_z[members].astype(np.float64)
             local = np.stack([c[members] * zm for c in flat_coeff], 1)  # right, up, forward
-            dims, top = trimmed_dims(local[:: max(1, len(members) // MAX_BOX_POINTS)])
-            top += plane.offset
-            height = top if plane.found else float(dims[1])
-            if not check.fits(float(dims[0]), height, float(dims[2])):
-                continue
-            mask = self._mask(frame, members, z.shape)
-            attributes = {"height_m": fmt(height), "floor_found": str(plane.found).lower()}
-            attributes |= dims_text(dims) | {"points": str(len(members))}
-            centroid = local.mean(axis=0) @ basis
-            out.poses.append(pose_from_mask(frame, mask, centroid, 1.0, attributes))
+            for part, part_local in self._parts(members, local, plane):
+                pose = self._pose(frame, part, part_local, plane, z.shape)
+                if pose is not None:
+                    out.poses.append(pose)
         return out
+
+    def _parts(
+        self, members: npt.NDArray[np.intp], local: F64, plane: geo.GroundPlane
+    ) -> Iterator[tuple[npt.NDArray[np.intp], F64]]:
+        """A group's pixels and floor-frame points, or with ``split_heads`` its parts."""
+        owner = None
+        if self.params.split_heads and plane.found:
+            owner = HeadSplit().split(local[:, [0, 2]], local[:, 1] + plane.offset)
+        if owner is None:
+            yield members, local
+            return
+        for k in range(int(owner.max()) + 1):
+            yield members[owner == k], local[owner == k]
+
+    def _pose(
+        self,
+        frame: Frame,
+        members: npt.NDArray[np.intp],
+        local: F64,
+        plane: geo.GroundPlane,
+        shape: tuple[int, int],
+    ) -> PeoplePose | None:
+        """The person a group of sampled pixels stands for, or None when not human-sized."""
+        if len(members) < 3:
+            return None
+        dims, top = trimmed_dims(local[:: max(1, len(members) // MAX_BOX_POINTS)])
+        top += plane.offset
+        height = top if plane.found else float(dims[1])
+        if not human_box(self.params).fits(float(dims[0]), height, float(dims[2])):
+            return None
+        mask = self._mask(frame, members, shape)
+        attributes = {"height_m": fmt(height), "floor_found": str(plane.found).lower()}
+        attributes |= dims_text(dims) | {"points": str(len(members))}
+        basis = np.stack(plane.axes())[[0, 2, 1]]  # rows: right, up, forward
+        centroid = local.mean(axis=0) @ basis
+        return pose_from_mask(frame, mask, centroid, 1.0, attributes)
 
     def _cells(
         self, z: npt.NDArray[np.float32], coeff: tuple[F32, F32, F32], offset: float

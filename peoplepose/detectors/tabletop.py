@@ -2,18 +2,25 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
-from peoplepose.detectors.humans import dims_text, human_box
+from peoplepose.detectors.floor import FloorTracker
+from peoplepose.detectors.ground import FloorSettings
+from peoplepose.detectors.heads import HeadSplit, split_points
+from peoplepose.detectors.humans import HumanBox, dims_text, human_box
 from peoplepose.detectors.params import Params, param
 from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
 from peoplepose.frame import Frame
-from peoplepose.people import PeoplePoseList
+from peoplepose.people import PeoplePose, PeoplePoseList
 
 REFERENCE_PIXELS = 640 * 480
+Box = tuple[int, int, int, int]
+Mask = npt.NDArray[np.bool_]
 
 
 @dataclass(frozen=True)
@@ -50,6 +57,9 @@ class TabletopParams(Params):
     max_height_m: float = param(2.2, "human-size check: highest top above the floor", 0.0, 5.0)
     min_thickness_m: float = param(0.0, "human-size check: thinnest box (front to back)", 0, 5)
     max_thickness_m: float = param(1.0, "human-size check: thickest box", 0.0, 5.0)
+    split_heads: bool = param(
+        False, "split each blob at its heads (Munaro et al. 2012); off: the paper's blobs"
+    )
 
 
 class TabletopDetector:
@@ -60,21 +70,29 @@ class TabletopDetector:
 
     def __init__(self, params: TabletopParams | None = None) -> None:
         self.params = params or TabletopParams()
+        p = self.params
+        settings = FloorSettings(p.plane_distance_m, p.ground_lower_frac, p.ground_step_px)
+        self.floors = FloorTracker(settings)
+
+    def reset(self) -> None:
+        """Start a new recording: forget the carried floor."""
+        self.floors.reset()
 
     def floor(self, frame: Frame) -> geo.GroundPlane:
-        """The frame's ground plane, or the camera-axes fallback."""
-        p = self.params
-        plane = geo.ground_plane(frame, p.plane_distance_m, p.ground_lower_frac, p.ground_step_px)
-        return plane or geo.GroundPlane.camera_axes(p.fallback_camera_height_m)
+        """The frame's ground plane (fitted or carried), or the camera-axes fallback."""
+        return self.floors.floor(frame).or_camera_axes(self.params.fallback_camera_height_m)
 
     def detect(self, frame: Frame) -> PeoplePoseList:
         """The blobs of the frame inside the depth clamp that stand on the floor."""
         if missing_stream(frame, self.requires):
             return unavailable(self.name, frame)
         p = self.params
-        out = PeoplePoseList(self.name, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
+        floor = self.floors.floor(frame)
+        out = PeoplePoseList(
+            self.name, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id, floor=floor.source
+        )
         depth = geo.depth_of(frame)
-        plane = self.floor(frame)
+        plane = floor.or_camera_axes(p.fallback_camera_height_m)
         heights = plane.height_image(frame)
         with np.errstate(invalid="ignore"):
             keep = (depth >= p.min_depth_m) & (depth <= p.max_depth_m)
@@ -86,30 +104,57 @@ class TabletopDetector:
         for label in kept:
             x, y, w, h = (int(v) for v in stats[label, :4])
             crop = labels[y : y + h, x : x + w] == label
-            ys, xs = np.nonzero(crop)
-            centre = (w - 1) / 2, (h - 1) / 2
-            nearest = int(np.argmin((xs - centre[0]) ** 2 + (ys - centre[1]) ** 2))
-            position = geo.pixels_to_points(
-                frame, xs[nearest : nearest + 1] + x, ys[nearest : nearest + 1] + y
-            )[0]
-            step = max(1, int(np.sqrt(len(xs) / 2000)))
-            pts = geo.pixels_to_points(frame, xs[::step] + x, ys[::step] + y)
-            dims, top = geo.box_dims(pts, plane)
-            lowest = float(np.percentile(plane.heights(pts), 1.0))
-            if p.on_floor and plane.found and not self._stands(lowest, y + h, heights.shape[0]):
-                continue
-            human = check.fits(float(dims[0]), top, float(dims[2]))
-            if p.human_size and not human:
-                continue
-            attributes = {"height_m": fmt(top), "lowest_m": fmt(lowest)}
-            attributes |= {"floor_found": str(plane.found).lower()}
-            attributes |= dims_text(dims)
-            out.poses.append(
-                pose_from_mask(
-                    frame, crop, position, 1.0 if human else 0.5, attributes, (x, y, w, h)
-                )
-            )
+            for part, box in self._parts(frame, crop, (x, y, w, h), plane):
+                pose = self._pose(frame, part, box, plane, check)
+                if pose is not None:
+                    out.poses.append(pose)
         return out
+
+    def _parts(
+        self, frame: Frame, crop: Mask, box: Box, plane: geo.GroundPlane
+    ) -> Iterator[tuple[Mask, Box]]:
+        """The blob (its crop mask in its box), or with ``split_heads`` its parts, one a head."""
+        if not (self.params.split_heads and plane.found):
+            yield crop, box
+            return
+        x, y, _, _ = box
+        ys, xs = np.nonzero(crop)
+        owner = split_points(geo.pixels_to_points(frame, xs + x, ys + y), plane, HeadSplit())
+        if owner is None:
+            yield crop, box
+            return
+        for k in range(int(owner.max()) + 1):
+            px, py = xs[owner == k], ys[owner == k]
+            x0, y0 = int(px.min()), int(py.min())
+            part = np.zeros((int(py.max()) - y0 + 1, int(px.max()) - x0 + 1), np.bool_)
+            part[py - y0, px - x0] = True
+            yield part, (x + x0, y + y0, part.shape[1], part.shape[0])
+
+    def _pose(
+        self, frame: Frame, crop: Mask, box: Box, plane: geo.GroundPlane, check: HumanBox
+    ) -> PeoplePose | None:
+        """The person a blob (or part) stands for, or None when it fails the checks."""
+        p = self.params
+        x, y, w, h = box
+        ys, xs = np.nonzero(crop)
+        centre = (w - 1) / 2, (h - 1) / 2
+        nearest = int(np.argmin((xs - centre[0]) ** 2 + (ys - centre[1]) ** 2))
+        position = geo.pixels_to_points(
+            frame, xs[nearest : nearest + 1] + x, ys[nearest : nearest + 1] + y
+        )[0]
+        step = max(1, int(np.sqrt(len(xs) / 2000)))
+        pts = geo.pixels_to_points(frame, xs[::step] + x, ys[::step] + y)
+        dims, top = geo.box_dims(pts, plane)
+        lowest = float(np.percentile(plane.heights(pts), 1.0))
+        if p.on_floor and plane.found and not self._stands(lowest, y + h, frame.shape[0]):
+            return None
+        human = check.fits(float(dims[0]), top, float(dims[2]))
+        if p.human_size and not human:
+            return None
+        attributes = {"height_m": fmt(top), "lowest_m": fmt(lowest)}
+        attributes |= {"floor_found": str(plane.found).lower()}
+        attributes |= dims_text(dims)
+        return pose_from_mask(frame, crop, position, 1.0 if human else 0.5, attributes, box)
 
     def _stands(self, lowest: float, bottom: int, rows: int) -> bool:
         """True when a blob stands on the floor: its ``lowest`` point (height above the

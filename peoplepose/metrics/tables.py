@@ -88,6 +88,7 @@ FRAMES_SCHEMA = _schema(
         ("error_sum_m", pa.float64(), True),
         ("status", pa.string(), False),
         ("error", pa.string(), True),
+        ("floor", pa.string(), True),
     ],
 )
 
@@ -225,7 +226,9 @@ def frame_row(
 
     ``people`` None (or not available) means the method could not run: its counts are null and
     the frame is no negative. ``score`` None means the frame has no truth. ``error`` is the
-    message of a detector exception on this frame. ``n_truth`` defaults to TP + FN.
+    message of a detector exception on this frame. ``n_truth`` defaults to TP + FN. ``floor``
+    is how the method got the frame's floor (``people.floor``: fitted, carried, none; null: no
+    floor used).
     """
     available = error is None and people is not None and people.available
     scored = score if available else None
@@ -249,6 +252,7 @@ def frame_row(
         "error_sum_m": None if scored is None else scored.error_sum,
         "status": status,
         "error": error,
+        "floor": None if people is None else people.floor,
     }
 
 

@@ -37,7 +37,7 @@ def test_ground_plane_skips_a_wall_to_find_the_floor() -> None:
 
 def test_no_floor_is_logged_and_returns_none(caplog: pytest.LogCaptureFixture) -> None:
     frame = box_scene(person=False, floor=False, wall_z=3.0)
-    with caplog.at_level(logging.INFO, logger="peoplepose.detectors.geometry"):
+    with caplog.at_level(logging.INFO, logger="peoplepose.detectors.ground"):
         assert geo.ground_plane(frame) is None
     assert "no ground plane" in caplog.text
     fallback = geo.GroundPlane.camera_axes(1.2)

@@ -7,6 +7,7 @@ import pytest
 from detector_scenes import real
 
 from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.ground import FloorSettings
 from peoplepose.detectors.ransac import ransac_plane
 
 UP = np.array([0.0, -1.0, 0.0])
@@ -51,7 +52,7 @@ def test_ransac_returns_none_without_a_plane_of_the_allowed_orientation() -> Non
 @pytest.mark.parametrize("name", ["alberto1", "david_arnaud1", "empty_lab"])
 def test_numpy_and_open3d_floors_agree_on_real_frames(name: str) -> None:
     ours = geo.ground_plane(real("depth", name))
-    theirs = geo.ground_plane(real("depth", name), method="open3d")
+    theirs = geo.ground_plane(real("depth", name), FloorSettings(method="open3d"))
     assert ours is not None and theirs is not None
     angle = np.degrees(np.arccos(np.clip(np.dot(ours.normal, theirs.normal), -1, 1)))
     assert angle < 1.0 and ours.camera_height_m == pytest.approx(theirs.camera_height_m, abs=0.02)

@@ -1,0 +1,103 @@
+"""The floor a detector holds over one recording: fitted, carried from earlier frames, or none.
+
+A camera rarely moves against the floor quickly, so a good fit is carried from frame to
+frame while it still fits: enough of the points it explained are still on it and no floor
+shows up below it. When it stops fitting (the camera moved, tilted, or the fit was a desk
+top all along) the floor is fitted again; when no fit is found but nothing contradicts the
+carried floor (people or furniture hide it, the depth has holes), the carried one stays.
+The floor each frame got says how it was obtained: ``fitted``, ``carried`` or ``none``
+(a pose from the recording's ``tf`` is not used yet).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from peoplepose.detectors.cache import cache_of
+from peoplepose.detectors.ground import (
+    BELOW_SIGMAS,
+    FloorSettings,
+    GroundPlane,
+    ground_plane,
+    lower_points,
+)
+from peoplepose.frame import Frame
+
+FITTED = "fitted"
+CARRIED = "carried"
+NONE = "none"
+KEEP_FRAC = 0.5  # a carried floor still explaining half the points it did fits
+
+
+@dataclass(frozen=True)
+class Floor:
+    """A frame's floor and how it was obtained (``fitted``, ``carried`` or ``none``)."""
+
+    plane: GroundPlane | None
+    source: str
+
+    def or_camera_axes(self, camera_height_m: float) -> GroundPlane:
+        """The plane, or the camera-axes fallback at ``camera_height_m`` when there is none."""
+        return self.plane or GroundPlane.camera_axes(camera_height_m)
+
+
+class FloorTracker:
+    """The floor over the frames of one recording (in order); ``reset()`` starts a new one."""
+
+    def __init__(self, settings: FloorSettings | None = None) -> None:
+        self.settings = settings or FloorSettings()
+        self._plane: GroundPlane | None = None
+
+    def reset(self) -> None:
+        """Forget the carried floor."""
+        self._plane = None
+
+    def floor(self, frame: Frame) -> Floor:
+        """This frame's floor: the one already settled for it with these settings (by another
+        detector on the same frame), the carried one while it fits, else a new fit."""
+        settled = cache_of(frame).floors
+        if self.settings in settled:
+            floor = settled[self.settings]
+        else:
+            floor = self._decide(frame)
+            settled[self.settings] = floor
+        self._plane = floor.plane
+        return floor
+
+    def _decide(self, frame: Frame) -> Floor:
+        carried = self._plane
+        fits = None if carried is None else self._fits(frame, carried)
+        if carried is not None and fits is True:
+            return Floor(carried, CARRIED)
+        fitted = ground_plane(frame, self.settings)
+        if fitted is not None:
+            return Floor(fitted, FITTED)
+        if carried is not None and fits is None:
+            return Floor(carried, CARRIED)
+        return Floor(None, NONE)
+
+    def _fits(self, frame: Frame, plane: GroundPlane) -> bool | None:
+        """True when ``plane`` still fits the frame, False when the frame contradicts it (a
+        floor's worth of points below it), None when the frame shows too little to tell."""
+        s = self.settings
+        pts, total = lower_points(frame, s.lower_frac, s.step)
+        heights = plane.heights(pts)
+        if np.count_nonzero(heights < -BELOW_SIGMAS * s.distance_m) >= s.min_inlier_frac * total:
+            return False
+        support = np.count_nonzero(np.abs(heights) < s.distance_m) / max(total, 1)
+        if support >= KEEP_FRAC * plane.inlier_fraction and support >= s.min_inlier_frac:
+            return True
+        return None
+
+
+def shared_floor(frame: Frame, settings: FloorSettings | None = None) -> Floor:
+    """The floor settled for this frame by a detector holding one (default settings), else a
+    fit of the frame alone."""
+    s = settings or FloorSettings()
+    settled = cache_of(frame).floors.get(s)
+    if settled is not None:
+        return settled
+    plane = ground_plane(frame, s)
+    return Floor(plane, NONE if plane is None else FITTED)

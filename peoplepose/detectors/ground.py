@@ -1,0 +1,212 @@
+"""The ground plane of one frame: a RANSAC floor below the camera, the lowest one in view.
+
+The floor's normal makes the camera's pitch (and roll) with the camera's up axis, whatever
+the camera's height: a camera pitched down 45 deg sees it 45 deg off its up axis, and walls
+stand at 90 deg to it. Of the planes within ``max_tilt_deg`` of the camera's up, the one with
+most inliers is fitted first; a supported plane parallel to it and below it (a desk, a sofa
+seat or a table top is above the floor, never below) then takes its place.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, replace
+
+import numpy as np
+import numpy.typing as npt
+
+from peoplepose.detectors.cache import cache_of
+from peoplepose.detectors.ransac import ransac_plane
+from peoplepose.frame import Frame
+
+log = logging.getLogger(__name__)
+
+F32 = npt.NDArray[np.float32]
+F64 = npt.NDArray[np.float64]
+
+CAMERA_UP = np.array([0.0, -1.0, 0.0])
+MAX_PLANES = 3
+PARALLEL_DEG = 8.0  # a lower plane this close in direction is the same kind of surface
+BELOW_SIGMAS = 3.0  # points this many inlier distances below a plane are under it
+
+
+@dataclass(frozen=True)
+class FloorSettings:
+    """How a frame's floor is fitted (see :func:`ground_plane`); hashable, a cache key."""
+
+    distance_m: float = 0.05
+    lower_frac: float = 0.5
+    step: int = 8
+    max_tilt_deg: float = 60.0
+    min_camera_height_m: float = 0.2
+    min_inlier_frac: float = 0.05
+    iterations: int = 200
+    seed: int = 0
+    method: str = "numpy"
+
+
+@dataclass(frozen=True)
+class GroundPlane:
+    """The floor: unit ``normal`` pointing up (towards the camera), ``offset`` so that
+    ``normal . p + offset`` is a point's height above the floor in metres."""
+
+    normal: tuple[float, float, float]
+    offset: float
+    inliers: int
+    inlier_fraction: float
+    found: bool = True
+
+    @property
+    def camera_height_m(self) -> float:
+        """Height of the camera's optical centre above the floor."""
+        return self.offset
+
+    @property
+    def tilt_deg(self) -> float:
+        """Angle between the floor's normal and the camera's up axis (the camera's pitch)."""
+        return float(np.degrees(np.arccos(np.clip(-self.normal[1], -1.0, 1.0))))
+
+    @classmethod
+    def camera_axes(cls, camera_height_m: float) -> GroundPlane:
+        """The fallback when no floor is seen: up = -y of the camera, floor at the given height."""
+        return cls((0.0, -1.0, 0.0), camera_height_m, 0, 0.0, found=False)
+
+    def heights(self, points: npt.ArrayLike) -> F64:
+        """Heights above the floor of points (..., 3)."""
+        heights: F64 = np.asarray(points, np.float64) @ np.asarray(self.normal) + self.offset
+        return heights
+
+    def height_image(self, frame: Frame) -> F32:
+        """Height above the floor of every pixel (HxW float32, NaN without depth)."""
+        ray_x, ray_y = frame.camera.rays
+        nx, ny, nz = (np.float32(v) for v in self.normal)
+        slope = (ray_x[0] * nx)[None, :] + (ray_y[:, 0] * ny + nz)[:, None]
+        heights: F32 = depth_of(frame) * slope
+        heights += np.float32(self.offset)
+        return heights
+
+    def axes(self) -> tuple[F64, F64, F64]:
+        """(right, forward, up) unit vectors of the floor frame in camera coordinates."""
+        up = np.asarray(self.normal, np.float64)
+        forward = np.array([0.0, 0.0, 1.0]) - up[2] * up
+        forward /= np.linalg.norm(forward)
+        right = np.cross(forward, up)
+        return right, forward, up
+
+
+def depth_of(frame: Frame) -> F32:
+    """The frame's depth (metres, NaN = none); a frame without depth is a caller's error."""
+    if frame.depth is None:
+        msg = f"frame {frame.frame_id!r} has no depth"
+        raise ValueError(msg)
+    return frame.depth
+
+
+def lower_points(frame: Frame, lower_frac: float, step: int) -> tuple[F64, int]:
+    """Points (N, 3) of every ``step``-th pixel below ``lower_frac``, and that grid's size."""
+    depth = depth_of(frame)
+    row0 = int(depth.shape[0] * lower_frac)
+    ray_x, ray_y = frame.camera.rays
+    z = depth[row0::step, ::step]
+    valid = np.isfinite(z)
+    zv = z[valid]
+    pts = np.stack(
+        [ray_x[row0::step, ::step][valid] * zv, ray_y[row0::step, ::step][valid] * zv, zv], 1
+    ).astype(np.float64)
+    return pts, z.size
+
+
+def ground_plane(frame: Frame, settings: FloorSettings | None = None) -> GroundPlane | None:
+    """The frame's floor fitted with ``settings`` (defaults: :class:`FloorSettings`); cached.
+
+    Fitted on every ``step``-th pixel of the rows below ``lower_frac`` of the height, with a
+    fixed RANSAC seed (reproducible). Accepted only when its normal is within
+    ``max_tilt_deg`` of the camera's up and the camera is at least ``min_camera_height_m``
+    above it; the inlier fraction is over the pixels of that lower part. None (logged) when
+    no floor is seen.
+
+    ``method="numpy"`` (default) is :func:`ransac.ransac_plane`: it tests the orientation of
+    each hypothesis before scoring it (so a wall never wins), exits early and refines by least
+    squares, about 1 ms a frame. ``method="open3d"`` is Open3D's ``segment_plane``
+    (``iterations`` always run, then walls removed and refitted), several times slower.
+    """
+    s = settings or FloorSettings()
+    planes = cache_of(frame).planes
+    if s in planes:
+        return planes[s]
+    pts, total = lower_points(frame, s.lower_frac, s.step)
+    plane = None
+    if len(pts) < max(3, s.min_inlier_frac * total):
+        log.info(
+            "frame %r: no ground plane (%d points in the lower image)", frame.frame_id, len(pts)
+        )
+    elif s.method == "open3d":
+        plane = _fit_open3d(frame, pts, total, s)
+    else:
+        plane = _fit_numpy(pts, total, s, CAMERA_UP)
+        if plane is None:
+            log.info("frame %r: no ground plane", frame.frame_id)
+    if plane is not None:
+        plane = _lowest(pts, total, s, plane)
+    planes[s] = plane
+    return plane
+
+
+def _fit_numpy(pts: F64, total: int, s: FloorSettings, up: F64) -> GroundPlane | None:
+    fit = ransac_plane(
+        pts, s.distance_m, up, s.max_tilt_deg, s.min_camera_height_m, s.iterations, s.seed
+    )
+    fraction = 0.0 if fit is None else len(fit.inliers) / total
+    if fit is None or fraction < s.min_inlier_frac:
+        return None
+    normal = (float(fit.normal[0]), float(fit.normal[1]), float(fit.normal[2]))
+    return GroundPlane(normal, fit.offset, len(fit.inliers), fraction)
+
+
+def _lowest(pts: F64, total: int, s: FloorSettings, plane: GroundPlane) -> GroundPlane:
+    """The lowest supported plane parallel to ``plane``: a floor below desks or seats."""
+    for _ in range(MAX_PLANES - 1):
+        below = pts[plane.heights(pts) < -BELOW_SIGMAS * s.distance_m]
+        if len(below) < max(3, s.min_inlier_frac * total):
+            return plane
+        up = np.asarray(plane.normal, np.float64)
+        lower = _fit_numpy(below, total, _parallel(s), up)
+        if lower is None:
+            return plane
+        plane = lower
+    return plane
+
+
+def _parallel(s: FloorSettings) -> FloorSettings:
+    """The settings for a plane parallel to one already found."""
+    return replace(s, max_tilt_deg=PARALLEL_DEG)
+
+
+def _fit_open3d(frame: Frame, pts: F64, total: int, s: FloorSettings) -> GroundPlane | None:
+    import open3d as o3d  # only this method needs it; importing it costs ~0.5 s a process
+
+    o3d.utility.random.seed(s.seed)
+    rejected = []
+    for _ in range(MAX_PLANES):
+        if len(pts) < max(3, s.min_inlier_frac * total):
+            break
+        cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts))
+        model, inliers = cloud.segment_plane(s.distance_m, 3, s.iterations)
+        normal = np.asarray(model[:3], np.float64)
+        norm = float(np.linalg.norm(normal))
+        if norm == 0:
+            break
+        normal, offset = normal / norm, float(model[3]) / norm
+        if offset < 0:
+            normal, offset = -normal, -offset
+        tilt = float(np.degrees(np.arccos(np.clip(normal @ CAMERA_UP, -1.0, 1.0))))
+        fraction = len(inliers) / total
+        if fraction < s.min_inlier_frac:
+            break
+        if tilt <= s.max_tilt_deg and offset >= s.min_camera_height_m:
+            found = (float(normal[0]), float(normal[1]), float(normal[2]))
+            return GroundPlane(found, offset, len(inliers), fraction)
+        rejected.append(f"tilt {tilt:.0f} deg, camera {offset:.2f} m above, {100 * fraction:.0f} %")
+        pts = np.delete(pts, np.asarray(inliers, np.intp), axis=0)
+    log.info("frame %r: no ground plane (rejected planes: %s)", frame.frame_id, rejected or "none")
+    return None

@@ -1,0 +1,127 @@
+"""People who touch, split at their heads (Munaro, Basso, Menegatti, IROS 2012).
+
+A blob of depth points standing on the floor is seen from above as a height map (the highest
+point over each floor cell). Each local maximum at a person's height, standing or seated, is
+a head; two maxima are two heads only when they stand apart and the height falls between
+them (the shoulders are below the head and neck). The blob is then divided between its
+heads: every point goes to the nearest head on the floor.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+import numpy.typing as npt
+
+from peoplepose.detectors.ground import GroundPlane
+
+F64 = npt.NDArray[np.float64]
+MAX_MAP_POINTS = 8000
+
+
+@dataclass(frozen=True)
+class HeadSplit:
+    """How heads are found; every constant comes from the human body, not from a scene."""
+
+    cell_m: float = 0.05  # height-map cell: a third of a head's width (0.15-0.2 m)
+    min_head_m: float = 0.9  # a seated child's head top; standing adults 1.5-2.0 m
+    max_head_m: float = 2.3  # above the tallest people (a head higher is not a head)
+    min_gap_m: float = 0.3  # head centres of two people side by side: a head width apart
+    min_drop_m: float = 0.15  # head and neck stand 0.25-0.3 m above the shoulders
+    min_share_frac: float = 0.3  # a head with under 30 % of a fair share of points is a hand
+    ring_m: tuple[float, float] = (0.15, 0.25)  # head radius to shoulder: half a body's width
+
+    def heads(self, floor_xy: F64, heights: F64) -> F64:
+        """The heads (K, 2: floor coordinates) of points (N, 2) with their heights (N,)."""
+        if len(heights) < 3:
+            return np.zeros((0, 2))
+        step = max(1, len(heights) // MAX_MAP_POINTS)
+        xy, h = floor_xy[::step], heights[::step]
+        origin = xy.min(axis=0)
+        cells = np.floor((xy - origin) / self.cell_m).astype(np.intp)
+        rows, cols = int(cells[:, 1].max()) + 1, int(cells[:, 0].max()) + 1
+        height_map = np.zeros((rows, cols), np.float32)
+        np.maximum.at(height_map, (cells[:, 1], cells[:, 0]), h.astype(np.float32))
+        radius = max(1, round(self.min_gap_m / 2 / self.cell_m))
+        disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
+        peaks = (height_map >= cv2.dilate(height_map, disk)) & (height_map >= self.min_head_m)
+        peaks &= height_map <= self.max_head_m
+        count, labels = cv2.connectedComponents(peaks.view(np.uint8), connectivity=8)
+        candidates = []
+        for label in range(1, count):
+            r, c = np.nonzero(labels == label)
+            top = int(np.argmax(height_map[r, c]))
+            peak = (float(height_map[r[top], c[top]]), int(r[top]), int(c[top]))
+            if self._head_shaped(height_map, peak):
+                candidates.append(peak)
+        kept: list[tuple[float, int, int]] = []
+        for candidate in sorted(candidates, reverse=True):
+            if all(self._apart(height_map, candidate, other) for other in kept):
+                kept.append(candidate)
+        centres = np.array([(c + 0.5, r + 0.5) for _, r, c in kept], np.float64).reshape(-1, 2)
+        heads: F64 = centres * self.cell_m + np.asarray(origin, np.float64)
+        return heads
+
+    def _head_shaped(
+        self, height_map: npt.NDArray[np.float32], peak: tuple[float, int, int]
+    ) -> bool:
+        """True when the height map falls by ``min_drop_m`` all around ``peak`` (height, row,
+        col; 90 % of the cells) between a head's radius and a shoulder's (``ring_m``): a head,
+        not the top of a wall or a cupboard (a plateau) nor a lone spike (nothing around it)."""
+        height, r, c = peak
+        inner, outer = self.ring_m
+        reach = int(np.ceil(outer / self.cell_m))
+        rows, cols = height_map.shape
+        r0, r1, c0, c1 = (
+            max(r - reach, 0),
+            min(r + reach + 1, rows),
+            max(c - reach, 0),
+            min(c + reach + 1, cols),
+        )
+        window = height_map[r0:r1, c0:c1]
+        dr, dc = np.mgrid[r0 - r : r1 - r, c0 - c : c1 - c]
+        radius = np.hypot(dr, dc) * self.cell_m
+        ring = window[(radius >= inner) & (radius <= outer) & (window > 0)]
+        return ring.size > 0 and float(np.percentile(ring, 90)) <= height - self.min_drop_m
+
+    def _apart(
+        self,
+        height_map: npt.NDArray[np.float32],
+        a: tuple[float, int, int],
+        b: tuple[float, int, int],
+    ) -> bool:
+        """True when heads ``a`` and ``b`` (height, row, col) are two people: far enough apart
+        and with the height map falling by ``min_drop_m`` somewhere between them."""
+        (ha, ra, ca), (hb, rb, cb) = a, b
+        if np.hypot(ra - rb, ca - cb) * self.cell_m < self.min_gap_m:
+            return False
+        samples = max(2, int(np.hypot(ra - rb, ca - cb)) * 2)
+        t = np.linspace(0.0, 1.0, samples)
+        line = height_map[
+            np.rint(ra + t * (rb - ra)).astype(np.intp), np.rint(ca + t * (cb - ca)).astype(np.intp)
+        ]
+        return bool(line.min() <= min(ha, hb) - self.min_drop_m)
+
+    def split(self, floor_xy: F64, heights: F64) -> npt.NDArray[np.intp] | None:
+        """Each point's head index (N,), or None when the points hold fewer than two heads."""
+        heads = self.heads(floor_xy, heights)
+        while len(heads) >= 2:
+            gaps = ((floor_xy[:, None, :] - heads[None, :, :]) ** 2).sum(axis=2)
+            owner = np.argmin(gaps, axis=1)
+            shares = np.bincount(owner, minlength=len(heads))
+            weak = shares < self.min_share_frac * len(heights) / len(heads)
+            if not weak.any():
+                return np.asarray(owner, np.intp)
+            heads = heads[~weak]
+        return None
+
+
+def split_points(
+    points: npt.ArrayLike, plane: GroundPlane, split: HeadSplit
+) -> npt.NDArray[np.intp] | None:
+    """Each camera point's (N, 3) head index, or None when they hold fewer than two heads."""
+    pts = np.asarray(points, np.float64)
+    right, forward, _ = plane.axes()
+    return split.split(pts @ np.stack([right, forward], 1), plane.heights(pts))
