@@ -82,10 +82,12 @@ def render(
     return [renderer.render(i).to_frame() for i in range(frames)]
 
 
-def near_sofa(width: float = 0.5, height: float = 0.9) -> Pieces:
-    """A sofa back 0.35-0.45 m in front of the camera and left of it, too near for depth."""
+def near_sofa(right_m: float = 0.0, height: float = 0.9) -> Pieces:
+    """A sofa back 0.35-0.45 m in front of the camera, too near for depth, from 1.5 m left of
+    the camera to ``right_m`` right of it."""
     cloth = Surface(0, Material.FABRIC, (0.4, 0.3, 0.25))
-    return [(box((width, 0.1, height), (-width / 2, 0.4, height / 2)), cloth)]
+    width = 1.5 + right_m
+    return [(box((width, 0.1, height), (right_m - width / 2, 0.4, height / 2)), cloth)]
 
 
 def desk_rows(rows: int = 2, first_y: float = 2.0) -> Pieces:
