@@ -68,21 +68,19 @@ class HeadSplit:
         self, height_map: npt.NDArray[np.float32], peak: tuple[float, int, int]
     ) -> bool:
         """True when the height map falls by ``min_drop_m`` all around ``peak`` (height, row,
-        col; 90 % of the cells) between a head's radius and a shoulder's (``ring_m``): a head,
+        col; 90 % of the cells) between a head's radius and a shoulder's (``ring_m``) from the
+        centre of the cells at head height near it: a head,
         not the top of a wall or a cupboard (a plateau) nor a lone spike (nothing around it)."""
         height, r, c = peak
         inner, outer = self.ring_m
-        reach = int(np.ceil(outer / self.cell_m))
+        reach = int(np.ceil(outer / self.cell_m)) + 1
         rows, cols = height_map.shape
-        r0, r1, c0, c1 = (
-            max(r - reach, 0),
-            min(r + reach + 1, rows),
-            max(c - reach, 0),
-            min(c + reach + 1, cols),
-        )
+        r0, r1 = max(r - reach, 0), min(r + reach + 1, rows)
+        c0, c1 = max(c - reach, 0), min(c + reach + 1, cols)
         window = height_map[r0:r1, c0:c1]
-        dr, dc = np.mgrid[r0 - r : r1 - r, c0 - c : c1 - c]
-        radius = np.hypot(dr, dc) * self.cell_m
+        dr, dc = np.mgrid[r0 - r : r1 - r, c0 - c : c1 - c].astype(np.float64)
+        head = (np.hypot(dr, dc) * self.cell_m <= inner) & (window >= height - self.min_drop_m / 2)
+        radius = np.hypot(dr - dr[head].mean(), dc - dc[head].mean()) * self.cell_m
         ring = window[(radius >= inner) & (radius <= outer) & (window > 0)]
         return ring.size > 0 and float(np.percentile(ring, 90)) <= height - self.min_drop_m
 
