@@ -3,7 +3,9 @@
 Speed: ms/frame (wall and CPU) of fusion alone and of the four base detectors run one after
 another on the real 640x480 uc3m frames (caches cleared, so the floor fit is included), fusion
 both as stills (reset before every frame: hog and face scan the whole frame every frame) and
-as streams (each frame repeated ``--stream`` times: whole-frame scans every n-th frame only).
+as streams (each frame repeated ``--stream`` times: whole-frame scans every n-th frame only),
+and on a busy stream: ``--stream`` frames of a scene family (``--family``, default groups)
+whose first frame shows 4-6 people, the floor carried from frame to frame.
 ``--stages`` prints per-stage CPU times; ``--profile`` prints fusion's top cProfile entries.
 ``--accuracy`` prints F1 (TP/FP/FN) per real set, scored as independent stills (fusion is
 reset before each frame), and per synthetic preset, scored as sequences the way a user runs
@@ -127,7 +129,28 @@ def stream(frames: list[Frame], length: int) -> list[Frame]:
     ]
 
 
-def speed(runs: int, length: int) -> None:
+def busy_stream(family: str, length: int, people: tuple[int, int] = (4, 6)) -> list[Frame]:
+    """``length`` frames (30 fps) of the first tuning seed of ``family`` whose first frame
+    shows between ``people`` people (4-6: the issue's busy frames)."""
+    for seed in range(50):
+        first = next(iter(render_frames(family, 1, seed, 30.0))).to_frame()
+        truth = frame_truth(first)
+        if truth is not None and people[0] <= len(truth.positions) <= people[1]:
+            return [f.to_frame() for f in render_frames(family, length, seed, 30.0)]
+    msg = f"no seed of {family!r} below 50 shows {people[0]}-{people[1]} people"
+    raise SystemExit(msg)
+
+
+def _report(label: str, times: list[tuple[float, float]]) -> None:
+    wall = statistics.median(t[0] for t in times)
+    cpu = statistics.median(t[1] for t in times)
+    print(
+        f"{label:31} {wall:6.1f} ms/frame {1000 / wall:5.1f} fps"
+        f"  (CPU {cpu:5.1f} ms, {1000 / cpu:5.1f} fps)"
+    )
+
+
+def speed(runs: int, length: int, family: str) -> None:
     """Print ms/frame (wall and CPU, medians of ``runs``) and fps per real set: fusion on stills
     (reset before every frame, so hog and face also scan the whole frame every frame), fusion
     on streams of ``length`` frames (whole-frame scans every ``full_frame_every_n``-th frame;
@@ -140,13 +163,11 @@ def speed(runs: int, length: int) -> None:
             ("+".join(BASE), BASE, frames, True),
         )
         for label, names, data, stills in cases:
-            times = [_run(names, data, stills) for _ in range(runs)]
-            wall = statistics.median(t[0] for t in times)
-            cpu = statistics.median(t[1] for t in times)
-            print(
-                f"{folder:6} {label:24} {wall:6.1f} ms/frame {1000 / wall:5.1f} fps"
-                f"  (CPU {cpu:5.1f} ms, {1000 / cpu:5.1f} fps)"
-            )
+            _report(f"{folder:6} {label}", [_run(names, data, stills) for _ in range(runs)])
+    busy = busy_stream(family, length)
+    for label, names in (("fusion stream", ("fusion",)), ("+".join(BASE), BASE)):
+        times = [_run(names, busy, stills=False) for _ in range(runs)]
+        _report(f"{family[:6]:6} {label}", times)
 
 
 def stages(runs: int) -> None:
@@ -207,13 +228,16 @@ def main() -> int:
     parser.add_argument("--stream", type=int, default=30, help="frames per real still stream")
     parser.add_argument("--stages", action="store_true", help="print per-stage CPU times")
     parser.add_argument(
+        "--family", default="groups", help="scene family of the busy stream (4-6 people)"
+    )
+    parser.add_argument(
         "--seeds", default="0,6,12", help="base seeds of the demo's recordings (0: the demo's)"
     )
     parser.add_argument("--fps", type=float, default=30.0, help="frame rate of the synthetic ones")
     args = parser.parse_args()
     cv2.setNumThreads(1)
     if args.runs > 0:
-        speed(args.runs, args.stream)
+        speed(args.runs, args.stream, args.family)
     if args.stages:
         stages(args.runs)
     if args.accuracy:

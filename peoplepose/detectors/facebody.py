@@ -9,7 +9,6 @@ import numpy as np
 import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
-from peoplepose.detectors.floor import shared_floor
 from peoplepose.frame import Frame
 
 Mask = npt.NDArray[np.bool_]
@@ -58,7 +57,7 @@ def body_mask(
     with np.errstate(invalid="ignore"):
         region = np.abs(window - np.float32(face_z_m)) <= depth_tol_m
     region &= geo.depth_canny(frame, *canny)[y0:y1, x0:x1] > 0
-    plane = shared_floor(frame).plane
+    plane = geo.ground_plane(frame)
     if plane is not None:
         heights = plane.height_image(frame)[y0:y1, x0:x1]
         with np.errstate(invalid="ignore"):

@@ -8,7 +8,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from peoplepose.detectors import geometry as geo
-from peoplepose.detectors.floor import shared_floor
 from peoplepose.frame import Frame
 
 FACE_MIN_M = 0.13  # face box side, metres: smallest and largest the cascade reports
@@ -32,7 +31,7 @@ def face_bands(frame: Frame, sizes: list[tuple[float, float]]) -> list[Band]:
     depth = geo.depth_of(frame)[::GRID_PX, ::GRID_PX]
     h, w = frame.shape
     plausible = np.isfinite(depth)
-    plane = shared_floor(frame).plane
+    plane = geo.ground_plane(frame)
     if plane is not None:
         ray_x, ray_y = frame.camera.rays
         points = np.stack(

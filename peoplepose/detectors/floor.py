@@ -28,7 +28,8 @@ from peoplepose.frame import Frame
 FITTED = "fitted"
 CARRIED = "carried"
 NONE = "none"
-KEEP_FRAC = 0.5  # a carried floor still explaining half the points it did fits
+KEEP_FRAC = 0.5  # a carried floor still explaining half the points it did fits (people and
+# furniture moving in front of it hide less than half of it in a frame)
 
 
 @dataclass(frozen=True)
@@ -46,8 +47,9 @@ class Floor:
 class FloorTracker:
     """The floor over the frames of one recording (in order); ``reset()`` starts a new one."""
 
-    def __init__(self, settings: FloorSettings | None = None) -> None:
+    def __init__(self, settings: FloorSettings | None = None, hold: bool = True) -> None:
         self.settings = settings or FloorSettings()
+        self.hold = hold
         self._plane: GroundPlane | None = None
 
     def reset(self) -> None:
@@ -56,7 +58,11 @@ class FloorTracker:
 
     def floor(self, frame: Frame) -> Floor:
         """This frame's floor: the one already settled for it with these settings (by another
-        detector on the same frame), the carried one while it fits, else a new fit."""
+        detector holding a floor on the same frame), the carried one while it fits, else a new
+        fit; without ``hold``, the frame's own fit (outputs then never depend on earlier frames)."""
+        if not self.hold:
+            plane = ground_plane(frame, self.settings)
+            return Floor(plane, NONE if plane is None else FITTED)
         settled = cache_of(frame).floors
         if self.settings in settled:
             floor = settled[self.settings]
@@ -90,14 +96,3 @@ class FloorTracker:
         if support >= KEEP_FRAC * plane.inlier_fraction and support >= s.min_inlier_frac:
             return True
         return None
-
-
-def shared_floor(frame: Frame, settings: FloorSettings | None = None) -> Floor:
-    """The floor settled for this frame by a detector holding one (default settings), else a
-    fit of the frame alone."""
-    s = settings or FloorSettings()
-    settled = cache_of(frame).floors.get(s)
-    if settled is not None:
-        return settled
-    plane = ground_plane(frame, s)
-    return Floor(plane, NONE if plane is None else FITTED)

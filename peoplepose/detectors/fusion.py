@@ -24,7 +24,7 @@ import numpy as np
 
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.face import FaceDetector
-from peoplepose.detectors.floor import FloorTracker, shared_floor
+from peoplepose.detectors.floor import FloorTracker
 from peoplepose.detectors.fusion_depth import full_size, share_depth_work, subsampled
 from peoplepose.detectors.fusion_domain import (
     FrameDomain,
@@ -124,11 +124,16 @@ class FusionDetector:
             step = max(1, base.params.step_px // p.depth_step_px)
             scaled = base.params.min_bin_points * (step / base.params.step_px) ** 2
             ppm = replace(
-                base.params, step_px=step, min_bin_points=scaled, split_heads=p.split_heads
+                base.params,
+                step_px=step,
+                min_bin_points=scaled,
+                split_heads=p.split_heads,
+                hold_floor=True,
             )
             return load_source(name, ppm)
         if name == "tabletop":
-            return load_source(name, replace(base.params, split_heads=p.split_heads))
+            table = replace(base.params, split_heads=p.split_heads, hold_floor=True)
+            return load_source(name, table)
         if name == "hog":
             full = replace(
                 base.params,
@@ -166,7 +171,7 @@ class FusionDetector:
             for name in self.sources
             if name in DEPTH_SOURCES
         }
-        domain = FrameDomain.of(frame, float(getattr(clamp, "max_depth_m", np.inf)))
+        domain = FrameDomain.of(frame, float(getattr(clamp, "max_depth_m", np.inf)), floor.plane)
         hits: dict[str, list[Hit]] = {}
         looked: dict[str, list[Box]] = {}
         for name in self.sources:
@@ -174,8 +179,8 @@ class FusionDetector:
                 continue
             result = found[name] if name in found else self.detectors[name].detect(frame)
             hits[name] = self._hits(name, result, domain)
-        if "ppm" in hits and "tabletop" in hits:
-            hits["ppm"] = self._without_pieces(frame, hits["ppm"], hits["tabletop"])
+        if "ppm" in hits and "tabletop" in hits and floor.plane is not None:
+            hits["ppm"] = self._without_pieces(frame, hits["ppm"], hits["tabletop"], floor.plane)
         proposals = group_hits([hits[n] for n in hits], p.group_gate_m)
         if frame.rgb is not None:
             for name in (n for n in self.sources if n in RGB_SOURCES):
@@ -189,7 +194,9 @@ class FusionDetector:
         self._frames += 1
         return out
 
-    def _without_pieces(self, frame: Frame, ppm: list[Hit], blobs: list[Hit]) -> list[Hit]:
+    def _without_pieces(
+        self, frame: Frame, ppm: list[Hit], blobs: list[Hit], plane: geo.GroundPlane
+    ) -> list[Hit]:
         """ppm's hits without the upper parts of bodies that already stand on the floor.
 
         A person leaning forward (or reaching out) can leave ppm two clusters more than the
@@ -197,9 +204,8 @@ class FusionDetector:
         not reach down to the floor (its lowest points are over ``floating_m`` above it) and
         lies inside the tabletop blob that the first, standing cluster already stands for.
         """
-        plane = shared_floor(frame).plane
         gate = self.params.group_gate_m
-        if plane is None or len(ppm) < 2:
+        if len(ppm) < 2:
             return ppm
         lowest = [lowest_m(h.pose, frame, plane) for h in ppm]
         standing = [h for h, low in zip(ppm, lowest, strict=True) if low <= self.params.floating_m]

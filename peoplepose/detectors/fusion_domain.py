@@ -8,7 +8,6 @@ import numpy as np
 import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
-from peoplepose.detectors.floor import shared_floor
 from peoplepose.detectors.fusion_params import FusionParams
 from peoplepose.detectors.humans import human_box
 from peoplepose.frame import Frame
@@ -32,12 +31,11 @@ class FrameDomain:
     camera_m: float = float("nan")
 
     @classmethod
-    def of(cls, frame: Frame, clamp_m: float) -> FrameDomain:
-        """The frame's domain facts; the floor is the cached ground plane the detectors share.
+    def of(cls, frame: Frame, clamp_m: float, plane: geo.GroundPlane | None = None) -> FrameDomain:
+        """The frame's domain facts, ``plane`` its floor (None: none seen).
 
         ``clamp_m`` is tabletop's farthest depth: its blobs near it are cut by the clamp.
         """
-        plane = shared_floor(frame).plane if frame.depth is not None else None
         frac = plane.inlier_fraction if plane else 0.0
         down = -np.asarray(plane.normal) if plane else np.array([0.0, 1.0, 0.0])
         cam = frame.camera

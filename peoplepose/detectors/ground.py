@@ -34,15 +34,15 @@ BELOW_SIGMAS = 3.0  # points this many inlier distances below a plane are under 
 class FloorSettings:
     """How a frame's floor is fitted (see :func:`ground_plane`); hashable, a cache key."""
 
-    distance_m: float = 0.05
-    lower_frac: float = 0.5
-    step: int = 8
-    max_tilt_deg: float = 60.0
-    min_camera_height_m: float = 0.2
-    min_inlier_frac: float = 0.05
-    iterations: int = 200
-    seed: int = 0
-    method: str = "numpy"
+    distance_m: float = 0.05  # inlier distance: a Kinect's depth noise at 4-5 m (sensor)
+    lower_frac: float = 0.5  # the floor is below the horizon: the lower image (any pitch <= 0)
+    step: int = 8  # pixel step: 2400 points at 640x480, plenty for a plane
+    max_tilt_deg: float = 60.0  # pitches down to 45 deg plus roll; walls stand at 90 deg
+    min_camera_height_m: float = 0.2  # a robot's lowest camera (the issue's 0.3 m, less slack)
+    min_inlier_frac: float = 0.05  # of the lower image: a floor seen in part still counts
+    iterations: int = 200  # RANSAC hypotheses (it stops early once 60 % are explained)
+    seed: int = 0  # fixed: the same frame gives the same floor
+    method: str = "numpy"  # or "open3d" (segment_plane, several times slower)
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 import numpy.typing as npt
+from scipy.ndimage import maximum_position
 
 from peoplepose.detectors.ground import GroundPlane
 
@@ -32,6 +33,7 @@ class HeadSplit:
     min_drop_m: float = 0.15  # head and neck stand 0.25-0.3 m above the shoulders
     min_share_frac: float = 0.3  # a head with under 30 % of a fair share of points is a hand
     ring_m: tuple[float, float] = (0.15, 0.25)  # head radius to shoulder: half a body's width
+    min_group_m: float = 0.6  # two people side by side: twice the narrowest shoulders (0.3 m)
 
     def heads(self, floor_xy: F64, heights: F64) -> F64:
         """The heads (K, 2: floor coordinates) of points (N, 2) with their heights (N,)."""
@@ -43,22 +45,21 @@ class HeadSplit:
         cells = np.floor((xy - origin) / self.cell_m).astype(np.intp)
         rows, cols = int(cells[:, 1].max()) + 1, int(cells[:, 0].max()) + 1
         height_map = np.zeros((rows, cols), np.float32)
-        np.maximum.at(height_map, (cells[:, 1], cells[:, 0]), h.astype(np.float32))
+        order = np.argsort(h, kind="stable")  # the highest point of a cell is written last
+        height_map[cells[order, 1], cells[order, 0]] = h[order]
         radius = max(1, round(self.min_gap_m / 2 / self.cell_m))
         disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
         peaks = (height_map >= cv2.dilate(height_map, disk)) & (height_map >= self.min_head_m)
         peaks &= height_map <= self.max_head_m
         count, labels = cv2.connectedComponents(peaks.view(np.uint8), connectivity=8)
-        candidates = []
-        for label in range(1, count):
-            r, c = np.nonzero(labels == label)
-            top = int(np.argmax(height_map[r, c]))
-            peak = (float(height_map[r[top], c[top]]), int(r[top]), int(c[top]))
-            if self._head_shaped(height_map, peak):
-                candidates.append(peak)
+        tops = maximum_position(height_map, labels, np.arange(1, count))
+        candidates = sorted(
+            ((float(height_map[r, c]), int(r), int(c)) for r, c in tops), reverse=True
+        )
         kept: list[tuple[float, int, int]] = []
-        for candidate in sorted(candidates, reverse=True):
-            if all(self._apart(height_map, candidate, other) for other in kept):
+        for candidate in candidates:
+            apart = all(self._apart(height_map, candidate, other) for other in kept)
+            if apart and self._head_shaped(height_map, candidate):
                 kept.append(candidate)
         centres = np.array([(c + 0.5, r + 0.5) for _, r, c in kept], np.float64).reshape(-1, 2)
         heads: F64 = centres * self.cell_m + np.asarray(origin, np.float64)
@@ -104,22 +105,26 @@ class HeadSplit:
 
     def split(self, floor_xy: F64, heights: F64) -> npt.NDArray[np.intp] | None:
         """Each point's head index (N,), or None when the points hold fewer than two heads."""
-        heads = self.heads(floor_xy, heights)
+        if len(heights) < 3 or np.ptp(floor_xy, axis=0).max() < self.min_group_m:
+            return None
+        return self.assign(floor_xy, self.heads(floor_xy, heights))
+
+    def assign(self, floor_xy: F64, heads: F64) -> npt.NDArray[np.intp] | None:
+        """Each point's nearest head (N,) on the floor, heads with too few points dropped;
+        None when fewer than two heads remain."""
         while len(heads) >= 2:
             gaps = ((floor_xy[:, None, :] - heads[None, :, :]) ** 2).sum(axis=2)
             owner = np.argmin(gaps, axis=1)
             shares = np.bincount(owner, minlength=len(heads))
-            weak = shares < self.min_share_frac * len(heights) / len(heads)
+            weak = shares < self.min_share_frac * len(floor_xy) / len(heads)
             if not weak.any():
                 return np.asarray(owner, np.intp)
             heads = heads[~weak]
         return None
 
 
-def split_points(
-    points: npt.ArrayLike, plane: GroundPlane, split: HeadSplit
-) -> npt.NDArray[np.intp] | None:
-    """Each camera point's (N, 3) head index, or None when they hold fewer than two heads."""
+def floor_coordinates(points: npt.ArrayLike, plane: GroundPlane) -> tuple[F64, F64]:
+    """Camera points (N, 3) as floor coordinates (N, 2: right, forward) and heights (N,)."""
     pts = np.asarray(points, np.float64)
     right, forward, _ = plane.axes()
-    return split.split(pts @ np.stack([right, forward], 1), plane.heights(pts))
+    return pts @ np.stack([right, forward], 1), plane.heights(pts)

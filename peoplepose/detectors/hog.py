@@ -9,7 +9,6 @@ import cv2
 import numpy as np
 
 from peoplepose.detectors import geometry as geo
-from peoplepose.detectors.floor import shared_floor
 from peoplepose.detectors.hogscan import Band, StandingPrior, level_scales, scan, standing_bands
 from peoplepose.detectors.humans import dims_text, human_box
 from peoplepose.detectors.params import Params, param
@@ -97,7 +96,7 @@ class HogDetector:
         """The rows of each pyramid level a standing person can take (None: scan everything,
         when standing_rows is off, no floor is seen or the frame has no depth)."""
         p = self.params
-        plane = shared_floor(frame).plane if p.standing_rows else None
+        plane = geo.ground_plane(frame) if p.standing_rows else None
         if plane is None:
             return None
         depth = geo.depth_of(frame)[::DEPTH_STEP, ::DEPTH_STEP]
@@ -121,7 +120,7 @@ class HogDetector:
         valid = np.isfinite(pts[:, 2])
         if valid.sum() < 10:
             return None
-        plane = shared_floor(frame).plane
+        plane = geo.ground_plane(frame)
         floor = plane or geo.GroundPlane.camera_axes(1.0)
         if plane is not None:
             valid &= floor.heights(np.nan_to_num(pts)) > 0.05

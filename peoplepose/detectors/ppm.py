@@ -51,6 +51,9 @@ class PpmParams(Params):
     max_height_m: float = param(2.1, "tallest person box", 0.0, 5.0)
     min_thickness_m: float = param(0.0, "thinnest person box (front to back)", 0.0, 5.0)
     max_thickness_m: float = param(1.0, "thickest person box", 0.0, 5.0)
+    hold_floor: bool = param(
+        False, "carry the floor over a recording's frames; off: a fit per frame, as the paper"
+    )
     split_heads: bool = param(
         False, "split each group at its heads (Munaro et al. 2012); off: the paper's groups"
     )
@@ -64,7 +67,9 @@ class PpmDetector:
 
     def __init__(self, params: PpmParams | None = None) -> None:
         self.params = params or PpmParams()
-        self.floors = FloorTracker(FloorSettings(self.params.plane_distance_m))
+        self.floors = FloorTracker(
+            FloorSettings(self.params.plane_distance_m), self.params.hold_floor
+        )
 
     def reset(self) -> None:
         """Start a new recording: forget the carried floor."""

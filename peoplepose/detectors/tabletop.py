@@ -11,7 +11,7 @@ import numpy.typing as npt
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.floor import FloorTracker
 from peoplepose.detectors.ground import FloorSettings
-from peoplepose.detectors.heads import HeadSplit, split_points
+from peoplepose.detectors.heads import HeadSplit, floor_coordinates
 from peoplepose.detectors.humans import HumanBox, dims_text, human_box
 from peoplepose.detectors.params import Params, param
 from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
@@ -19,6 +19,7 @@ from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
 
 REFERENCE_PIXELS = 640 * 480
+MAX_HEAD_POINTS = 4000  # the heads are found on at most this many of a blob's pixels
 Box = tuple[int, int, int, int]
 Mask = npt.NDArray[np.bool_]
 
@@ -57,6 +58,9 @@ class TabletopParams(Params):
     max_height_m: float = param(2.2, "human-size check: highest top above the floor", 0.0, 5.0)
     min_thickness_m: float = param(0.0, "human-size check: thinnest box (front to back)", 0, 5)
     max_thickness_m: float = param(1.0, "human-size check: thickest box", 0.0, 5.0)
+    hold_floor: bool = param(
+        False, "carry the floor over a recording's frames; off: a fit per frame, as the paper"
+    )
     split_heads: bool = param(
         False, "split each blob at its heads (Munaro et al. 2012); off: the paper's blobs"
     )
@@ -72,7 +76,7 @@ class TabletopDetector:
         self.params = params or TabletopParams()
         p = self.params
         settings = FloorSettings(p.plane_distance_m, p.ground_lower_frac, p.ground_step_px)
-        self.floors = FloorTracker(settings)
+        self.floors = FloorTracker(settings, self.params.hold_floor)
 
     def reset(self) -> None:
         """Start a new recording: forget the carried floor."""
@@ -119,7 +123,17 @@ class TabletopDetector:
             return
         x, y, _, _ = box
         ys, xs = np.nonzero(crop)
-        owner = split_points(geo.pixels_to_points(frame, xs + x, ys + y), plane, HeadSplit())
+        split = HeadSplit()
+        step = max(1, int(np.sqrt(len(xs) / MAX_HEAD_POINTS)))
+        sample = floor_coordinates(
+            geo.pixels_to_points(frame, xs[::step] + x, ys[::step] + y), plane
+        )
+        owner = None
+        if np.ptp(sample[0], axis=0).max() >= split.min_group_m:
+            heads = split.heads(*sample)
+            if len(heads) >= 2:
+                points = geo.pixels_to_points(frame, xs + x, ys + y)
+                owner = split.assign(floor_coordinates(points, plane)[0], heads)
         if owner is None:
             yield crop, box
             return

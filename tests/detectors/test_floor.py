@@ -42,7 +42,7 @@ def test_the_floor_of_a_living_room_with_40_percent_of_the_depth_missing() -> No
 def test_the_floor_of_a_small_robot_at_0_3_m_looking_up() -> None:
     frame = render([person(1, 0.3, 2.0), person(2, -1.0, 3.5)], 0.3, 10.0)[0]
     _assert_floor(geo.ground_plane(frame), 0.3, 10.0)
-    found = make_detector("tabletop").detect(frame)
+    found = make_detector("tabletop", hold_floor=True).detect(frame)
     assert found.floor == FITTED and len(found) == 2
 
 
@@ -73,10 +73,12 @@ def test_the_floor_is_carried_while_it_fits_and_refitted_when_the_camera_moves()
 
 def test_each_detector_and_the_frames_table_say_how_the_floor_was_obtained() -> None:
     frames = render([person(1, 0.4, 2.5)], 1.2, 0.0, frames=2)
-    for name in ("tabletop", "ppm", "fusion"):
-        detector = make_detector(name)
-        sources = [detector.detect(frame).floor for frame in frames]
-        assert sources == [FITTED, CARRIED], name
+    for name, params in (("tabletop", {}), ("ppm", {}), ("fusion", None)):
+        held = make_detector(name, **({} if params is None else {"hold_floor": True}))
+        assert [held.detect(frame).floor for frame in frames] == [FITTED, CARRIED], name
+        if params is not None:  # by default a fit per frame, as the paper
+            alone = make_detector(name, **params)
+            assert [alone.detect(frame).floor for frame in frames] == [FITTED, FITTED], name
     people = make_detector("tabletop").detect(frames[0])
     row = frame_row("rec", 0, 0, "tabletop", people, None, 1.0, None)
     assert row["floor"] == FITTED

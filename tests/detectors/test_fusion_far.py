@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion import FusionDetector
 from peoplepose.detectors.fusion_domain import FrameDomain
 from peoplepose.detectors.fusion_params import FusionParams
@@ -42,8 +43,9 @@ EDGE_WALKER_X0 = 2.07
 
 def test_a_camera_near_the_floor_trusts_tabletop_blobs_farther() -> None:
     frames = [f.to_frame() for f in render_frames("low_robot", 5, 33, 30.0)]
-    low = FrameDomain.of(frames[0], 10.0)
-    level = FrameDomain.of(synth_frame("lab", 0, 0), 10.0)
+    level_frame = synth_frame("lab", 0, 0)
+    low = FrameDomain.of(frames[0], 10.0, geo.ground_plane(frames[0]))
+    level = FrameDomain.of(level_frame, 10.0, geo.ground_plane(level_frame))
     p = FusionParams()
     assert low.camera_m < p.low_camera_m < level.camera_m
     assert low.tabletop_near_m(p) == p.low_camera_near_m > level.tabletop_near_m(p)
