@@ -20,6 +20,7 @@ from peoplepose.detectors.ground import GroundPlane
 
 F64 = npt.NDArray[np.float64]
 MAX_MAP_POINTS = 8000
+MAX_CANDIDATES = 12  # the highest maxima tried as heads: more people than fit side by side in view
 
 
 @dataclass(frozen=True)
@@ -57,7 +58,7 @@ class HeadSplit:
             ((float(height_map[r, c]), int(r), int(c)) for r, c in tops), reverse=True
         )
         kept: list[tuple[float, int, int]] = []
-        for candidate in candidates:
+        for candidate in candidates[:MAX_CANDIDATES]:
             apart = all(self._apart(height_map, candidate, other) for other in kept)
             if apart and self._head_shaped(height_map, candidate):
                 kept.append(candidate)
