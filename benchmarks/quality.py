@@ -20,6 +20,7 @@ multimask reports the label multimask itself: an oracle of the truth, shown for 
 
     python benchmarks/quality.py [--families groups,office] [--split tune|val|both] [--quick]
         [--seeds-tune 0-9] [--seeds-val 100-109] [--frames 3] [--jobs 2] [--json FILE]
+        [--detectors fusion,ppm] [--config params.toml] [--no-real]
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ import argparse  # noqa: E402
 import json  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
-from collections.abc import Iterable, Sequence  # noqa: E402
+from collections.abc import Iterable, Mapping, Sequence  # noqa: E402
 from dataclasses import dataclass, field  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
@@ -41,7 +42,7 @@ from typing import Any  # noqa: E402
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
-from peoplepose.detectors import make_detector  # noqa: E402
+from peoplepose.detectors import load_config, make_detector  # noqa: E402
 from peoplepose.frame import Frame  # noqa: E402
 from peoplepose.metrics.counts import Totals, score_frame  # noqa: E402
 from peoplepose.metrics.matching import match  # noqa: E402
@@ -56,6 +57,7 @@ SPLITS = {"tune": "0-9", "val": "100-109"}
 QUICK_SEEDS = {"tune": "0-2", "val": "100-102"}
 FRAMES, QUICK_FRAMES, FPS = 3, 2, 10.0
 GATE_M = 0.5
+Params = Mapping[str, Mapping[str, Any]]
 
 
 @dataclass
@@ -145,10 +147,14 @@ def score_one(tally: Tally, frame: Frame, detections: np.ndarray) -> None:
         tally.merged_pairs += _merged(truth.positions, found, detections, i, j)
 
 
-def score_frames(frames: Iterable[Frame], names: Sequence[str], stills: bool) -> dict[str, Tally]:
+def score_frames(
+    frames: Iterable[Frame], names: Sequence[str], stills: bool, params: Params | None = None
+) -> dict[str, Tally]:
     """Tallies of each detector over frames run in order (one shared cache per frame);
-    ``stills`` resets the stateful detectors before every frame, else once at the start."""
-    detectors = {name: make_detector(name) for name in names}
+    ``stills`` resets the stateful detectors before every frame, else once at the start;
+    ``params`` maps a detector to its parameter overrides (as ``run --config``)."""
+    chosen = params or {}
+    detectors = {name: make_detector(name, **chosen.get(name, {})) for name in names}
     tallies = {name: Tally() for name in names}
     for index, frame in enumerate(frames):
         for name, detector in detectors.items():
@@ -162,21 +168,37 @@ def score_frames(frames: Iterable[Frame], names: Sequence[str], stills: bool) ->
 
 
 def family_tallies(
-    family: str, seed: int, frames: int, names: Sequence[str], fps: float = FPS
+    family: str,
+    seed: int,
+    frames: int,
+    names: Sequence[str],
+    params: Params | None = None,
+    fps: float = FPS,
 ) -> dict[str, Tally]:
     """Render one family recording (640x480) and score every detector on it."""
     rendered = (f.to_frame() for f in render_frames(family, frames, seed, fps))
-    return score_frames(rendered, names, stills=False)
+    return score_frames(rendered, names, stills=False, params=params)
 
 
-def real_tallies(folder: str, names: Sequence[str]) -> dict[str, Tally] | None:
+def _timed_unit(
+    family: str, seed: int, frames: int, names: Sequence[str], params: Params | None
+) -> tuple[dict[str, Tally], float]:
+    """``family_tallies`` and the CPU seconds it took in its process."""
+    cpu = time.process_time()
+    tallies = family_tallies(family, seed, frames, names, params)
+    return tallies, time.process_time() - cpu
+
+
+def real_tallies(
+    folder: str, names: Sequence[str], params: Params | None = None
+) -> dict[str, Tally] | None:
     """Tallies on one uc3m folder as stills, None when ../shared/data is missing."""
     if not (DATA / folder).is_dir():
         return None
     from peoplepose.io.uc3m import read_frames, to_frame
 
     frames = [to_frame(f, index=i) for i, f in enumerate(read_frames(DATA / folder))]
-    return score_frames(frames, names, stills=True)
+    return score_frames(frames, names, stills=True, params=params)
 
 
 def seeds_of(text: str) -> list[int]:
@@ -194,24 +216,26 @@ def evaluate(
     frames: int,
     names: Sequence[str] = DETECTORS,
     jobs: int = 1,
-) -> dict[str, dict[str, Tally]]:
-    """Tallies per family (and 'all families') and detector over the seeds."""
+    params: Params | None = None,
+) -> tuple[dict[str, dict[str, Tally]], float]:
+    """Tallies per family (and 'all families') and detector over the seeds, and the CPU
+    seconds the recordings took (rendering and detection, summed over the processes)."""
     units = [(family, seed) for family in families for seed in seeds]
     if jobs > 1:
         from joblib import Parallel, delayed
 
         results = Parallel(n_jobs=jobs)(
-            delayed(family_tallies)(family, seed, frames, names) for family, seed in units
+            delayed(_timed_unit)(family, seed, frames, names, params) for family, seed in units
         )
     else:
-        results = [family_tallies(family, seed, frames, names) for family, seed in units]
+        results = [_timed_unit(family, seed, frames, names, params) for family, seed in units]
     out: dict[str, dict[str, Tally]] = {f: {n: Tally() for n in names} for f in families}
     out["all families"] = {n: Tally() for n in names}
-    for (family, _), tallies in zip(units, results, strict=True):
+    for (family, _), (tallies, _) in zip(units, results, strict=True):
         for name, tally in tallies.items():
             out[family][name].merge(tally)
             out["all families"][name].merge(tally)
-    return out
+    return out, float(sum(cpu for _, cpu in results))
 
 
 def _ratio(numerator: int, denominator: int) -> str:
@@ -228,10 +252,11 @@ def quality_table(title: str, rows: dict[str, dict[str, Tally]], names: Sequence
     """Markdown: F1 (precision/recall) per row and detector, then the target measures."""
     heads = [f"{n}*" if n == "multimask" else n for n in names]
     lines = [f"### {title}: F1 (precision/recall)", ""]
-    lines += ["| set | " + " | ".join(heads) + " |", "|---" * (len(names) + 1) + "|"]
+    lines += ["| set | people | " + " | ".join(heads) + " |", "|---" * (len(names) + 2) + "|"]
     for label, tallies in rows.items():
+        people = max(t.totals.tp + t.totals.fn for t in tallies.values())
         cells = [_f1_cell(tallies[n].totals) for n in names]
-        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+        lines.append(f"| {label} | {people} | " + " | ".join(cells) + " |")
     standing = {k: v for k, v in rows.items() if any(t.standing for t in v.values())}
     if standing:
         lines += ["", f"### {title}: standing people in full view 1-5 m away, found", ""]
@@ -268,8 +293,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--detectors", default=",".join(DETECTORS))
     parser.add_argument("--quick", action="store_true", help="3 seeds a split, 2 frames each")
     parser.add_argument("--no-real", action="store_true", help="skip the uc3m dev frames")
-    parser.add_argument("--jobs", type=int, default=1, help="processes (one recording each)")
+    parser.add_argument(
+        "--jobs", type=int, default=os.cpu_count() or 1, help="processes (default: every core)"
+    )
     parser.add_argument("--json", type=Path, default=None, metavar="FILE")
+    parser.add_argument("--config", type=Path, default=None, help="detector parameters (TOML)")
     args = parser.parse_args(argv)
     cv2.setNumThreads(1)
     families = [f for f in args.families.split(",") if f]
@@ -278,15 +306,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"ERROR: unknown families {unknown}; valid: {', '.join(FAMILIES)}", file=sys.stderr)
         return 2
     names = [n for n in args.detectors.split(",") if n]
+    params = None if args.config is None else load_config(args.config)
     defaults = QUICK_SEEDS if args.quick else SPLITS
     seeds = {"tune": args.seeds_tune or defaults["tune"], "val": args.seeds_val or defaults["val"]}
     frames = args.frames or (QUICK_FRAMES if args.quick else FRAMES)
     splits = ("tune", "val") if args.split == "both" else (args.split,)
-    start = time.perf_counter()
+    start, cpu, cpu_units = time.perf_counter(), time.process_time(), 0.0
     report: dict[str, Any] = {"gate_m": GATE_M, "frames": frames, "fps": FPS, "splits": {}}
+    report["config"] = None if args.config is None else str(args.config)
     for split in splits:
         chosen = seeds_of(seeds[split])
-        rows = evaluate(families, chosen, frames, names, args.jobs)
+        rows, unit_cpu = evaluate(families, chosen, frames, names, args.jobs, params)
+        cpu_units += unit_cpu
         title = f"{split} seeds {seeds[split]}, {frames} frames each"
         print(quality_table(title, rows, names))
         report["splits"][split] = {
@@ -294,7 +325,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "rows": {k: {n: t.as_dict() for n, t in v.items()} for k, v in rows.items()},
         }
     if not args.no_real:
-        real = {f"uc3m/{f}": real_tallies(f, names) for f in ("depth", "height")}
+        real = {f"uc3m/{f}": real_tallies(f, names, params) for f in ("depth", "height")}
         if any(v is None for v in real.values()):
             print(f"(real dev frames skipped: {DATA} is missing)\n")
         else:
@@ -302,8 +333,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(quality_table("real dev frames (stills)", rows, names))
             report["real"] = {k: {n: t.as_dict() for n, t in v.items()} for k, v in rows.items()}
     seconds = time.perf_counter() - start
-    report["seconds"] = seconds
-    print(f"multimask* is an oracle (it reports the labels). {seconds:.0f} s.")
+    # this process's CPU, plus the workers' when the recordings ran in other processes
+    cpu_seconds = time.process_time() - cpu + (cpu_units if args.jobs > 1 else 0.0)
+    report |= {"seconds": seconds, "cpu_seconds": cpu_seconds, "jobs": args.jobs}
+    print(
+        f"multimask* is an oracle (it reports the labels). {seconds:.0f} s wall,"
+        f" {cpu_seconds:.0f} s CPU ({args.jobs} job(s))."
+    )
     if args.json is not None:
         tmp = args.json.with_suffix(args.json.suffix + ".tmp")
         tmp.write_text(json.dumps(report, indent=1))
