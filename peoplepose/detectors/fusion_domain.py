@@ -31,12 +31,11 @@ class FrameDomain:
     camera_m: float = float("nan")
 
     @classmethod
-    def of(cls, frame: Frame, clamp_m: float) -> FrameDomain:
-        """The frame's domain facts; the floor is the cached ground plane the detectors share.
+    def of(cls, frame: Frame, clamp_m: float, plane: geo.GroundPlane | None = None) -> FrameDomain:
+        """The frame's domain facts, ``plane`` its floor (None: none seen).
 
         ``clamp_m`` is tabletop's farthest depth: its blobs near it are cut by the clamp.
         """
-        plane = geo.ground_plane(frame) if frame.depth is not None else None
         frac = plane.inlier_fraction if plane else 0.0
         down = -np.asarray(plane.normal) if plane else np.array([0.0, 1.0, 0.0])
         cam = frame.camera

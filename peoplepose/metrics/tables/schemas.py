@@ -76,6 +76,7 @@ FRAMES_SCHEMA = _schema(
         ("error_sum_m", pa.float64(), True),
         ("status", pa.string(), False),
         ("error", pa.string(), True),
+        ("floor", pa.string(), True),
     ],
 )
 
