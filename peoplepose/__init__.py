@@ -1,6 +1,6 @@
 """peoplepose: people detection in RGB-D robot recordings."""
 
-from typing import Any
+from typing import TYPE_CHECKING
 
 from peoplepose.errors import (
     DecodeError,
@@ -14,6 +14,10 @@ from peoplepose.errors import (
 from peoplepose.frame import CameraModel, Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
 
+if TYPE_CHECKING:
+    from peoplepose.detectors import make_detector
+    from peoplepose.io.recording import open_recording
+
 __version__ = "0.1.0"
 
 _LAZY = {
@@ -22,8 +26,8 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    """Import the heavy parts (readers, detectors) only when first used."""
+def __getattr__(name: str) -> object:
+    """Import the heavy parts (readers, detectors) only when first used (typed above for mypy)."""
     if name in _LAZY:
         import importlib
 

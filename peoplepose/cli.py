@@ -37,6 +37,19 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _detector_names(text: str) -> tuple[str, ...]:
+    """An argparse type: a comma-separated list of registered detector names."""
+    from peoplepose.detectors import available_detectors
+
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    unknown = [n for n in names if n not in available_detectors()]
+    if unknown or not names:
+        bad = (unknown or [text])[0]
+        msg = f"unknown detector {bad!r}; valid: {', '.join(available_detectors())}"
+        raise argparse.ArgumentTypeError(msg)
+    return names
+
+
 def _job_flags(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("parallel work")
     group.add_argument(
@@ -47,10 +60,10 @@ def _job_flags(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--quiet", action="store_true", help="no progress bar")
     group.add_argument(
         "--slice-frames",
-        type=int,
+        type=_positive_int,
         default=500,
         metavar="N",
-        help="cut recordings into time slices of about N frames (default: 500)",
+        help="cut recordings into time slices of about N >= 1 frames (default: 500)",
     )
 
 
@@ -108,21 +121,13 @@ def cmd_detectors(args: argparse.Namespace) -> int:
 
 
 def _settings(args: argparse.Namespace) -> RunSettings:
-    from peoplepose.detectors import available_detectors, load_config
-    from peoplepose.errors import ParameterError
+    from peoplepose.detectors import load_config
     from peoplepose.pipeline.settings import RunSettings
 
-    names = None
-    if args.detectors:
-        names = tuple(n.strip() for n in args.detectors.split(",") if n.strip())
-        unknown = [n for n in names if n not in available_detectors()]
-        if unknown or not names:
-            valid = ", ".join(available_detectors())
-            bad = (unknown or [args.detectors])[0]
-            msg = f"--detectors: unknown detector {bad!r}; valid: {valid}"
-            raise ParameterError(msg)
     params = load_config(args.config) if args.config else {}
-    return RunSettings(detectors=names, params=params, gate_m=args.gate_m, **_overrides(args))
+    return RunSettings(
+        detectors=args.detectors, params=params, gate_m=args.gate_m, **_overrides(args)
+    )
 
 
 def _print_run(result: RunResult) -> int:
@@ -218,6 +223,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", type=Path, required=True, metavar="DIR")
     run.add_argument(
         "--detectors",
+        type=_detector_names,
         metavar="LIST",
         help="comma-separated detector names (default: all the streams allow)",
     )
@@ -229,7 +235,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     demo = sub.add_parser("demo", help="synthetic recordings -> run -> report; needs no input")
     demo.add_argument("--out", type=Path, default=Path("demo_out"), metavar="DIR")
-    demo.add_argument("--jobs", type=int, default=None, help="parallel workers (default: cores)")
+    demo.add_argument(
+        "--jobs", type=_positive_int, default=None, help="parallel workers, >= 1 (default: cores)"
+    )
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
     demo.set_defaults(handler=cmd_demo)
 

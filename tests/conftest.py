@@ -6,18 +6,15 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+from shared_data import shared_data_dir
 
 from peoplepose.io.importers import import_uc3m
-
-SHARED_DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
 
 
 @pytest.fixture(scope="session")
 def shared_data() -> Path:
     """../shared/data (real third-party recordings and frames); skips when it is missing."""
-    if not SHARED_DATA.is_dir():
-        pytest.skip("../shared/data is not there")
-    return SHARED_DATA.resolve()
+    return shared_data_dir()
 
 
 @pytest.fixture(scope="session")

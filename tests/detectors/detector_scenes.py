@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
+from shared_data import shared_data_dir
 
 from peoplepose.frame import CameraModel, Frame
 from peoplepose.io.uc3m import read_frame, to_frame
 
-DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "uc3m"
 PERSON = (0.3, 3.0, 0.5, 1.7, 0.3)  # centre x, front z, width, height, thickness (metres)
 CAMERA_HEIGHT = 1.0
 
@@ -59,8 +57,8 @@ def person_truth() -> np.ndarray:
 
 
 def real(folder: str, name: str) -> Frame:
-    """A real UC3M frame."""
-    return to_frame(read_frame(DATA / folder, name))
+    """A real UC3M frame from ../shared/data/uc3m/<folder> (skips the test without it)."""
+    return to_frame(read_frame(shared_data_dir() / "uc3m" / folder, name))
 
 
 def mask_centre(frame: Frame, user_id: int = 1) -> np.ndarray:

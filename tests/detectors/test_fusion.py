@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
+from shared_data import shared_data_dir
 
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion import FusionDetector, FusionParams
@@ -18,11 +18,9 @@ from peoplepose.io.uc3m import read_frame, to_frame
 from peoplepose.metrics.truth import frame_truth
 from peoplepose.synth import render_frames
 
-DEPTH = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "uc3m" / "depth"
-
 
 def _frame(name: str, index: int = 0) -> Frame:
-    frame = to_frame(read_frame(DEPTH, name), index=index)
+    frame = to_frame(read_frame(shared_data_dir() / "uc3m" / "depth", name), index=index)
     return replace(frame, stamp_ns=index * 100_000_000, cache={})
 
 

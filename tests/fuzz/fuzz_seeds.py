@@ -16,6 +16,7 @@ from bagmaker import write_bag
 from hypothesis import HealthCheck, settings
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
+from shared_data import SHARED_DATA, shared_data_present
 
 from peoplepose.errors import PeopleposeError
 from peoplepose.io.importers import import_uc3m
@@ -24,7 +25,6 @@ from peoplepose.io.mcapwriter import StoredChunk
 from peoplepose.io.recording import open_recording
 from peoplepose.synth import write_recording
 
-SHARED = Path(__file__).resolve().parents[2] / ".." / "shared" / "data"
 REAL_FILES = (
     "recordings/mcap/amber_soccer_goal_12.mcap",
     "recordings/mcap/rosbag2_talker.mcap",
@@ -130,7 +130,7 @@ def recompress(
 
 
 def make_seeds(root: Path) -> dict[str, Path]:
-    """Every seed, by name: generated ones written under ``root``, real ones read in place."""
+    """Every seed by name: generated ones under ``root``, real ones if ../shared/data is there."""
     seeds: dict[str, Path] = {}
     synth = write_recording(root / "synth.mcap", scene="lab", frames=3, width=160, height=120)
     seeds["synth_zstd"] = synth
@@ -138,22 +138,23 @@ def make_seeds(root: Path) -> dict[str, Path]:
     seeds["synth_lz4"] = recompress(
         synth, root / "synth_lz4.mcap", CompressionType.LZ4, 16384, records=True
     )
-    uc3m = root / "uc3m_src"
-    uc3m.mkdir()
-    for part in (
-        "alberto1_rgb.png",
-        "alberto1_depth.png",
-        "alberto1_depth_params.yaml",
-        "alberto1_user_mask.png",
-    ):
-        shutil.copy(SHARED / "uc3m" / "depth" / part, uc3m / part)
-    seeds["uc3m"] = import_uc3m(uc3m, root / "uc3m.mcap")
+    if shared_data_present():
+        uc3m = root / "uc3m_src"
+        uc3m.mkdir()
+        for part in (
+            "alberto1_rgb.png",
+            "alberto1_depth.png",
+            "alberto1_depth_params.yaml",
+            "alberto1_user_mask.png",
+        ):
+            shutil.copy(SHARED_DATA / "uc3m" / "depth" / part, uc3m / part)
+        seeds["uc3m"] = import_uc3m(uc3m, root / "uc3m.mcap")
     seeds["bag_ros1"] = write_bag(root / "small.bag", "ros1", frames=3, lz4=True)
     seeds["bag_ros2_sqlite"] = write_bag(root / "small_sqlite", "ros2-sqlite3", frames=3, lz4=True)
     seeds["bag_ros2_mcap"] = write_bag(root / "small_ros2mcap", "ros2-mcap", frames=3, lz4=True)
     for rel in REAL_FILES:
-        if (SHARED / rel).is_file():
-            seeds[Path(rel).stem] = (SHARED / rel).resolve()
+        if (SHARED_DATA / rel).is_file():
+            seeds[Path(rel).stem] = (SHARED_DATA / rel).resolve()
     return seeds
 
 

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import random
 from pathlib import Path
+from typing import NoReturn
 
 import pytest
 from fuzz_mutations import KINDS, MCAP_MAGIC, boundaries, mcap_records, mutate
 from fuzz_seeds import CASES, exercise, fuzz_settings, mutated_copy, storage_file
 from hypothesis import given
 from hypothesis import strategies as st
+from shared_data import SHARED_DATA, shared_data_dir, shared_data_present
 
 # seeds whose unmutated reading yields this many file records + frames + messages
 EXPECTED_READS = {
@@ -56,6 +58,12 @@ BOUNDARY_SEEDS = (
 )
 
 
+def _skip_missing(name: str) -> NoReturn:
+    """Skip a test whose seed comes from ../shared/data (the shared reason when it is all gone)."""
+    shared_data_dir()
+    pytest.skip(f"{name} is not in {SHARED_DATA}")
+
+
 def _case_path(seed: Path, case_dir: Path, tag: str) -> Path:
     return case_dir / (f"{tag}{seed.suffix}" if seed.is_file() else tag)
 
@@ -63,7 +71,8 @@ def _case_path(seed: Path, case_dir: Path, tag: str) -> Path:
 def test_every_seed_reads_cleanly(seeds: dict[str, Path]) -> None:
     """The unmutated seeds read in full, so a broad error wrapper hides no bug of ours."""
     missing = set(EXPECTED_READS) - set(seeds)
-    assert not {"synth_zstd", "uc3m", "bag_ros1", "bag_ros2_sqlite"} & missing
+    assert not {"synth_zstd", "bag_ros1", "bag_ros2_sqlite"} & missing
+    assert "uc3m" not in missing or not shared_data_present()
     for name, expected in EXPECTED_READS.items():
         if name in seeds:
             assert exercise(seeds[name]) == expected, name
@@ -75,7 +84,7 @@ def test_truncated_at_every_record_boundary(
 ) -> None:
     """Cut at every record boundary, and at each boundary with the MCAP end magic put back."""
     if name not in seeds:
-        pytest.skip(f"{name} is not in ../shared/data")
+        _skip_missing(name)
     seed = seeds[name]
     data = storage_file(seed).read_bytes()
     cuts = boundaries(data)
@@ -91,7 +100,7 @@ def test_each_record_removed(seeds: dict[str, Path], case_dir: Path, name: str) 
     """One top-level MCAP record cut out at a time: every offset after it is now wrong."""
     seed = seeds.get(name)
     if seed is None:
-        pytest.skip(f"{name} is not in ../shared/data")
+        _skip_missing(name)
     data = storage_file(seed).read_bytes()
     for offset, _, length in mcap_records(data):
         cut = data[:offset] + data[offset + 9 + length :]

@@ -75,8 +75,6 @@ def test_hostile_topic_names_write_nothing_outside_out(
     [
         (["--gate-m", "nan"], "gate_m must be > 0"),
         (["--gate-m", "-1"], "gate_m must be > 0"),
-        (["--detectors", "ppm,bogus"], "unknown detector 'bogus'; valid: face"),
-        (["--detectors", ","], "unknown detector"),
     ],
 )
 def test_bad_run_parameters_are_refused(
@@ -92,15 +90,35 @@ def test_bad_run_parameters_are_refused(
     assert not out.exists() or not any(out.iterdir())
 
 
-@pytest.mark.parametrize("jobs", ["0", "-2", "two"])
-def test_bad_jobs_is_a_usage_error(
-    recording: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], jobs: str
+@pytest.mark.parametrize(
+    ("command", "args", "says"),
+    [
+        ("run", ["--jobs", "0"], "--jobs: must be an integer >= 1, got '0'"),
+        ("run", ["--jobs", "-2"], "--jobs: must be an integer >= 1, got '-2'"),
+        ("run", ["--jobs", "two"], "--jobs: must be an integer >= 1, got 'two'"),
+        ("demo", ["--jobs", "0"], "--jobs: must be an integer >= 1, got '0'"),
+        ("run", ["--slice-frames", "0"], "--slice-frames: must be an integer >= 1, got '0'"),
+        ("run", ["--detectors", "nosuch"], "--detectors: unknown detector 'nosuch'; valid: face"),
+        ("run", ["--detectors", "ppm,bogus"], "--detectors: unknown detector 'bogus'; valid: "),
+        ("run", ["--detectors", ","], "--detectors: unknown detector ','"),
+    ],
+)
+def test_bad_flags_are_usage_errors(
+    recording: Path,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    command: str,
+    args: list[str],
+    says: str,
 ) -> None:
-    """``--jobs`` below 1 exits 2 with argparse's message naming the flag and the range."""
+    """A bad flag value exits 2 with argparse's message naming the flag; nothing is written."""
+    out = tmp_path / "o"
+    inputs = [str(recording)] if command == "run" else []
     with pytest.raises(SystemExit) as caught:
-        main(["run", str(recording), "--out", str(tmp_path / "o"), "--jobs", jobs])
+        main([command, *inputs, "--out", str(out), *args])
     assert caught.value.code == 2
-    assert "--jobs: must be an integer >= 1" in capsys.readouterr().err
+    assert says in capsys.readouterr().err
+    assert not out.exists()
 
 
 @pytest.mark.parametrize(

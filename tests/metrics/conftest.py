@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from shared_data import shared_data_dir
 
 from peoplepose.frame import Frame
 from peoplepose.io.mcapout import AtomicMcapWriter
@@ -21,7 +22,6 @@ from peoplepose.metrics.tables import (
 from peoplepose.metrics.truth import frame_truth
 from peoplepose.people import PeoplePose, PeoplePoseList
 
-DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "uc3m" / "depth"
 RECORDINGS = {"lab": ["david_arnaud1", "alberto1", "empty_lab"], "juggle": ["juggling1"]}
 STEP_NS = 200_000_000
 RGB_TOPIC = "/camera/rgb/image_raw"
@@ -29,8 +29,9 @@ RGB_TOPIC = "/camera/rgb/image_raw"
 
 def _frames(names: list[str]) -> list[Frame]:
     frames = []
+    data = shared_data_dir() / "uc3m" / "depth"
     for index, name in enumerate(names):
-        frame = to_frame(read_frame(DATA, name), index=index)
+        frame = to_frame(read_frame(data, name), index=index)
         frame.stamp_ns = 1_000_000_000 + index * STEP_NS
         frames.append(frame)
     return frames

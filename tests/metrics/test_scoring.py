@@ -18,7 +18,6 @@ from peoplepose.metrics.matching import match
 from peoplepose.metrics.truth import frame_truth, truth_from_labels
 from peoplepose.people import PeoplePose, PeoplePoseList
 
-DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data"
 PERSON = np.array([[0.0, 0.0, 2.0]])
 NEAR = np.array([[0.4, 0.0, 2.0]])
 
@@ -155,8 +154,8 @@ def test_totals_add_counts_scored_and_run_frames() -> None:
     assert totals.fps == pytest.approx(50.0)
 
 
-def test_truth_from_labels_on_a_real_uc3m_frame() -> None:
-    frame = to_frame(read_frame(DATA / "uc3m" / "depth", "david_arnaud1"))
+def test_truth_from_labels_on_a_real_uc3m_frame(shared_data: Path) -> None:
+    frame = to_frame(read_frame(shared_data / "uc3m" / "depth", "david_arnaud1"))
     assert frame.labels is not None
     positions, ids = truth_from_labels(frame.labels, frame.points())
     assert ids.tolist() == [1, 2]
