@@ -9,6 +9,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from peoplepose.assignment import DEFAULT_GATE_M
 from peoplepose.errors import PeopleposeError
 
 if TYPE_CHECKING:
@@ -228,7 +229,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="comma-separated detector names (default: all the streams allow)",
     )
     run.add_argument("--config", type=Path, metavar="params.toml", help="detector parameters")
-    run.add_argument("--gate-m", type=float, default=0.5, help="scoring gate in metres (inf: none)")
+    run.add_argument(
+        "--gate-m", type=float, default=DEFAULT_GATE_M, help="scoring gate in metres (inf: none)"
+    )
     _job_flags(run)
     _topic_flags(run)
     run.set_defaults(handler=cmd_run)

@@ -36,8 +36,30 @@ class DetectorError(PeopleposeError):
     """A detector failed on a frame."""
 
 
+class IncompatiblePartsError(RecordingError):
+    """Slice parts to be joined give one channel or schema id different meanings."""
+
+
+class ChunkFormatError(ValueError):
+    """A stored MCAP chunk record that does not parse (the readers make it a RecordingError)."""
+
+
 class OutputError(PeopleposeError):
     """An output cannot be written (permissions, disk full, would overwrite an input)."""
+
+    def __init__(self, path: str | Path, what: str) -> None:
+        self.path = str(path)
+        self.what = what
+        super().__init__(f"{self.path}: {what}")
+
+
+def write_failed(path: str | Path, err: OSError, doing: str = "write failed") -> OutputError:
+    """The OutputError for an OSError while writing ``path``."""
+    return OutputError(path, f"{doing}: {err.strerror or err}")
+
+
+class TableError(PeopleposeError):
+    """A table is missing its schema version, has another version, or lacks a column."""
 
 
 def describe_failure(err: BaseException, path: str | Path) -> str:

@@ -9,7 +9,7 @@ from typing import Any
 import pyarrow.parquet as pq
 
 from peoplepose.detectors.fusion_params import SOURCE_NAMES, FusionParams
-from peoplepose.errors import OutputError, RecordingError
+from peoplepose.errors import RecordingError, write_failed
 
 ALL = "ALL"
 
@@ -46,7 +46,7 @@ def write_params(fitted: dict[str, float], out: str | Path) -> Path:
     try:
         target.write_text("\n".join(lines) + "\n", encoding="utf-8")
     except OSError as err:
-        raise OutputError(f"{target}: cannot write: {err.strerror}") from err
+        raise write_failed(target, err, "cannot write") from err
     return target
 
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from peoplepose.metrics.matching import match
+from peoplepose.assignment import match
 
 F64 = npt.NDArray[np.float64]
 

@@ -17,16 +17,13 @@ import lz4.frame
 import zstandard
 from mcap.opcode import Opcode
 
+from peoplepose.errors import ChunkFormatError
 from peoplepose.io.mcapcheck import CHUNK, CHUNK_HEAD, MAX_CHUNK_BYTES, RECORD_HEAD
 from peoplepose.io.raw import Payload
 
 MESSAGE_OPCODE = int(Opcode.MESSAGE)
 
 _MESSAGE = struct.Struct("<HIQQ")
-
-
-class ChunkFormatError(ValueError):
-    """A stored chunk record that does not parse."""
 
 
 class ChunkMessage(NamedTuple):

@@ -17,8 +17,9 @@ from mcap.reader import SeekingReader
 from mcap.records import Channel, ChunkIndex, Header, Schema
 from mcap.summary import Summary
 
-from peoplepose.errors import RecordingError
-from peoplepose.io.mcapout import WritebackWriter, atomic_path
+from peoplepose.atomicfile import atomic_path
+from peoplepose.errors import IncompatiblePartsError, RecordingError
+from peoplepose.io.mcapout import WritebackWriter
 from peoplepose.io.mcapwriter import (
     FileRecords,
     McapWriter,
@@ -26,10 +27,6 @@ from peoplepose.io.mcapwriter import (
     index_counts,
     read_message_indexes,
 )
-
-
-class IncompatiblePartsError(RecordingError):
-    """The parts give one channel or schema id different meanings."""
 
 
 def _summary(path: Path) -> tuple[Header, Summary]:

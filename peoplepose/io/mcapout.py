@@ -4,16 +4,13 @@ from __future__ import annotations
 
 import contextlib
 import io
-import os
-import tempfile
-from collections.abc import Iterator
 from pathlib import Path
-from types import TracebackType
-from typing import IO, TYPE_CHECKING, Self
+from typing import IO, TYPE_CHECKING
 
 from mcap.writer import CompressionType
 
-from peoplepose.errors import OutputError, RecordingError
+from peoplepose.atomicfile import AtomicOutput, atomic_replace, temporary_path
+from peoplepose.errors import OutputError, RecordingError, write_failed
 from peoplepose.io.filecopy import start_writeback
 from peoplepose.io.mcapwriter import FileRecords, McapWriter, StoredChunk
 from peoplepose.io.msgs import Encoding, schema_name, schema_text
@@ -60,80 +57,6 @@ class WritebackWriter(io.BufferedWriter):
         return position
 
 
-def atomic_replace(tmp: Path, final: Path) -> None:
-    """fsync ``tmp`` and rename it over ``final``."""
-    with tmp.open("rb") as handle:
-        os.fsync(handle.fileno())
-    tmp.replace(final)
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-FILE_MODE = 0o666 & ~_umask()
-
-
-def temporary_path(final: Path) -> Path:
-    """A fresh temporary file beside ``final`` (same filesystem, so the rename is atomic),
-    with the permissions an ordinary new file would get (mkstemp's are owner-only)."""
-    try:
-        fd, name = tempfile.mkstemp(prefix=f".{final.name}.", suffix=".tmp", dir=final.parent)
-    except OSError as err:
-        raise OutputError(f"{final}: cannot write: {err.strerror or err}") from err
-    try:
-        os.fchmod(fd, FILE_MODE)
-    finally:
-        os.close(fd)
-    return Path(name)
-
-
-@contextlib.contextmanager
-def atomic_path(final: Path) -> Iterator[Path]:
-    """A temporary path beside ``final`` to write to: renamed over ``final`` (after an fsync)
-    when the block ends normally, removed when it raises; an OSError becomes an OutputError
-    naming ``final``."""
-    tmp = temporary_path(final)
-    try:
-        yield tmp
-        atomic_replace(tmp, final)
-    except OSError as err:
-        tmp.unlink(missing_ok=True)
-        raise OutputError(f"{final}: write failed: {err.strerror or err}") from err
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-
-
-class AtomicOutput:
-    """An output that appears only when complete: ``close()`` on success, ``abort()`` on an
-    exception leaving the ``with`` block."""
-
-    def close(self) -> object:
-        """Finish the output and move it into place."""
-        raise NotImplementedError
-
-    def abort(self) -> None:
-        """Drop the unfinished output."""
-        raise NotImplementedError
-
-    def __enter__(self) -> Self:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        if exc_type is None:
-            self.close()
-        else:
-            self.abort()
-
-
 class AtomicMcapWriter(AtomicOutput):
     """An MCAP writer for one output file; nothing appears at ``path`` until ``close()``.
 
@@ -150,12 +73,12 @@ class AtomicMcapWriter(AtomicOutput):
         self.path = Path(path)
         self.encoding = encoding
         if not self.path.parent.is_dir():
-            raise OutputError(f"{self.path}: output folder does not exist")
+            raise OutputError(self.path, "output folder does not exist")
         try:
             self._tmp = temporary_path(self.path)
             self._handle: IO[bytes] = WritebackWriter(self._tmp)
         except OSError as err:
-            raise OutputError(f"{self.path}: cannot write: {err.strerror or err}") from err
+            raise write_failed(self.path, err, "cannot write") from err
         self._writer = McapWriter(self._handle, COMPRESSION_NAME[compression])
         self._writer.start(profile=PROFILE[encoding], library="peoplepose")
         self._schemas: dict[tuple[str, str, bytes], int] = {}
@@ -219,7 +142,7 @@ class AtomicMcapWriter(AtomicOutput):
             )
         except OSError as err:
             self.abort()
-            raise OutputError(f"{self.path}: write failed: {err.strerror or err}") from err
+            raise write_failed(self.path, err) from err
 
     def copy_file_records(self, records: FileRecords) -> None:
         """Append an input's metadata and attachment records as they are stored."""
@@ -233,7 +156,7 @@ class AtomicMcapWriter(AtomicOutput):
             raise RecordingError(records.path, f"a record ends past the file ({err})") from err
         except OSError as err:
             self.abort()
-            raise OutputError(f"{self.path}: write failed: {err.strerror or err}") from err
+            raise write_failed(self.path, err) from err
 
     def copy_chunk(self, stored: StoredChunk) -> None:
         """Append a chunk of the input as it is stored; its channel ids must be this file's."""
@@ -241,7 +164,7 @@ class AtomicMcapWriter(AtomicOutput):
             self._writer.copy_chunk(stored)
         except OSError as err:
             self.abort()
-            raise OutputError(f"{self.path}: write failed: {err.strerror or err}") from err
+            raise write_failed(self.path, err) from err
 
     def close(self) -> None:
         """Finish the file and rename it into place."""
@@ -253,7 +176,7 @@ class AtomicMcapWriter(AtomicOutput):
             atomic_replace(self._tmp, self.path)
         except OSError as err:
             self.abort()
-            raise OutputError(f"{self.path}: write failed: {err.strerror or err}") from err
+            raise write_failed(self.path, err) from err
         self._closed = True
 
     def abort(self) -> None:

@@ -69,9 +69,9 @@ def parallel_backend(backend: str, jobs: int, scheduler: str | None) -> Iterator
             raise ParameterError(msg)
         from distributed import Client
 
-        client = Client(scheduler)  # type: ignore[no-untyped-call]
+        client = Client(scheduler)
         with client, joblib.parallel_config(backend="dask"):
-            threads = client.nthreads()  # type: ignore[no-untyped-call]
+            threads = client.nthreads()
             yield sum(threads.values()) or jobs
         return
     if backend == "ray":

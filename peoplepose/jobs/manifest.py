@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from peoplepose.io.mcapout import atomic_path
+from peoplepose.atomicfile import atomic_path
 
 MANIFEST = "manifest.json"
 VERSION = 1

@@ -11,7 +11,7 @@ from pathlib import Path
 import pyarrow as pa
 from joblib import Parallel, delayed
 
-from peoplepose.errors import OutputError, describe_failure
+from peoplepose.errors import OutputError, describe_failure, write_failed
 from peoplepose.jobs.backends import default_jobs, parallel_backend
 from peoplepose.jobs.manifest import Manifest
 from peoplepose.jobs.plan import SLICE_FRAMES, RecordingPlan, Unit, plan_run
@@ -56,12 +56,11 @@ def check_outputs(paths: Sequence[Path], plans: Iterable[RecordingPlan], out_dir
         candidates += [out_dir / kind / f"{plan.stem}.parquet" for kind in TABLE_KINDS]
         for candidate in candidates:
             if candidate.resolve() in inputs:
-                msg = f"{candidate}: output would overwrite the input; choose another --out"
-                raise OutputError(msg)
+                msg = "output would overwrite the input; choose another --out"
+                raise OutputError(candidate, msg)
     for path in inputs:
         if path.is_dir() and (out_dir.resolve() == path or path in out_dir.resolve().parents):
-            msg = f"{out_dir}: --out lies inside the input bag folder {path}"
-            raise OutputError(msg)
+            raise OutputError(out_dir, f"--out lies inside the input bag folder {path}")
 
 
 def remove_stale_temporaries(out_dir: Path) -> None:
@@ -126,7 +125,7 @@ def run(
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as err:
-        raise OutputError(f"{out_dir}: cannot create the output folder: {err.strerror}") from err
+        raise write_failed(out_dir, err, "cannot create the output folder") from err
     plans = plan_run(paths, settings, slice_frames)
     check_outputs(paths, plans, out_dir)
     remove_stale_temporaries(out_dir)

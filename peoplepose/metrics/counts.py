@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from peoplepose.metrics.matching import match
+from peoplepose.assignment import DEFAULT_GATE_M, match
 
 
 @dataclass(frozen=True)
@@ -26,7 +26,9 @@ class FrameScore:
         return float(self.errors.sum())
 
 
-def score_frame(truth: npt.ArrayLike, detections: npt.ArrayLike, gate_m: float = 0.5) -> FrameScore:
+def score_frame(
+    truth: npt.ArrayLike, detections: npt.ArrayLike, gate_m: float = DEFAULT_GATE_M
+) -> FrameScore:
     """Score one frame: paired = TP, unpaired people = FN, unpaired detections = FP, empty = TN."""
     result = match(truth, detections, gate_m)
     tp = len(result.pairs)

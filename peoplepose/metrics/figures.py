@@ -13,8 +13,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 
+from peoplepose.methods import colour
 from peoplepose.metrics.snapshots import Snapshot
-from peoplepose.palette import colour
 from peoplepose.people import PeoplePoseList
 
 PAPER_ACCURACY = {"multimask": 90.8, "tabletop": 40.0, "face": 22.2, "ppm": 15.7, "hog": 8.9}

@@ -13,22 +13,21 @@ import numpy.typing as npt
 import pyarrow as pa
 import pyarrow.compute as pc
 
+from peoplepose.assignment import DEFAULT_GATE_M, match
+from peoplepose.atomicfile import atomic_path
 from peoplepose.errors import PeopleposeError
-from peoplepose.io.mcapout import atomic_path
 from peoplepose.metrics.figures import (
     PAPER_ACCURACY,
     accuracy_chart,
     birdseye_figure,
     frames_figure,
 )
-from peoplepose.metrics.matching import match
 from peoplepose.metrics.snapshots import read_snapshots
 from peoplepose.metrics.tables import ALL, method_key, read_table, read_tables
 
 log = logging.getLogger(__name__)
 Row = dict[str, Any]
 SNAPSHOT_FRAMES = 3
-DEFAULT_GATE_M = 0.5
 
 
 def _count(value: int | None) -> str:

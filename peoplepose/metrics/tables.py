@@ -19,8 +19,9 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
-from peoplepose.errors import OutputError, PeopleposeError
-from peoplepose.io.mcapout import AtomicOutput, atomic_path, atomic_replace, temporary_path
+from peoplepose.atomicfile import AtomicOutput, atomic_path, atomic_replace, temporary_path
+from peoplepose.errors import TableError, write_failed
+from peoplepose.methods import METHOD_ORDER
 from peoplepose.metrics.counts import FrameScore, Totals, score_frame
 from peoplepose.metrics.track_scores import combine_scores
 from peoplepose.metrics.tracking import TrackingScores
@@ -32,10 +33,6 @@ VERSION_KEY = b"peoplepose.schema_version"
 TABLE_KEY = b"peoplepose.table"
 ALL = "ALL"
 Row = dict[str, Any]
-
-
-class TableError(PeopleposeError):
-    """A table is missing its schema version, has another version, or lacks a column."""
 
 
 def _schema(name: str, fields: Sequence[tuple[str, pa.DataType, bool]]) -> pa.Schema:
@@ -141,7 +138,6 @@ TABLE_SCHEMAS = {
     "truth": TRUTH_SCHEMA,
     "summary": SUMMARY_SCHEMA,
 }
-METHOD_ORDER = ("multimask", "tabletop", "face", "ppm", "hog", "fusion")
 
 
 def method_key(method: str) -> tuple[int, str]:
@@ -265,7 +261,7 @@ def write_table(table: pa.Table, path: Path) -> None:
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
     except OSError as err:
-        raise OutputError(f"{path}: cannot write: {err.strerror or err}") from err
+        raise write_failed(path, err, "cannot write") from err
     with atomic_path(path) as tmp:
         pq.write_table(_with_version(table, name), tmp)
 
@@ -312,7 +308,7 @@ class _PartWriter:
             self.tmp = temporary_path(path)
             self.writer = pq.ParquetWriter(self.tmp, schema)
         except OSError as err:
-            raise OutputError(f"{path}: cannot write: {err.strerror or err}") from err
+            raise write_failed(path, err, "cannot write") from err
         self.rows: list[Row] = []
 
     def add(self, rows: Iterable[Row]) -> None:
@@ -329,7 +325,7 @@ class _PartWriter:
             try:
                 self.writer.write_table(table)
             except OSError as err:
-                raise OutputError(f"{self.path}: write failed: {err.strerror or err}") from err
+                raise write_failed(self.path, err) from err
 
     def close(self) -> None:
         self.flush()
@@ -337,7 +333,7 @@ class _PartWriter:
             self.writer.close()
             atomic_replace(self.tmp, self.path)
         except OSError as err:
-            raise OutputError(f"{self.path}: write failed: {err.strerror or err}") from err
+            raise write_failed(self.path, err) from err
 
     def abort(self) -> None:
         with contextlib.suppress(OSError, pa.ArrowException):

@@ -11,7 +11,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.optimize import linear_sum_assignment
 
-from peoplepose.metrics.matching import match
+from peoplepose.assignment import DEFAULT_GATE_M, match
 
 TrackFrame = tuple[npt.ArrayLike, npt.ArrayLike, npt.ArrayLike, npt.ArrayLike]
 
@@ -117,7 +117,7 @@ def _idtp(co_matched: Counter[tuple[int, int]]) -> int:
     return int(gain[rows, cols].sum())
 
 
-def clear_mot(frames: Iterable[TrackFrame], gate_m: float = 0.5) -> TrackingScores:
+def clear_mot(frames: Iterable[TrackFrame], gate_m: float = DEFAULT_GATE_M) -> TrackingScores:
     """CLEAR-MOT and IDF1 over a sequence of (truth_ids, truth_pos, track_ids, track_pos).
 
     Per frame, a true person stays paired with last frame's track while it is within the gate;

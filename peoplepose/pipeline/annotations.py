@@ -12,7 +12,7 @@ from typing import Any, NamedTuple
 from peoplepose.frame import CameraModel
 from peoplepose.io.fastwrite import Writer
 from peoplepose.io.msgs import IMAGE_ANNOTATIONS, Encoding, typestore
-from peoplepose.palette import colour_rgb
+from peoplepose.methods import colour_rgb
 from peoplepose.people import PeoplePoseList
 
 LINE_LOOP = 2

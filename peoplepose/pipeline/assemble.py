@@ -12,8 +12,8 @@ import pyarrow.parquet as pq
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 
-from peoplepose.errors import RecordingError
-from peoplepose.io.mcapconcat import IncompatiblePartsError, concat_chunks
+from peoplepose.errors import IncompatiblePartsError, RecordingError
+from peoplepose.io.mcapconcat import concat_chunks
 from peoplepose.io.mcapout import PROFILE, AtomicMcapWriter
 from peoplepose.io.msgs import Encoding
 from peoplepose.metrics.tables import TABLE_SCHEMAS, write_table

@@ -9,6 +9,7 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any, TypedDict
 
+from peoplepose.assignment import DEFAULT_GATE_M
 from peoplepose.errors import ParameterError
 
 
@@ -31,7 +32,7 @@ class RunSettings:
 
     detectors: tuple[str, ...] | None = None
     params: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
-    gate_m: float = 0.5
+    gate_m: float = DEFAULT_GATE_M
     rgb_topic: str | None = None
     depth_topic: str | None = None
     info_topic: str | None = None

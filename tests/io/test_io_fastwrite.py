@@ -23,7 +23,7 @@ from peoplepose.io.msgs import (
     pose_list_to_msg,
     serialize,
 )
-from peoplepose.palette import PALETTE
+from peoplepose.methods import METHOD_ORDER
 from peoplepose.people import PeoplePose, PeoplePoseList
 from peoplepose.pipeline.annotations import annotations_bytes, annotations_msg
 
@@ -31,7 +31,7 @@ CAMERA = CameraModel.kinect_default(320, 240)
 # Stamps whose seconds fit the int32 of builtin_interfaces/Time, and any up to 2**62 (most not).
 STAMPS = INT32_SECONDS | st.integers(0, 2**62)
 OFFSETS = INT16 | st.integers(-(10**6), 10**6)
-METHODS = st.sampled_from(sorted(PALETTE)) | st.text(max_size=8)
+METHODS = st.sampled_from(METHOD_ORDER) | st.text(max_size=8)
 WRITER_PEOPLE = people(STAMPS, OFFSETS, METHODS)
 
 

@@ -13,7 +13,8 @@ from mcap.reader import make_reader
 from mcap.records import Chunk, Message
 from mcap.stream_reader import breakup_chunk
 
-from peoplepose.io.mcapchunk import ChunkFormatError, chunk_messages, chunk_prefix
+from peoplepose.errors import ChunkFormatError
+from peoplepose.io.mcapchunk import chunk_messages, chunk_prefix
 from peoplepose.io.mcapwriter import McapWriter, read_chunk_bytes
 from peoplepose.io.recording import open_recording
 from peoplepose.synth import write_recording

@@ -11,8 +11,8 @@ from mcap.reader import make_reader
 from mcap.writer import Writer
 from mcaptools import messages
 
-from peoplepose.errors import RecordingError
-from peoplepose.io.mcapconcat import IncompatiblePartsError, concat_chunks
+from peoplepose.errors import IncompatiblePartsError, RecordingError
+from peoplepose.io.mcapconcat import concat_chunks
 from peoplepose.io.recording import open_recording
 from peoplepose.jobs.plan import plan_run
 from peoplepose.pipeline.assemble import concat_mcaps, concat_messages

@@ -1,4 +1,4 @@
-"""Gated Hungarian assignment of detections to true people on 3-D distance."""
+"""Gated Hungarian assignment of 3-D points to 3-D points (scoring, fusion groups, tracking)."""
 
 from __future__ import annotations
 
@@ -7,10 +7,11 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-from scipy.optimize import linear_sum_assignment
 
 IntArray = npt.NDArray[np.int64]
 FloatArray = npt.NDArray[np.float64]
+DEFAULT_GATE_M = 0.5
+"""The scoring gate's default (``--gate-m``), metres: pairs farther apart do not count."""
 
 
 @dataclass(frozen=True)
@@ -33,7 +34,7 @@ def _points(array: npt.ArrayLike, name: str) -> FloatArray:
     return points
 
 
-def match(truth: npt.ArrayLike, detections: npt.ArrayLike, gate_m: float = 0.5) -> Match:
+def match(truth: npt.ArrayLike, detections: npt.ArrayLike, gate_m: float = DEFAULT_GATE_M) -> Match:
     """Pair detections with people, minimising 3-D distance; pairs beyond ``gate_m`` do not count.
 
     Pairs beyond the gate cost more than any set of pairs within it, so the assignment first
@@ -51,6 +52,9 @@ def match(truth: npt.ArrayLike, detections: npt.ArrayLike, gate_m: float = 0.5) 
             unmatched_truth=np.arange(len(t), dtype=np.int64),
             unmatched_det=np.arange(len(d), dtype=np.int64),
         )
+    # imported here: scipy is slow to load, and the CLI imports this module for DEFAULT_GATE_M
+    from scipy.optimize import linear_sum_assignment
+
     distance = np.linalg.norm(t[:, None, :] - d[None, :, :], axis=2)
     finite = np.isfinite(distance)
     inside = finite & (distance <= gate_m)
