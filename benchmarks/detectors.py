@@ -26,7 +26,7 @@ import cv2  # noqa: E402
 
 from peoplepose.detectors import make_detector  # noqa: E402
 from peoplepose.frame import Frame  # noqa: E402
-from peoplepose.io.uc3m import Uc3mFrame, read_frames, to_frame  # noqa: E402
+from peoplepose.io.importers.uc3m import Uc3mFrame, read_frames, to_frame  # noqa: E402
 from peoplepose.metrics.counts import score_frame  # noqa: E402
 from peoplepose.metrics.truth import frame_truth  # noqa: E402
 

@@ -30,11 +30,11 @@ from pathlib import Path  # noqa: E402
 
 import cv2  # noqa: E402
 
-from peoplepose.demo import DEMO_SCENES  # noqa: E402
+from peoplepose.commands.demo import DEMO_SCENES  # noqa: E402
 from peoplepose.detectors.base import make_detector  # noqa: E402
 from peoplepose.detectors.fusion import DEFAULT_CANNY  # noqa: E402
 from peoplepose.frame import Frame  # noqa: E402
-from peoplepose.io.uc3m import read_frames, to_frame  # noqa: E402
+from peoplepose.io.importers.uc3m import read_frames, to_frame  # noqa: E402
 from peoplepose.metrics.counts import Totals, score_frame  # noqa: E402
 from peoplepose.metrics.truth import frame_truth  # noqa: E402
 from peoplepose.synth import render_frames  # noqa: E402

@@ -29,7 +29,7 @@ from mcap.reader import make_reader
 from peoplepose.detectors import REGISTRY, DetectorSpec
 from peoplepose.detectors.params import Params
 from peoplepose.frame import Frame
-from peoplepose.io.prefetch import READ_AHEAD_VARIABLE
+from peoplepose.io.readahead import READ_AHEAD_VARIABLE
 from peoplepose.jobs.runner import run
 from peoplepose.people import PeoplePoseList
 from peoplepose.pipeline.settings import RunSettings

@@ -19,19 +19,19 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 
+from peoplepose.commands.verify import verify
 from peoplepose.frame import CameraModel
-from peoplepose.io.mcapout import AtomicMcapWriter
-from peoplepose.io.msgs import Encoding
-from peoplepose.io.sensormsgs import (
+from peoplepose.io.messages.definitions import Encoding
+from peoplepose.io.messages.sensor import (
     CAMERA_INFO,
     IMAGE,
     camera_info_message,
     image_message,
     pinhole_info,
 )
+from peoplepose.io.output import AtomicMcapWriter
 from peoplepose.jobs.runner import run
 from peoplepose.pipeline.settings import RunSettings
-from peoplepose.pipeline.verify import verify
 from peoplepose.synth import write_recording
 from peoplepose.synth.recording import DEPTH_TOPIC, FRAME_ID, INFO_TOPIC, RGB_TOPIC
 

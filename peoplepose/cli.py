@@ -79,7 +79,7 @@ def _overrides(args: argparse.Namespace) -> dict[str, str | None]:
 
 def cmd_info(args: argparse.Namespace) -> int:
     """Print the streams of a recording."""
-    from peoplepose.io.info import describe
+    from peoplepose.commands.info import describe
 
     print(describe(args.recording, **_overrides(args)))
     return 0
@@ -164,14 +164,14 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def cmd_demo(args: argparse.Namespace) -> int:
     """Synthesise example recordings, run every detector on them, print the summary."""
-    from peoplepose.demo import demo
+    from peoplepose.commands.demo import demo
 
     return _print_run(demo(args.out, jobs=args.jobs, quiet=args.quiet))
 
 
 def cmd_verify(args: argparse.Namespace) -> int:
     """Check that a run output holds every input message unchanged."""
-    from peoplepose.pipeline.verify import verify
+    from peoplepose.commands.verify import verify
 
     problems = verify(args.input, args.output)
     for problem in problems:
@@ -182,7 +182,7 @@ def cmd_verify(args: argparse.Namespace) -> int:
 
 def cmd_fit_fusion(args: argparse.Namespace) -> int:
     """Estimate the fusion reliabilities from a labelled run and write them as TOML."""
-    from peoplepose.fusion_fit import fit_fusion
+    from peoplepose.commands.fit_fusion import fit_fusion
 
     print(f"wrote {fit_fusion(args.run_dir, args.out)}")
     return 0

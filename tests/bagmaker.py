@@ -11,7 +11,7 @@ from rosbags.rosbag1 import Writer as Writer1
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Writer2
 
-from peoplepose.io.msgs import Encoding, typestore
+from peoplepose.io.messages.definitions import Encoding, typestore
 
 FRAMES = 4
 SIZE = (24, 32)

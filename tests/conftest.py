@@ -34,7 +34,7 @@ def uc3m_height_mcap(shared_data: Path, tmp_path_factory: pytest.TempPathFactory
 @pytest.fixture
 def nothing_lost() -> Callable[[Path, Path], None]:
     """``check(IN, OUT.mcap)``: fails unless OUT holds every IN message unchanged (``verify``)."""
-    from peoplepose.pipeline.verify import verify
+    from peoplepose.commands.verify import verify
 
     def check(source: Path, output: Path) -> None:
         problems = verify(source, output)

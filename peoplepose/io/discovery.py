@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
 from peoplepose.errors import StreamError
@@ -15,6 +16,19 @@ PEOPLE = "people_msgs/msg/PeoplePoseList"
 GROUND_TRUTH_TOPIC = "/people/ground_truth"
 ROLES = ("depth", "rgb", "labels", "info", "ground_truth")
 LABEL_WORDS = ("user", "label", "mask")
+
+
+@dataclass(frozen=True)
+class StreamInfo:
+    """One topic of a recording; ``msgtype`` is normalised to ``pkg/msg/Type``."""
+
+    topic: str
+    msgtype: str
+    role: str | None
+    encoding: str | None
+    count: int
+    first_ns: int
+    last_ns: int
 
 
 def candidate_role(topic: str, msgtype: str, encoding: str | None) -> str | None:

@@ -1,131 +1,32 @@
-"""Open any recording, find its RGB-D streams, and stream synchronised Frames from it.
-
-One frame per depth message. The rgb, labels, CameraInfo and ground-truth messages are
-paired to it by nearest header stamp within the sync tolerance, chosen among the messages
-logged within a fixed margin of the depth message, so a time slice read with that margin
-pairs exactly as a full read does.
-"""
+"""Open any recording, find its RGB-D streams, and stream synchronised Frames from it."""
 
 from __future__ import annotations
 
-import functools
 import logging
-import struct
-from collections import deque
-from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
+from collections.abc import Iterable, Iterator
 from pathlib import Path
-from types import TracebackType
 from typing import Any
 
 import numpy as np
-import zstandard
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
-from rosbags.typesys.store import Typestore
 
 from peoplepose.errors import DecodeError, RecordingError, StreamError
 from peoplepose.frame import CameraModel, Frame
-from peoplepose.io.discovery import CAMERA_INFO, COMPRESSED, IMAGE, choose_roles
-from peoplepose.io.fastimage import IMAGE_LAYOUT_TYPES, parse_image
-from peoplepose.io.fastpeople import PEOPLE_LAYOUT_TYPES, parse_pose_list
+from peoplepose.io.decoding import DESERIALISE_ERRORS, Decoders, header_stamp, unpack
+from peoplepose.io.discovery import COMPRESSED, IMAGE, StreamInfo, choose_roles
+from peoplepose.io.formats import FileRecords, Source, open_source
+from peoplepose.io.formats.source import StoredBatch
 from peoplepose.io.images import decode_image
-from peoplepose.io.mcapwriter import FileRecords, StoredChunk
-from peoplepose.io.msgs import PEOPLE_POSE_LIST, Encoding, pose_list_from_msg, typestore
-from peoplepose.io.raw import Payload, RawMessage, StreamInfo
-from peoplepose.io.sources import Channel, McapSource, Source, open_source
+from peoplepose.io.messages.definitions import Encoding
+from peoplepose.io.messages.people import parse_pose_list, pose_list_from_msg
+from peoplepose.io.stored import Channel, Payload, RawMessage
+from peoplepose.io.sync import SYNC_MARGIN_NS, Candidate, Pairing, pairings, read_window
 from peoplepose.people import PeoplePoseList
 
 __all__ = ["RawMessage", "Recording", "StreamInfo", "open_recording"]
 
 log = logging.getLogger(__name__)
 
-ZSTD_MAGIC = b"\x28\xb5\x2f\xfd"
-SYNC_MARGIN_NS = 250_000_000
 DEFAULT_TOLERANCE_NS = 50_000_000
-MAX_MESSAGE_BYTES = 512 * 2**20
-_SECONDARY = ("rgb", "labels", "info", "ground_truth")
-
-
-def _unpack(data: Payload, path: Path, topic: str) -> Payload:
-    """Undo rosbag2's message-level zstd compression, when the payload has it."""
-    if data[:4] != ZSTD_MAGIC:
-        return data
-    try:
-        declared = zstandard.get_frame_parameters(data).content_size
-        if declared != zstandard.CONTENTSIZE_UNKNOWN and declared > MAX_MESSAGE_BYTES:
-            msg = f"zstd payload claims {declared} bytes, over the 512 MiB limit"
-            raise DecodeError(path, msg, topic)
-        return zstandard.ZstdDecompressor().decompress(data, max_output_size=MAX_MESSAGE_BYTES)
-    except zstandard.ZstdError as err:
-        raise DecodeError(path, f"zstd payload cannot be decompressed: {err}", topic) from err
-
-
-_STAMP_LITTLE, _STAMP_BIG = struct.Struct("<iI"), struct.Struct(">iI")
-
-
-def _header_stamp(data: Payload, encoding: Encoding, path: Path, topic: str) -> int:
-    """The header stamp of a message whose first field is std_msgs/Header, without decoding."""
-    if len(data) < 12:
-        raise DecodeError(path, f"message of {len(data)} bytes is too short for a header", topic)
-    stamp = _STAMP_BIG if encoding is Encoding.CDR and data[1] == 0 else _STAMP_LITTLE
-    sec, nsec = stamp.unpack_from(data, 4)
-    return int(sec) * 1_000_000_000 + int(nsec)
-
-
-@dataclass(slots=True)
-class _Candidate:
-    stamp: int
-    log_time: int
-    data: Payload
-
-
-@dataclass(slots=True)
-class _Pending:
-    candidate: _Candidate
-    index: int
-    best: dict[str, tuple[int, _Candidate]] = field(default_factory=dict)
-
-    def offer(self, role: str, other: _Candidate, tolerance: int) -> None:
-        gap = abs(other.stamp - self.candidate.stamp)
-        if gap > tolerance:
-            return
-        current = self.best.get(role)
-        if current is None or gap < current[0]:
-            self.best[role] = (gap, other)
-
-
-def _file_typestore(channels: list[Channel], encoding: Encoding) -> Typestore | None:
-    """A typestore with the types of these channels registered from their embedded schemas."""
-    schemas = tuple(
-        sorted(
-            {
-                (c.msgtype, c.schema_data)
-                for c in channels
-                if c.schema_data and c.schema_encoding in ("ros1msg", "ros2msg")
-            }
-        )
-    )
-    return _schema_typestore(schemas, encoding)
-
-
-@functools.lru_cache(maxsize=64)
-def _schema_typestore(
-    schemas: tuple[tuple[str, bytes], ...], encoding: Encoding
-) -> Typestore | None:
-    """The typestore for one set of embedded schemas; built once per process (it is costly)."""
-    store = get_typestore(Stores.ROS1_NOETIC if encoding is Encoding.ROS1 else Stores.ROS2_HUMBLE)
-    try:
-        for msgtype, schema_data in schemas:
-            store.register(get_types_from_msg(schema_data.decode(), msgtype))
-    except Exception:
-        return None
-    return store
-
-
-def _defines_as_ours(store: Typestore, encoding: Encoding, names: tuple[str, ...]) -> bool:
-    """Whether ``store`` defines every type of ``names`` as this package's typestore does."""
-    ours = typestore(encoding).fielddefs
-    return all(store.fielddefs.get(n) == ours[n] for n in names)
 
 
 class Recording:
@@ -144,11 +45,7 @@ class Recording:
         if not any(len(c.times) for c in channels.values()):
             raise RecordingError(self.path, "empty recording: it holds no messages")
         self.encoding = self._encoding(channels)
-        self._decoders: dict[str, Callable[[Payload], Any]] = {}
-        self._store = _file_typestore(
-            [c for c in channels.values() if c.msgtype in (IMAGE, COMPRESSED, CAMERA_INFO)],
-            self.encoding,
-        )
+        self._decoders = Decoders(self.path, channels, self.encoding)
         image_encodings = self._first_encodings(channels, peek)
         table = {t: (c.msgtype, image_encodings[t], len(c.times)) for t, c in channels.items()}
         chosen = choose_roles(self.path, table, overrides)
@@ -182,38 +79,10 @@ class Recording:
                 return enc
         raise RecordingError(self.path, f"unknown message encoding {sorted(found)[0]!r}")
 
-    def _decoder(self, topic: str) -> Callable[[Payload], Any]:
-        if topic not in self._decoders:
-            channel = self._source.channels[topic]
-            store = self._store
-            if store is None or channel.msgtype not in store.types:
-                store = typestore(self.encoding)
-            if channel.msgtype not in store.types:
-                msg = f"no definition for message type {channel.msgtype!r}"
-                raise DecodeError(self.path, msg, topic)
-            if self.encoding is Encoding.ROS1:
-                decode = store.deserialize_ros1
-            else:
-                decode = store.deserialize_cdr
-            msgtype = channel.msgtype
-            if msgtype == IMAGE and _defines_as_ours(store, self.encoding, IMAGE_LAYOUT_TYPES):
-                self._decoders[topic] = lambda data: (
-                    parse_image(data, self.encoding) or decode(bytes(data), msgtype)
-                )
-            else:
-                self._decoders[topic] = lambda data: decode(bytes(data), msgtype)
-        return self._decoders[topic]
-
     def decode(self, topic: str, data: Payload) -> Any:
-        """Deserialise one stored payload of ``topic`` (message-level zstd undone)."""
-        payload = _unpack(data, self.path, topic)
-        try:
-            return self._decoder(topic)(payload)
-        except (DecodeError, RecordingError):
-            raise
-        except Exception as err:
-            msg = f"message cannot be decoded ({type(err).__name__}: {err})"
-            raise DecodeError(self.path, msg, topic) from err
+        """Deserialise one stored payload of ``topic`` (message-level zstd undone); raises
+        DecodeError naming the file and topic when it does not hold its type."""
+        return self._decoders.decode(topic, data)
 
     def _first_encodings(self, channels: dict[str, Channel], peek: bool) -> dict[str, str | None]:
         """The encoding (or format) of the first message of each image topic (``peek``: see
@@ -226,31 +95,10 @@ class Recording:
             and len(c.times)
         ]
         found: dict[str, str | None] = dict.fromkeys(channels)
-        for topic, raw in self._first_messages(images, peek).items():
+        for topic, raw in self._source.first_messages(images, peek).items():
             message = self.decode(topic, raw.data)
             compressed = channels[topic].msgtype == COMPRESSED
             found[topic] = str(message.format if compressed else message.encoding)
-        return found
-
-    def _first_messages(self, topics: list[str], peek: bool) -> dict[str, RawMessage]:
-        """The first message of each topic: from the chunks that hold them in an indexed MCAP,
-        else in one read from the earliest (topics whose first messages lie together, as
-        they usually do, cost one pass)."""
-        source = self._source
-        if isinstance(source, McapSource) and source.copyable_chunks is not None:
-            return source.first_messages(topics, peek)
-        channels = source.channels
-        first = {t: int(channels[t].times[0]) for t in topics}
-        found: dict[str, RawMessage] = {}
-        for topic in sorted(topics, key=lambda t: (first[t], t)):
-            if topic in found:
-                continue
-            wanted = [t for t in topics if t not in found and first[t] >= first[topic]]
-            for raw in source.read(wanted, first[topic], None):
-                if raw.topic not in found and raw.log_time_ns == first[raw.topic]:
-                    found[raw.topic] = raw
-                if topic in found:
-                    break
         return found
 
     def _tolerance(self) -> int:
@@ -274,192 +122,126 @@ class Recording:
     def messages(
         self, start_ns: int | None = None, end_ns: int | None = None
     ) -> Iterator[RawMessage]:
-        """Every message with log time in [start_ns, end_ns), in log-time order, as stored."""
+        """Every message with log time in [start_ns, end_ns), in log-time order, as stored;
+        raises RecordingError naming the file when its bytes are broken."""
         return self._source.read(None, start_ns, end_ns)
 
     @property
     def copies_chunks(self) -> bool:
-        """Whether ``frames`` can hand whole stored chunks to a ``chunk_tap``."""
-        source = self._source
-        return isinstance(source, McapSource) and source.copyable_chunks is not None
+        """Whether ``stored`` hands out whole stored chunks (an indexed MCAP whose chunks do
+        not overlap in time), so that a copy of the recording can take them as they are."""
+        return self._source.copies_chunks
 
     def file_records(self) -> FileRecords:
         """An MCAP input's metadata and attachment records (none from a bag)."""
-        source = self._source
-        return source.file_records() if isinstance(source, McapSource) else FileRecords()
+        return self._source.file_records()
+
+    def _depth_topic(self) -> str:
+        depth = self.roles.get("depth")
+        if depth is None:
+            topics = ", ".join(s.topic for s in self.streams) or "none"
+            raise StreamError(self.path, f"no depth stream (topics: {topics})")
+        return depth.topic
+
+    def stored(
+        self, start_ns: int | None = None, end_ns: int | None = None, every_topic: bool = True
+    ) -> Iterator[StoredBatch]:
+        """The stored messages that the frames whose depth log time is in [start_ns, end_ns)
+        are made of, in log-time order and in batches (a stored chunk's, or one message).
+
+        The range read is wider by the sync margin; a batch carries its stored chunk when the
+        chunk lies wholly in [start_ns, end_ns) (only where ``copies_chunks``), else None.
+        ``every_topic=False`` reads only the topics that have a role. Give the batches (or a
+        pass over them that copies them somewhere) to ``frames``. Raises RecordingError.
+        """
+        self._depth_topic()
+        window = read_window(start_ns, end_ns, self.tolerance_ns + SYNC_MARGIN_NS)
+        topics = None if every_topic else [s.topic for s in self.roles.values()]
+        return self._source.batches(topics, window, (start_ns, end_ns))
 
     def frames(
         self,
         start_ns: int | None = None,
         end_ns: int | None = None,
-        tap: Callable[[RawMessage], None] | None = None,
-        chunk_tap: Callable[[StoredChunk], None] | None = None,
+        stored: Iterable[StoredBatch] | None = None,
     ) -> Iterator[Frame]:
-        """Synchronised Frames whose depth message log time is in [start_ns, end_ns).
+        """Synchronised Frames whose depth message log time is in [start_ns, end_ns), made
+        from ``stored`` (``self.stored(start_ns, end_ns)``'s batches; read here when None).
 
-        ``tap``, when given, receives every stored message of that range, of every topic, in
-        log-time order as it is read: one pass both copies a recording and yields its frames.
-        With ``chunk_tap`` too (and ``copies_chunks``), a stored chunk lying wholly in the range
-        goes to ``chunk_tap`` before its messages are read, and they skip ``tap``.
+        Raises StreamError without a depth stream, DecodeError (naming the file and topic)
+        for a message that does not decode, RecordingError for broken bytes.
         """
-        depth = self.roles.get("depth")
-        if depth is None:
-            topics = ", ".join(s.topic for s in self.streams) or "none"
-            raise StreamError(self.path, f"no depth stream (topics: {topics})")
-        return self._frames(depth.topic, start_ns, end_ns, tap, chunk_tap)
-
-    def _stored(
-        self,
-        topics: list[str] | None,
-        window: tuple[int | None, int | None],
-        copy: tuple[int | None, int | None],
-        chunk_tap: Callable[[StoredChunk], None] | None,
-    ) -> Iterator[tuple[list[RawMessage], bool]]:
-        """Stored messages in ``window`` in log-time order, in batches (a chunk's, or one),
-        each with whether its chunk went to ``chunk_tap`` (chunks lying wholly in ``copy``)."""
-        source = self._source
-        if chunk_tap is None or not self.copies_chunks:
-            for raw in source.read(topics, *window):
-                yield [raw], False
-            return
-        assert isinstance(source, McapSource)
-        for stored, messages in source.read_chunks(*window, *copy):
-            if stored is not None:
-                chunk_tap(stored)
-            yield messages, stored is not None
-
-    def _frames(
-        self,
-        depth_topic: str,
-        start: int | None,
-        end: int | None,
-        tap: Callable[[RawMessage], None] | None,
-        chunk_tap: Callable[[StoredChunk], None] | None,
-    ) -> Iterator[Frame]:
-        tolerance = self.tolerance_ns
-        margin = tolerance + SYNC_MARGIN_NS
-        role_of = {s.topic: role for role, s in self.roles.items()}
+        depth_topic = self._depth_topic()
+        if stored is None:
+            stored = self.stored(start_ns, end_ns, every_topic=False)
         index = 0
-        if start is not None:
+        if start_ns is not None:
             times = self._source.channels[depth_topic].times
-            index = int(np.searchsorted(times, start, side="left"))
-        read_start = None if start is None else start - margin
-        read_end = None if end is None else end + margin
-        first = -1 if start is None else start  # log times are >= 0
-        after = 1 << 64 if end is None else end
-        pending: deque[_Pending] = deque()
-        recent: dict[str, deque[_Candidate]] = {r: deque() for r in _SECONDARY}
-        stored = self._stored(
-            None if tap else list(role_of), (read_start, read_end), (start, end), chunk_tap
+            index = int(np.searchsorted(times, start_ns, side="left"))
+        role_of = {s.topic: role for role, s in self.roles.items()}
+        found = pairings(
+            stored, role_of, (start_ns, end_ns), self.tolerance_ns, index, self._candidate
         )
-        for batch, copied in stored:
-            for raw in batch:
-                now = raw.log_time_ns
-                while pending and pending[0].candidate.log_time + margin < now:
-                    yield self._finish(pending.popleft())
-                in_range = first <= now < after
-                if tap is not None and in_range and not copied:
-                    tap(raw)
-                role = role_of.get(raw.topic)
-                if role is None or (role == "depth" and not in_range):
-                    continue
-                data = _unpack(raw.data, self.path, raw.topic)
-                stamp = _header_stamp(data, self.encoding, self.path, raw.topic)
-                item = _Candidate(stamp, now, data)
-                if role == "depth":
-                    entry = _Pending(item, index)
-                    index += 1
-                    for other, queue in recent.items():
-                        for cand in queue:
-                            if cand.log_time >= now - margin:
-                                entry.offer(other, cand, tolerance)
-                    pending.append(entry)
-                    continue
-                for entry in pending:
-                    if abs(stamp - entry.candidate.stamp) <= tolerance:
-                        entry.offer(role, item, tolerance)
-                queue = recent[role]
-                queue.append(item)
-                while queue and queue[0].log_time < now - margin:
-                    queue.popleft()
-        while pending:
-            yield self._finish(pending.popleft())
+        return (self._finish(pairing) for pairing in found)
 
-    def _finish(self, entry: _Pending) -> Frame:
+    def _candidate(self, topic: str, log_time: int, data: Payload) -> Candidate:
+        payload = unpack(data, self.path, topic)
+        return Candidate(header_stamp(payload, self.encoding, self.path, topic), log_time, payload)
+
+    def _finish(self, pairing: Pairing) -> Frame:
         try:
-            return self._build(entry)
-        except RecordingError:
-            raise
-        except Exception as err:
-            msg = f"frame {entry.index} cannot be decoded ({type(err).__name__}: {err})"
+            return self._build(pairing)
+        except DESERIALISE_ERRORS as err:
+            msg = f"frame {pairing.index} cannot be decoded ({type(err).__name__}: {err})"
             raise DecodeError(self.path, msg, self.roles["depth"].topic) from err
 
-    def _build(self, entry: _Pending) -> Frame:
+    def _build(self, pairing: Pairing) -> Frame:
         depth_topic = self.roles["depth"].topic
-        message = self.decode(depth_topic, entry.candidate.data)
+        message = self.decode(depth_topic, pairing.depth.data)
         depth = decode_image(message, depth_topic, self.path, role="depth")
         arrays: dict[str, Any] = {}
         for role in ("rgb", "labels"):
-            if role in entry.best:
+            data = pairing.message(role)
+            if data is not None:
                 topic = self.roles[role].topic
-                decoded = self.decode(topic, entry.best[role][1].data)
-                arrays[role] = decode_image(decoded, topic, self.path, role=role)
+                arrays[role] = decode_image(self.decode(topic, data), topic, self.path, role=role)
                 if arrays[role].shape[:2] != depth.shape:
                     msg = f"{role} image is {arrays[role].shape[:2]}, depth {depth.shape}"
                     raise DecodeError(self.path, msg, topic)
-        camera = self._camera(entry, depth.shape)
-        truth: PeoplePoseList | None = None
-        if "ground_truth" in entry.best:
-            topic = self.roles["ground_truth"].topic
-            truth = self._ground_truth(topic, entry.best["ground_truth"][1].data)
+        camera = self._camera(pairing, depth.shape)
+        truth_data = pairing.message("ground_truth")
+        truth = None if truth_data is None else self._ground_truth(truth_data)
         return Frame(
             rgb=arrays.get("rgb"),
             depth=depth,
             camera=camera,
             labels=arrays.get("labels"),
-            stamp_ns=entry.candidate.stamp,
+            stamp_ns=pairing.depth.stamp,
             frame_id=str(message.header.frame_id),
-            index=entry.index,
+            index=pairing.index,
             ground_truth=truth,
-            log_time_ns=entry.candidate.log_time,
+            log_time_ns=pairing.depth.log_time,
         )
 
-    def _ground_truth(self, topic: str, data: Payload) -> PeoplePoseList:
+    def _ground_truth(self, data: Payload) -> PeoplePoseList:
         """One ground-truth payload: read in place when its type is ours, else (and when that
         fails) through the typestore, which gives the errors."""
-        if self._standard_truth:
-            parsed = parse_pose_list(_unpack(data, self.path, topic), self.encoding)
+        topic = self.roles["ground_truth"].topic
+        if self._decoders.standard_people(topic):
+            parsed = parse_pose_list(data, self.encoding)
             if parsed is not None:
                 return parsed
         return pose_list_from_msg(self.decode(topic, data))
 
-    @functools.cached_property
-    def _standard_truth(self) -> bool:
-        """Whether the ground-truth topic's PeoplePoseList (and every type in it) is defined as
-        ours, both in the typestore that decodes it and in the file's own schema, if any."""
-        channel = self._source.channels[self.roles["ground_truth"].topic]
-        if channel.msgtype != PEOPLE_POSE_LIST:
-            return False
-        decoding = self._store
-        if decoding is None or PEOPLE_POSE_LIST not in decoding.types:
-            decoding = typestore(self.encoding)
-        stores: list[Typestore | None] = [decoding]
-        if channel.schema_data:
-            stores.append(_file_typestore([channel], self.encoding))
-        return all(
-            s is not None and _defines_as_ours(s, self.encoding, PEOPLE_LAYOUT_TYPES)
-            for s in stores
-        )
-
-    def _camera(self, entry: _Pending, shape: tuple[int, ...]) -> CameraModel:
+    def _camera(self, pairing: Pairing, shape: tuple[int, ...]) -> CameraModel:
         height, width = int(shape[0]), int(shape[1])
         info = self.roles.get("info")
         if info is None:
             return CameraModel.kinect_default(width, height)
-        if "info" in entry.best:
-            camera = self._camera_model(entry.best["info"][1].data, shape)
-        else:
-            camera = self._first_camera_model(shape)
+        data = pairing.message("info")
+        camera = (
+            self._first_camera_model(shape) if data is None else self._camera_model(data, shape)
+        )
         if (camera.height, camera.width) != (height, width):
             msg = f"CameraInfo is {camera.width}x{camera.height} but depth is {width}x{height}"
             raise DecodeError(self.path, msg, info.topic)
@@ -500,12 +282,7 @@ class Recording:
     def __enter__(self) -> Recording:
         return self
 
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
+    def __exit__(self, *exc_info: object) -> None:
         self.close()
 
 
@@ -523,6 +300,8 @@ def open_recording(
 
     ``peek`` is for a look at the streams only (a plan's): an indexed MCAP then decompresses
     its first chunk just as far as the first images, and keeps none of it for reading frames.
+    Raises FileNotFoundError for a missing path, RecordingError (naming the file) for one
+    that is no recording or is broken, StreamError when a chosen topic is missing or unusable.
     """
     source = open_source(Path(path))
     overrides = {"rgb": rgb_topic, "depth": depth_topic, "info": info_topic, "labels": labels_topic}

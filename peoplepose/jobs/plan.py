@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from peoplepose.errors import ParameterError, StreamError, describe_failure
+from peoplepose.errors import ParameterError, PeopleposeError, StreamError, describe_failure
 from peoplepose.io.recording import open_recording
 from peoplepose.pipeline.naming import unique_stems
 from peoplepose.pipeline.settings import RunSettings
@@ -118,7 +118,7 @@ def plan_recording(
                 raise StreamError(path, f"no depth stream (topics: {topics})")
             frames = depth.count
             first_ns, last_ns = depth.first_ns, depth.last_ns
-    except Exception as err:
+    except (PeopleposeError, OSError) as err:  # the recording is reported; the others go on
         return RecordingPlan(path, stem, "", (), error=describe_failure(err, path))
     count = slice_count(frames, slice_frames)
     bounds = slice_bounds(first_ns, last_ns, count)

@@ -116,7 +116,10 @@ def run(
 
     Recordings longer than ``slice_frames`` are cut into time slices that run in parallel;
     the outputs depend on ``slice_frames``, never on ``jobs`` or ``backend``. A unit whose
-    worker dies is retried ``retries`` times. ``work`` runs one unit in a worker.
+    worker dies is retried ``retries`` times. ``work`` runs one unit in a worker. A recording
+    that fails is reported in the result (``failures``), never raised; the run raises
+    OutputError when ``out_dir`` cannot be written or would overwrite an input, and
+    ParameterError for a bad backend or setting.
     """
     settings = settings or RunSettings()
     paths = [Path(p) for p in paths]

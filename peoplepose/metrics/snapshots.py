@@ -12,7 +12,8 @@ import numpy.typing as npt
 from mcap.reader import make_reader
 
 from peoplepose.errors import RecordingError
-from peoplepose.io.msgs import Encoding, deserialize, deserialize_pose_list, stamp_of
+from peoplepose.io.messages.definitions import Encoding, deserialize, stamp_of
+from peoplepose.io.messages.people import deserialize_pose_list
 from peoplepose.people import PeoplePoseList
 
 IMAGE_SCHEMAS = {"sensor_msgs/msg/Image", "sensor_msgs/Image"}

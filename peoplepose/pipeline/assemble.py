@@ -13,9 +13,9 @@ from mcap.exceptions import McapError
 from mcap.reader import make_reader
 
 from peoplepose.errors import IncompatiblePartsError, RecordingError
-from peoplepose.io.mcapconcat import concat_chunks
-from peoplepose.io.mcapout import PROFILE, AtomicMcapWriter
-from peoplepose.io.msgs import Encoding
+from peoplepose.io.mcap.concat import concat_chunks
+from peoplepose.io.messages.definitions import Encoding
+from peoplepose.io.output import PROFILE, AtomicMcapWriter
 from peoplepose.metrics.tables import TABLE_SCHEMAS, write_table
 from peoplepose.pipeline.detect import PART_COMPRESSION, SlicePart
 

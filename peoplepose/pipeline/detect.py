@@ -23,9 +23,9 @@ from peoplepose.detectors import REGISTRY, Detector, make_detector
 from peoplepose.detectors.poses import unavailable
 from peoplepose.errors import ParameterError, StreamError
 from peoplepose.frame import Frame
-from peoplepose.io.fastwrite import pose_list_bytes
-from peoplepose.io.mcapout import AtomicMcapWriter
-from peoplepose.io.msgs import IMAGE_ANNOTATIONS, PEOPLE_POSE_LIST
+from peoplepose.io.messages.definitions import IMAGE_ANNOTATIONS, PEOPLE_POSE_LIST
+from peoplepose.io.messages.people import serialize_pose_list
+from peoplepose.io.output import AtomicMcapWriter
 from peoplepose.io.recording import Recording, open_recording
 from peoplepose.metrics.tables import TableWriter, truth_rows
 from peoplepose.metrics.truth import frame_truth
@@ -179,8 +179,8 @@ def detect_slice(
             }
             if start_ns is None:  # the first slice carries the input's file records
                 writer.copy_file_records(recording.file_records())
-            chunk_tap = ordered.add_chunk if copy else None
-            for frame in recording.frames(start_ns, end_ns, ordered.add_input, chunk_tap):
+            stored = ordered.copying(recording.stored(start_ns, end_ns), start_ns, end_ns)
+            for frame in recording.frames(start_ns, end_ns, stored):
                 log_time = _frame_log_time(frame)
                 truth = frame_truth(frame)
                 if truth is not None:
@@ -191,7 +191,7 @@ def detect_slice(
                     ordered.add(
                         people_channel,
                         log_time,
-                        pose_list_bytes(people, encoding),
+                        serialize_pose_list(people, encoding),
                     )
                     ordered.add(
                         notes_channel,

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import heapq
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from typing import NamedTuple
 
-from peoplepose.io.mcapout import AtomicMcapWriter
-from peoplepose.io.mcapwriter import StoredChunk
-from peoplepose.io.raw import Payload, RawMessage
-from peoplepose.io.sources import Channel
+from peoplepose.io.formats.source import StoredBatch
+from peoplepose.io.mcap.chunks import StoredChunk
+from peoplepose.io.output import AtomicMcapWriter
+from peoplepose.io.stored import Channel, Payload, RawMessage
 
 INPUT, PEOPLE = 0, 1
 
@@ -64,6 +64,22 @@ class OrderedWriter:
             self._topics[channel.topic] = self.writer.channel(
                 channel.topic, channel.message_encoding, schema_id, channel_id=channel.channel_id
             )
+
+    def copying(
+        self, batches: Iterable[StoredBatch], start_ns: int | None, end_ns: int | None
+    ) -> Iterator[StoredBatch]:
+        """``batches`` passed on as they come, each first copied into the output: its stored
+        chunk as it is, or its messages logged in [start_ns, end_ns)."""
+        first = -1 if start_ns is None else start_ns  # log times are >= 0
+        after = 1 << 64 if end_ns is None else end_ns
+        for batch in batches:
+            if batch.chunk is not None:
+                self.add_chunk(batch.chunk)
+            else:
+                for message in batch.messages:
+                    if first <= message.log_time_ns < after:
+                        self.add_input(message)
+            yield batch
 
     def add_chunk(self, stored: StoredChunk) -> None:
         """Write a stored input chunk as it is, after every queued message that must precede

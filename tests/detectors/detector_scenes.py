@@ -6,7 +6,7 @@ import numpy as np
 from shared_data import shared_data_dir
 
 from peoplepose.frame import CameraModel, Frame
-from peoplepose.io.uc3m import read_frame, to_frame
+from peoplepose.io.importers.uc3m import read_frame, to_frame
 
 PERSON = (0.3, 3.0, 0.5, 1.7, 0.3)  # centre x, front z, width, height, thickness (metres)
 CAMERA_HEIGHT = 1.0

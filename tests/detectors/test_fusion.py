@@ -14,7 +14,7 @@ from peoplepose.detectors.fusion_depth import share_depth_work, subsampled
 from peoplepose.detectors.tracking import Tracker
 from peoplepose.errors import ParameterError
 from peoplepose.frame import Frame
-from peoplepose.io.uc3m import read_frame, to_frame
+from peoplepose.io.importers.uc3m import read_frame, to_frame
 from peoplepose.metrics.truth import frame_truth
 from peoplepose.synth import render_frames
 

@@ -10,8 +10,8 @@ import pyarrow.parquet as pq
 import pytest
 
 from peoplepose.cli import main
+from peoplepose.commands.fit_fusion import fit_reliabilities
 from peoplepose.errors import RecordingError
-from peoplepose.fusion_fit import fit_reliabilities
 
 
 def _summary(run: Path, rows: list[dict[str, object]]) -> None:

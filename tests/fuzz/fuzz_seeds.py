@@ -18,10 +18,9 @@ from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 from shared_data import SHARED_DATA, shared_data_present
 
+from peoplepose.commands.info import describe
 from peoplepose.errors import PeopleposeError
 from peoplepose.io.importers import import_uc3m
-from peoplepose.io.info import describe
-from peoplepose.io.mcapwriter import StoredChunk
 from peoplepose.io.recording import open_recording
 from peoplepose.synth import write_recording
 
@@ -88,10 +87,6 @@ def exercise(path: Path) -> int:
                     for frame in rec.frames():
                         assert frame.depth.ndim == 2
                         count += 1
-                    if rec.copies_chunks:
-                        chunks: list[StoredChunk] = []
-                        for frame in rec.frames(tap=lambda _: None, chunk_tap=chunks.append):
-                            assert frame.depth.ndim == 2
                 for _ in rec.messages():
                     count += 1
     except PeopleposeError as err:

@@ -15,7 +15,7 @@ from mcap.writer import CompressionType
 from mcaptools import rewritten
 
 from peoplepose.io.discovery import IMAGE
-from peoplepose.io.msgs import Encoding, serialize, typestore
+from peoplepose.io.messages.definitions import Encoding, serialize, typestore
 from peoplepose.synth import write_recording
 
 REGRESSIONS = Path(__file__).resolve().parents[1] / "regressions" / "data"

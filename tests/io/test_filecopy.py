@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from peoplepose.io import filecopy
-from peoplepose.io.mcapout import WritebackWriter
+from peoplepose.io.output import WritebackWriter
 
 
 def copy_twice(tmp_path: Path, data: bytes, start: int, length: int) -> bytes:

@@ -9,7 +9,7 @@ from typing import Any
 import pyarrow.parquet as pq
 from mcap.reader import make_reader
 
-from peoplepose.pipeline.verify import verify
+from peoplepose.commands.verify import verify
 
 KINDS = ("detections", "frames", "truth")
 

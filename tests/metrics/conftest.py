@@ -9,10 +9,11 @@ import pytest
 from shared_data import shared_data_dir
 
 from peoplepose.frame import Frame
-from peoplepose.io.mcapout import AtomicMcapWriter
-from peoplepose.io.msgs import PEOPLE_POSE_LIST, Encoding, serialize_pose_list
-from peoplepose.io.sensormsgs import image_message
-from peoplepose.io.uc3m import read_frame, to_frame
+from peoplepose.io.importers.uc3m import read_frame, to_frame
+from peoplepose.io.messages.definitions import PEOPLE_POSE_LIST, Encoding
+from peoplepose.io.messages.people import serialize_pose_list
+from peoplepose.io.messages.sensor import image_message
+from peoplepose.io.output import AtomicMcapWriter
 from peoplepose.metrics.tables import (
     TableWriter,
     summarize,

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from peoplepose.assignment import match
 from peoplepose.frame import CameraModel, Frame
-from peoplepose.io.uc3m import read_frame, to_frame
+from peoplepose.io.importers.uc3m import read_frame, to_frame
 from peoplepose.metrics.counts import Totals, score_frame
 from peoplepose.metrics.truth import frame_truth, truth_from_labels
 from peoplepose.people import PeoplePose, PeoplePoseList

@@ -12,7 +12,7 @@ from mcap.writer import Writer
 from mcaptools import messages
 
 from peoplepose.errors import IncompatiblePartsError, RecordingError
-from peoplepose.io.mcapconcat import concat_chunks
+from peoplepose.io.mcap.concat import concat_chunks
 from peoplepose.io.recording import open_recording
 from peoplepose.jobs.plan import plan_run
 from peoplepose.pipeline.assemble import concat_mcaps, concat_messages

@@ -79,7 +79,7 @@ def test_a_file_without_records_gets_none(recording: Path, tmp_path: Path) -> No
 
 
 def test_verify_names_the_file_records_an_output_lost(recording: Path, tmp_path: Path) -> None:
-    from peoplepose.pipeline.verify import verify
+    from peoplepose.commands.verify import verify
 
     plain = recording.parent / "plain.mcap"
     assert not run([plain], tmp_path / "out", SETTINGS, jobs=1, report=False).failures

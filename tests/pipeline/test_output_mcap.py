@@ -11,13 +11,9 @@ from mcap.reader import make_reader
 from mcap_ros1.decoder import DecoderFactory as Ros1Decoders
 from mcap_ros2.decoder import DecoderFactory as Ros2Decoders
 
-from peoplepose.io.mcapout import AtomicMcapWriter
-from peoplepose.io.msgs import (
-    PEOPLE_POSE_LIST,
-    Encoding,
-    deserialize_pose_list,
-    serialize_pose_list,
-)
+from peoplepose.io.messages.definitions import PEOPLE_POSE_LIST, Encoding
+from peoplepose.io.messages.people import deserialize_pose_list, serialize_pose_list
+from peoplepose.io.output import AtomicMcapWriter
 from peoplepose.io.recording import open_recording
 from peoplepose.people import PeoplePose, PeoplePoseList
 from peoplepose.pipeline.naming import people_topic

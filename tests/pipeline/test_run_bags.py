@@ -11,9 +11,9 @@ from mcap.reader import make_reader
 from mcap_ros1.decoder import DecoderFactory as Ros1Decoders
 from mcap_ros2.decoder import DecoderFactory as Ros2Decoders
 
+from peoplepose.commands.verify import verify
 from peoplepose.jobs.runner import run
 from peoplepose.pipeline.settings import RunSettings
-from peoplepose.pipeline.verify import verify
 
 METHODS = ("ppm", "tabletop")
 

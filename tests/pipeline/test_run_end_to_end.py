@@ -16,8 +16,8 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
 from peoplepose.cli import main
+from peoplepose.commands.verify import verify
 from peoplepose.metrics.tables import ALL
-from peoplepose.pipeline.verify import verify
 
 METHODS = ("face", "hog", "multimask", "ppm", "tabletop")
 COUNTS = ("tp", "tn", "fp", "fn")

@@ -1,0 +1,122 @@
+"""A ROS 2 bag folder (sqlite3 or mcap storage), read through rosbags file by file."""
+
+from __future__ import annotations
+
+import heapq
+import struct
+from collections.abc import Collection, Iterator
+from pathlib import Path
+from typing import Any
+
+from rosbags.rosbag2 import Reader as Rosbag2Reader
+
+from peoplepose.errors import RecordingError
+from peoplepose.io.formats.bag import BROKEN_BAG, BagSource, broken
+from peoplepose.io.formats.source import sorted_times
+from peoplepose.io.mcap.guard import check_records
+from peoplepose.io.mcap.summary import read_summary
+from peoplepose.io.messages.definitions import Encoding, typestore
+from peoplepose.io.stored import Channel, RawMessage
+
+
+class Rosbag2Source(BagSource):
+    """A ROS 2 bag folder (sqlite3 or mcap storage), read file by file, payloads as stored.
+
+    Each storage file is read on its own (not through rosbags' merged view, whose topic
+    matching fails when the QoS in metadata.yaml and in the file differ), so message-level
+    zstd payloads stay compressed, as in an MCAP written by rosbag2.
+    """
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        for file in sorted(path.glob("*.mcap")):
+            _check_storage(file)
+        try:
+            self._reader = Rosbag2Reader(path)
+            self._reader.open()
+        except BROKEN_BAG as err:
+            raise RecordingError(path, f"unsupported ROS 2 bag: {err}") from err
+        try:
+            self._setup()
+        except RecordingError:
+            self._reader.close()
+            raise
+        except BROKEN_BAG as err:
+            self._reader.close()
+            raise broken(path, err) from err
+
+    def _setup(self) -> None:
+        storage = self._reader.storage
+        self._storages: list[Any] = list(getattr(storage, "storages", [storage]))
+        self._conns = {}
+        for conn in [
+            *self._reader.connections,
+            *(c for s in self._storages for c in s.connections),
+        ]:
+            fmt = conn.ext.serialization_format
+            if fmt != Encoding.CDR.value:
+                msg = f"unknown message encoding {fmt!r} (expected 'cdr')"
+                raise RecordingError(self.path, msg, conn.topic)
+            self._conns.setdefault(conn.topic, []).append(conn)
+        found: dict[str, list[int]] = {t: [] for t in self._conns}
+        for raw in self.read(None, None, None):
+            found[raw.topic].append(raw.log_time_ns)
+        self.channels = {
+            topic: Channel(
+                topic=topic,
+                msgtype=conns[0].msgtype,
+                message_encoding=Encoding.CDR.value,
+                schema_name=conns[0].msgtype,
+                schema_encoding="ros2msg",
+                schema_data=_ros2_msgdef(conns),
+                times=sorted_times(found[topic]),
+            )
+            for topic, conns in self._conns.items()
+        }
+
+    def _storage_messages(
+        self, storage: Any, topics: Collection[str] | None, start: int | None, end: int | None
+    ) -> Iterator[tuple[int, str, bytes]]:
+        conns = [c for c in storage.connections if topics is None or c.topic in topics]
+        if conns:
+            for conn, timestamp, data in storage.messages(conns, start, end):
+                yield timestamp, conn.topic, bytes(data)
+
+    def read(
+        self, topics: Collection[str] | None, start_ns: int | None, end_ns: int | None
+    ) -> Iterator[RawMessage]:
+        """Messages in log-time order across the bag's files, payloads as stored."""
+        wanted = None if topics is None else set(topics)
+        streams = [self._storage_messages(s, wanted, start_ns, end_ns) for s in self._storages]
+        channels = getattr(self, "channels", None)
+        try:
+            for timestamp, topic, data in heapq.merge(*streams, key=lambda item: item[0]):
+                if channels is None:
+                    yield RawMessage(topic, timestamp, timestamp, data, "cdr", "", "", b"")
+                    continue
+                yield channels[topic].message(timestamp, timestamp, data)
+        except BROKEN_BAG as err:
+            raise broken(self.path, err) from err
+
+
+def _check_storage(file: Path) -> None:
+    """Refuse an MCAP storage file whose records or summary lie, before rosbags reads it (it
+    reads whatever a length claims)."""
+    with file.open("rb") as handle:
+        size = handle.seek(0, 2)
+        check_records(handle, file, size)
+        try:
+            read_summary(handle, size)
+        except (ValueError, struct.error) as err:
+            raise RecordingError(file, f"corrupt MCAP summary ({err})") from err
+
+
+def _ros2_msgdef(conns: list[Any]) -> bytes:
+    """The definition stored in the bag, else the default typestore's."""
+    for conn in conns:
+        if conn.msgdef.data:
+            return str(conn.msgdef.data).encode()
+    store = typestore(Encoding.CDR)
+    if conns[0].msgtype in store.types:
+        return store.generate_msgdef(conns[0].msgtype, ros_version=2)[0].encode()
+    return b""
