@@ -9,7 +9,6 @@ are stored, and are read ahead in a thread (``readahead``).
 from __future__ import annotations
 
 import contextlib
-import heapq
 import itertools
 import logging
 import os
@@ -22,7 +21,6 @@ import numpy as np
 import numpy.typing as npt
 import zstandard
 from mcap.exceptions import McapError
-from mcap.reader import NonSeekingReader
 from mcap.records import AttachmentIndex, ChunkIndex, MetadataIndex
 from mcap.summary import Summary
 
@@ -46,6 +44,7 @@ from peoplepose.io.mcap.chunks import (
     read_chunk_record,
 )
 from peoplepose.io.mcap.guard import BoundedFile, PositionalFile, check_records
+from peoplepose.io.mcap.ordered import in_log_time_order, scan_messages
 from peoplepose.io.mcap.records import MAGIC, RECORD_HEAD, message_index_times
 from peoplepose.io.mcap.summary import read_summary
 from peoplepose.io.readahead import prefetched, read_ahead
@@ -144,15 +143,6 @@ class McapSource:
         """
         raise RecordingError(self.path, "MCAP has no summary section (re-index it)")
 
-    def _scan(self) -> Iterator[ChunkMessage]:
-        """Every message of the data section in stored order, read front to back (a file
-        whose summary indexes no chunk: its messages may lie outside chunks)."""
-        self._bounded.seek(0)
-        reader = NonSeekingReader(self._bounded)  # type: ignore[arg-type]
-        for _, channel, message in reader.iter_messages(log_time_order=False):
-            data = memoryview(message.data)
-            yield ChunkMessage(channel.id, message.log_time, message.publish_time, data)
-
     def _message_times(self) -> dict[int, list[int] | npt.NDArray[np.int64]]:
         """Log times per channel id from the message index records, no chunk decompressed."""
         chunks = self._summary.chunk_indexes
@@ -179,7 +169,7 @@ class McapSource:
         """Every message in file order: chunk by chunk, or by a scan without chunks."""
         chunks = self._summary.chunk_indexes
         if not chunks:
-            yield from self._scan()
+            yield from scan_messages(self._bounded)
             return
         for index in sorted(chunks, key=lambda c: c.chunk_start_offset):
             yield from chunk_messages(read_chunk_record(self._bounded, index))
@@ -362,50 +352,12 @@ class McapSource:
         """Messages in log-time order (ties in file order), payloads exactly as stored."""
         ids = None if topics is None else {self.channels[t].channel_id for t in topics}
         try:
-            for message in self._in_order(ids, start_ns, end_ns):
+            chunks = self._summary.chunk_indexes
+            for message in in_log_time_order(self._bounded, chunks, ids, start_ns, end_ns):
                 channel = self._channel(message.channel_id)
                 yield channel.message(message.log_time, message.publish_time, message.data)
         except BROKEN_MCAP as err:
             raise _broken(self.path, err) from err
-
-    def _in_order(
-        self, ids: set[int | None] | None, start_ns: int | None, end_ns: int | None
-    ) -> Iterator[ChunkMessage]:
-        """The messages of channels ``ids`` (all: None) in [start, end), merged across chunks
-        that may overlap by (log time, chunk offset, place in the chunk), as ``mcap`` does."""
-
-        def keep(message: ChunkMessage) -> bool:
-            return (
-                (ids is None or message.channel_id in ids)
-                and (start_ns is None or message.log_time >= start_ns)
-                and (end_ns is None or message.log_time < end_ns)
-            )
-
-        chunks = self._summary.chunk_indexes
-        if not chunks:
-            yield from sorted(filter(keep, self._scan()), key=lambda m: m.log_time)
-            return
-        heap: list[tuple[int, int, int, ChunkIndex | ChunkMessage]] = [
-            (index.message_start_time, index.chunk_start_offset, -1, index)
-            for index in chunks
-            if (start_ns is None or index.message_end_time >= start_ns)
-            and (end_ns is None or index.message_start_time < end_ns)
-            and (
-                ids is None
-                or not index.message_index_offsets
-                or ids & index.message_index_offsets.keys()
-            )
-        ]
-        heapq.heapify(heap)
-        while heap:
-            _, offset, _, item = heapq.heappop(heap)
-            if isinstance(item, ChunkIndex):
-                messages = chunk_messages(read_chunk_record(self._bounded, item))
-                for place, message in enumerate(messages):
-                    if keep(message):
-                        heapq.heappush(heap, (message.log_time, offset, place, message))
-            else:
-                yield item
 
     def close(self) -> None:
         """Close the file."""
