@@ -42,10 +42,10 @@ from typing import Any  # noqa: E402
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
+from peoplepose.assignment import match  # noqa: E402
 from peoplepose.detectors import load_config, make_detector  # noqa: E402
 from peoplepose.frame import Frame  # noqa: E402
 from peoplepose.metrics.counts import Totals, score_frame  # noqa: E402
-from peoplepose.metrics.matching import match  # noqa: E402
 from peoplepose.metrics.truth import frame_truth  # noqa: E402
 from peoplepose.synth import render_frames  # noqa: E402
 from peoplepose.synth.families import FAMILIES  # noqa: E402
@@ -195,7 +195,7 @@ def real_tallies(
     """Tallies on one uc3m folder as stills, None when ../shared/data is missing."""
     if not (DATA / folder).is_dir():
         return None
-    from peoplepose.io.uc3m import read_frames, to_frame
+    from peoplepose.io.importers.uc3m import read_frames, to_frame
 
     frames = [to_frame(f, index=i) for i, f in enumerate(read_frames(DATA / folder))]
     return score_frames(frames, names, stills=True, params=params)

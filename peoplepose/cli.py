@@ -9,6 +9,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from peoplepose.assignment import DEFAULT_GATE_M
 from peoplepose.errors import PeopleposeError
 
 if TYPE_CHECKING:
@@ -37,6 +38,19 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _detector_names(text: str) -> tuple[str, ...]:
+    """An argparse type: a comma-separated list of registered detector names."""
+    from peoplepose.detectors import available_detectors
+
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    unknown = [n for n in names if n not in available_detectors()]
+    if unknown or not names:
+        bad = (unknown or [text])[0]
+        msg = f"unknown detector {bad!r}; valid: {', '.join(available_detectors())}"
+        raise argparse.ArgumentTypeError(msg)
+    return names
+
+
 def _job_flags(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("parallel work")
     group.add_argument(
@@ -47,10 +61,10 @@ def _job_flags(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--quiet", action="store_true", help="no progress bar")
     group.add_argument(
         "--slice-frames",
-        type=int,
+        type=_positive_int,
         default=500,
         metavar="N",
-        help="cut recordings into time slices of about N frames (default: 500)",
+        help="cut recordings into time slices of about N >= 1 frames (default: 500)",
     )
 
 
@@ -65,7 +79,7 @@ def _overrides(args: argparse.Namespace) -> dict[str, str | None]:
 
 def cmd_info(args: argparse.Namespace) -> int:
     """Print the streams of a recording."""
-    from peoplepose.io.info import describe
+    from peoplepose.commands.info import describe
 
     print(describe(args.recording, **_overrides(args)))
     return 0
@@ -110,22 +124,12 @@ def cmd_detectors(args: argparse.Namespace) -> int:
 
 
 def _settings(args: argparse.Namespace) -> RunSettings:
-    from peoplepose.detectors import available_detectors, load_config
-    from peoplepose.errors import ParameterError
+    from peoplepose.detectors import load_config
     from peoplepose.pipeline.settings import RunSettings
 
-    names = None
-    if args.detectors:
-        names = tuple(n.strip() for n in args.detectors.split(",") if n.strip())
-        unknown = [n for n in names if n not in available_detectors()]
-        if unknown or not names:
-            valid = ", ".join(available_detectors())
-            bad = (unknown or [args.detectors])[0]
-            msg = f"--detectors: unknown detector {bad!r}; valid: {valid}"
-            raise ParameterError(msg)
     params = load_config(args.config) if args.config else {}
     return RunSettings(
-        detectors=names,
+        detectors=args.detectors,
         params=params,
         gate_m=args.gate_m,
         scene=args.scene,
@@ -166,14 +170,14 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def cmd_demo(args: argparse.Namespace) -> int:
     """Synthesise example recordings, run every detector on them, print the summary."""
-    from peoplepose.demo import demo
+    from peoplepose.commands.demo import demo
 
     return _print_run(demo(args.out, jobs=args.jobs, quiet=args.quiet))
 
 
 def cmd_verify(args: argparse.Namespace) -> int:
     """Check that a run output holds every input message unchanged."""
-    from peoplepose.pipeline.verify import verify
+    from peoplepose.commands.verify import verify
 
     problems = verify(args.input, args.output)
     for problem in problems:
@@ -184,7 +188,7 @@ def cmd_verify(args: argparse.Namespace) -> int:
 
 def cmd_fit_fusion(args: argparse.Namespace) -> int:
     """Estimate the fusion reliabilities from a labelled run and write them as TOML."""
-    from peoplepose.fusion_fit import fit_fusion
+    from peoplepose.commands.fit_fusion import fit_fusion
 
     print(f"wrote {fit_fusion(args.run_dir, args.out)}")
     return 0
@@ -226,11 +230,14 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", type=Path, required=True, metavar="DIR")
     run.add_argument(
         "--detectors",
+        type=_detector_names,
         metavar="LIST",
         help="comma-separated detector names (default: all the streams allow)",
     )
     run.add_argument("--config", type=Path, metavar="params.toml", help="detector parameters")
-    run.add_argument("--gate-m", type=float, default=0.5, help="scoring gate in metres (inf: none)")
+    run.add_argument(
+        "--gate-m", type=float, default=DEFAULT_GATE_M, help="scoring gate in metres (inf: none)"
+    )
     run.add_argument(
         "--no-scene",
         dest="scene",
@@ -243,7 +250,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     demo = sub.add_parser("demo", help="synthetic recordings -> run -> report; needs no input")
     demo.add_argument("--out", type=Path, default=Path("demo_out"), metavar="DIR")
-    demo.add_argument("--jobs", type=int, default=None, help="parallel workers (default: cores)")
+    demo.add_argument(
+        "--jobs", type=_positive_int, default=None, help="parallel workers, >= 1 (default: cores)"
+    )
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
     demo.set_defaults(handler=cmd_demo)
 

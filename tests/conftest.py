@@ -6,18 +6,15 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+from shared_data import shared_data_dir
 
 from peoplepose.io.importers import import_uc3m
-
-SHARED_DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
 
 
 @pytest.fixture(scope="session")
 def shared_data() -> Path:
     """../shared/data (real third-party recordings and frames); skips when it is missing."""
-    if not SHARED_DATA.is_dir():
-        pytest.skip("../shared/data is not there")
-    return SHARED_DATA.resolve()
+    return shared_data_dir()
 
 
 @pytest.fixture(scope="session")
@@ -37,7 +34,7 @@ def uc3m_height_mcap(shared_data: Path, tmp_path_factory: pytest.TempPathFactory
 @pytest.fixture
 def nothing_lost() -> Callable[[Path, Path], None]:
     """``check(IN, OUT.mcap)``: fails unless OUT holds every IN message unchanged (``verify``)."""
-    from peoplepose.pipeline.verify import verify
+    from peoplepose.commands.verify import verify
 
     def check(source: Path, output: Path) -> None:
         problems = verify(source, output)

@@ -11,7 +11,7 @@ from pathlib import Path
 import pyarrow as pa
 from joblib import Parallel, delayed
 
-from peoplepose.errors import OutputError, describe_failure
+from peoplepose.errors import OutputError, describe_failure, write_failed
 from peoplepose.jobs.backends import default_jobs, parallel_backend, results_as
 from peoplepose.jobs.manifest import Manifest
 from peoplepose.jobs.plan import SLICE_FRAMES, RecordingPlan, Unit, plan_run
@@ -59,12 +59,11 @@ def check_outputs(paths: Sequence[Path], plans: Iterable[RecordingPlan], out_dir
         candidates += [out_dir / kind / f"{plan.stem}.parquet" for kind in TABLE_KINDS]
         for candidate in candidates:
             if candidate.resolve() in inputs:
-                msg = f"{candidate}: output would overwrite the input; choose another --out"
-                raise OutputError(msg)
+                msg = "output would overwrite the input; choose another --out"
+                raise OutputError(candidate, msg)
     for path in inputs:
         if path.is_dir() and (out_dir.resolve() == path or path in out_dir.resolve().parents):
-            msg = f"{out_dir}: --out lies inside the input bag folder {path}"
-            raise OutputError(msg)
+            raise OutputError(out_dir, f"--out lies inside the input bag folder {path}")
 
 
 def remove_stale_temporaries(out_dir: Path) -> None:
@@ -121,7 +120,10 @@ def run(
 
     Recordings longer than ``slice_frames`` are cut into time slices that run in parallel;
     the outputs depend on ``slice_frames``, never on ``jobs`` or ``backend``. A unit whose
-    worker dies is retried ``retries`` times. ``work`` runs one unit in a worker.
+    worker dies is retried ``retries`` times. ``work`` runs one unit in a worker. A recording
+    that fails is reported in the result (``failures``), never raised; the run raises
+    OutputError when ``out_dir`` cannot be written or would overwrite an input, and
+    ParameterError for a bad backend or setting.
     """
     settings = settings or RunSettings()
     paths = [Path(p) for p in paths]
@@ -130,7 +132,7 @@ def run(
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as err:
-        raise OutputError(f"{out_dir}: cannot create the output folder: {err.strerror}") from err
+        raise write_failed(out_dir, err, "cannot create the output folder") from err
     plans = plan_run(paths, settings, slice_frames)
     check_outputs(paths, plans, out_dir)
     remove_stale_temporaries(out_dir)

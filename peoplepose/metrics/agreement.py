@@ -14,8 +14,8 @@ import numpy.typing as npt
 import pyarrow as pa
 import pyarrow.compute as pc
 
+from peoplepose.assignment import match
 from peoplepose.metrics.counts import PeopleStats
-from peoplepose.metrics.matching import match
 from peoplepose.metrics.tables.schemas import AGREEMENT_SCHEMA, ALL, Row, method_key, to_table
 
 Pair = tuple[str, str, str]

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from peoplepose.metrics.matching import Match, match
+from peoplepose.assignment import DEFAULT_GATE_M, Match, match
 
 
 @dataclass(frozen=True)
@@ -35,7 +35,9 @@ class FrameScore:
         return cls(tp, fp, fn, int(tp + fp + fn == 0), result.distances)
 
 
-def score_frame(truth: npt.ArrayLike, detections: npt.ArrayLike, gate_m: float = 0.5) -> FrameScore:
+def score_frame(
+    truth: npt.ArrayLike, detections: npt.ArrayLike, gate_m: float = DEFAULT_GATE_M
+) -> FrameScore:
     """Score one frame: paired = TP, unpaired people = FN, unpaired detections = FP, empty = TN."""
     return FrameScore.of_match(match(truth, detections, gate_m))
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from peoplepose.assignment import Match, match
 from peoplepose.metrics.counts import FrameScore
-from peoplepose.metrics.matching import Match, match
 from peoplepose.metrics.truth import Truth
 from peoplepose.people import PeoplePoseList
 

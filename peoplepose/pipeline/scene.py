@@ -12,16 +12,16 @@ from __future__ import annotations
 import math
 from typing import Any, NamedTuple
 
-from peoplepose.io.mcapout import AtomicMcapWriter
-from peoplepose.io.msgs import Encoding, make_header
-from peoplepose.io.scenemsgs import (
+from peoplepose.io.messages.definitions import Encoding, make_header
+from peoplepose.io.messages.scene import (
     MARKER_ARRAY,
     SCENE_UPDATE,
     scene_schema,
     scene_typestore,
     serialize_scene,
 )
-from peoplepose.palette import colour_rgb
+from peoplepose.io.output import AtomicMcapWriter
+from peoplepose.methods import colour_rgb
 from peoplepose.people import PeoplePose, PeoplePoseList
 
 DEFAULT_HEIGHT_M = 1.7

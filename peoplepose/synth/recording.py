@@ -4,15 +4,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from peoplepose.io.mcapout import AtomicMcapWriter
-from peoplepose.io.msgs import PEOPLE_POSE_LIST, Encoding, serialize_pose_list
-from peoplepose.io.sensormsgs import (
+from peoplepose.io.messages.definitions import PEOPLE_POSE_LIST, Encoding
+from peoplepose.io.messages.people import serialize_pose_list
+from peoplepose.io.messages.sensor import (
     CAMERA_INFO,
     IMAGE,
     camera_info_message,
     image_message,
     pinhole_info,
 )
+from peoplepose.io.output import AtomicMcapWriter
 from peoplepose.synth.render import SynthFrame, render_frames
 
 FRAME_ID = "camera_depth_optical_frame"

@@ -6,12 +6,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from shared_data import shared_data_dir
 
 from peoplepose.frame import Frame
-from peoplepose.io.mcapout import AtomicMcapWriter
-from peoplepose.io.msgs import PEOPLE_POSE_LIST, Encoding, serialize_pose_list
-from peoplepose.io.sensormsgs import image_message
-from peoplepose.io.uc3m import read_frame, to_frame
+from peoplepose.io.importers.uc3m import read_frame, to_frame
+from peoplepose.io.messages.definitions import PEOPLE_POSE_LIST, Encoding
+from peoplepose.io.messages.people import serialize_pose_list
+from peoplepose.io.messages.sensor import image_message
+from peoplepose.io.output import AtomicMcapWriter
 from peoplepose.metrics.scoring import score_people
 from peoplepose.metrics.tables import (
     TableWriter,
@@ -22,7 +24,6 @@ from peoplepose.metrics.tables import (
 from peoplepose.metrics.truth import frame_truth
 from peoplepose.people import PeoplePose, PeoplePoseList
 
-DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "uc3m" / "depth"
 RECORDINGS = {"lab": ["david_arnaud1", "alberto1", "empty_lab"], "juggle": ["juggling1"]}
 STEP_NS = 200_000_000
 RGB_TOPIC = "/camera/rgb/image_raw"
@@ -30,8 +31,9 @@ RGB_TOPIC = "/camera/rgb/image_raw"
 
 def _frames(names: list[str]) -> list[Frame]:
     frames = []
+    data = shared_data_dir() / "uc3m" / "depth"
     for index, name in enumerate(names):
-        frame = to_frame(read_frame(DATA, name), index=index)
+        frame = to_frame(read_frame(data, name), index=index)
         frame.stamp_ns = 1_000_000_000 + index * STEP_NS
         frames.append(frame)
     return frames

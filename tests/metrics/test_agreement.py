@@ -8,8 +8,8 @@ import numpy as np
 import pyarrow as pa
 import pytest
 
+from peoplepose.assignment import match
 from peoplepose.metrics.agreement import agreement_table, confirmations
-from peoplepose.metrics.matching import match
 
 METHODS = ("tabletop", "ppm", "hog", "fusion")
 

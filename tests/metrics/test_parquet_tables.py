@@ -12,6 +12,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
+from peoplepose.errors import TableError
 from peoplepose.metrics.counts import score_frame
 from peoplepose.metrics.tables import (
     ALL,
@@ -19,7 +20,6 @@ from peoplepose.metrics.tables import (
     FRAMES_SCHEMA,
     SUMMARY_SCHEMA,
     VERSION_KEY,
-    TableError,
     TableWriter,
     frame_row,
     read_table,

@@ -15,10 +15,10 @@ import pytest
 from synthlogs import labelled, unlabelled
 
 from peoplepose.cli import main
+from peoplepose.methods import colour
 from peoplepose.metrics.agreement import confirmations
 from peoplepose.metrics.review import review_table
 from peoplepose.metrics.tables import DETECTIONS_SCHEMA, FRAMES_SCHEMA, to_table
-from peoplepose.palette import colour
 
 DETECTORS = "tabletop,ppm,fusion"
 

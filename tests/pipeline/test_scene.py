@@ -17,11 +17,11 @@ from mcap_ros1.decoder import DecoderFactory as Ros1Decoders
 from mcap_ros2.decoder import DecoderFactory as Ros2Decoders
 
 from peoplepose.cli import main
-from peoplepose.io.msgs import Encoding, typestore
-from peoplepose.io.scenemsgs import SCENE_UPDATE, deserialize_scene, scene_update_definition
+from peoplepose.commands.verify import verify
+from peoplepose.io.messages.definitions import Encoding, typestore
+from peoplepose.io.messages.scene import SCENE_UPDATE, deserialize_scene, scene_update_definition
 from peoplepose.people import PeoplePose, PeoplePoseList
 from peoplepose.pipeline.scene import DEFAULT_HEIGHT_M, DIAMETER_M, bodies, scene_bytes
-from peoplepose.pipeline.verify import verify
 from peoplepose.synth import render_frames, write_recording
 
 METHODS = ("multimask", "ppm", "fusion")

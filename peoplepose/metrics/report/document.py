@@ -12,8 +12,8 @@ import numpy.typing as npt
 import pyarrow as pa
 import pyarrow.compute as pc
 
-from peoplepose.io.mcapout import atomic_path
-from peoplepose.metrics.matching import match
+from peoplepose.assignment import DEFAULT_GATE_M, match
+from peoplepose.atomicfile import atomic_path
 from peoplepose.metrics.report.figures import (
     accuracy_chart,
     birdseye_figure,
@@ -32,7 +32,6 @@ from peoplepose.metrics.tables import ALL, TABLE_SCHEMAS, method_key, read_table
 
 log = logging.getLogger(__name__)
 Row = dict[str, Any]
-DEFAULT_GATE_M = 0.5
 
 
 def _paired(

@@ -13,8 +13,8 @@ import pyarrow as pa
 import pyarrow.compute as pc
 from matplotlib.figure import Figure
 
+from peoplepose.methods import colour
 from peoplepose.metrics.report.figures import save_figure
-from peoplepose.palette import colour
 
 Track = tuple[npt.NDArray[np.int64], npt.NDArray[np.float64]]
 

@@ -10,8 +10,8 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from peoplepose.errors import OutputError
-from peoplepose.io.mcapout import AtomicOutput, atomic_path, atomic_replace, temporary_path
+from peoplepose.atomicfile import AtomicOutput, atomic_path, atomic_replace, temporary_path
+from peoplepose.errors import TableError, write_failed
 from peoplepose.metrics.scoring import FrameMatch
 from peoplepose.metrics.tables.rows import detection_rows, frame_row, match_rows
 from peoplepose.metrics.tables.schemas import (
@@ -21,7 +21,6 @@ from peoplepose.metrics.tables.schemas import (
     TABLE_SCHEMAS,
     VERSION_KEY,
     Row,
-    TableError,
     to_table,
 )
 from peoplepose.metrics.truth import Truth
@@ -41,7 +40,7 @@ def write_table(table: pa.Table, path: Path) -> None:
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
     except OSError as err:
-        raise OutputError(f"{path}: cannot write: {err.strerror or err}") from err
+        raise write_failed(path, err, "cannot write") from err
     with atomic_path(path) as tmp:
         pq.write_table(_with_version(table, name), tmp)
 
@@ -88,7 +87,7 @@ class _PartWriter:
             self.tmp = temporary_path(path)
             self.writer = pq.ParquetWriter(self.tmp, schema)
         except OSError as err:
-            raise OutputError(f"{path}: cannot write: {err.strerror or err}") from err
+            raise write_failed(path, err, "cannot write") from err
         self.rows: list[Row] = []
 
     def add(self, rows: Iterable[Row]) -> None:
@@ -105,7 +104,7 @@ class _PartWriter:
             try:
                 self.writer.write_table(table)
             except OSError as err:
-                raise OutputError(f"{self.path}: write failed: {err.strerror or err}") from err
+                raise write_failed(self.path, err) from err
 
     def close(self) -> None:
         self.flush()
@@ -113,7 +112,7 @@ class _PartWriter:
             self.writer.close()
             atomic_replace(self.tmp, self.path)
         except OSError as err:
-            raise OutputError(f"{self.path}: write failed: {err.strerror or err}") from err
+            raise write_failed(self.path, err) from err
 
     def abort(self) -> None:
         with contextlib.suppress(OSError, pa.ArrowException):

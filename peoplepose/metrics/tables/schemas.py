@@ -13,17 +13,13 @@ from typing import Any
 
 import pyarrow as pa
 
-from peoplepose.errors import PeopleposeError
+from peoplepose.methods import METHOD_ORDER
 
 SCHEMA_VERSION = "1"
 VERSION_KEY = b"peoplepose.schema_version"
 TABLE_KEY = b"peoplepose.table"
 ALL = "ALL"
 Row = dict[str, Any]
-
-
-class TableError(PeopleposeError):
-    """A table is missing its schema version, has another version, or lacks a column."""
 
 
 def _schema(name: str, fields: Sequence[tuple[str, pa.DataType, bool]]) -> pa.Schema:
@@ -188,7 +184,6 @@ TABLE_SCHEMAS = {
     "agreement": AGREEMENT_SCHEMA,
     "review": REVIEW_SCHEMA,
 }
-METHOD_ORDER = ("multimask", "tabletop", "face", "ppm", "hog", "fusion")
 
 
 def method_key(method: str) -> tuple[int, str]:
