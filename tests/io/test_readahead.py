@@ -135,15 +135,27 @@ def copied_frames(recording: Recording) -> Iterator[Frame]:
     return recording.frames(stored=recording.stored(every_topic=True))
 
 
-def frame_bytes(path: Path) -> tuple[list[bytes], bool]:
-    """Every frame's stamp and pixels, and whether a prefetch thread ran meanwhile."""
-    frames, threaded = [], False
-    with open_recording(path) as recording:
-        for frame in copied_frames(recording):
-            assert frame.depth is not None and frame.rgb is not None
-            frames.append(frame.stamp_ns.to_bytes(8) + frame.depth.tobytes() + frame.rgb.tobytes())
-            threaded = threaded or bool(prefetch_threads())
-    return frames, threaded
+def frame_bytes(path: Path, monkeypatch: pytest.MonkeyPatch) -> tuple[list[bytes], bool]:
+    """Every frame's stamp and pixels, and whether a prefetch thread was started to read them.
+
+    Started, not seen alive: a thread that has read every chunk ahead may end before the first
+    frame is looked at, as it does when the machine is busy."""
+    started: list[str] = []
+    start = threading.Thread.start
+
+    def counting_start(thread: threading.Thread) -> None:
+        started.append(thread.name)
+        start(thread)
+
+    frames = []
+    with monkeypatch.context() as patch:
+        patch.setattr(threading.Thread, "start", counting_start)
+        with open_recording(path) as recording:
+            for frame in copied_frames(recording):
+                assert frame.depth is not None and frame.rgb is not None
+                stamp = frame.stamp_ns.to_bytes(8)
+                frames.append(stamp + frame.depth.tobytes() + frame.rgb.tobytes())
+    return frames, "peoplepose-prefetch" in started
 
 
 @pytest.mark.parametrize("ahead", ["0", "1", "4"])
@@ -152,7 +164,7 @@ def test_frames_do_not_depend_on_the_read_ahead(
 ) -> None:
     path = write_recording(tmp_path / "rec.mcap", frames=12, width=320, height=240)
     monkeypatch.delenv(READ_AHEAD_VARIABLE, raising=False)
-    default, threaded = frame_bytes(path)
+    default, threaded = frame_bytes(path, monkeypatch)
     assert threaded and len(default) == 12
     monkeypatch.setenv(READ_AHEAD_VARIABLE, ahead)
-    assert frame_bytes(path) == (default, ahead != "0")
+    assert frame_bytes(path, monkeypatch) == (default, ahead != "0")
