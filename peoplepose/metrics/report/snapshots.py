@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import struct
 from collections.abc import Collection, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -9,9 +10,11 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
+from mcap.exceptions import McapError
 from mcap.reader import make_reader
 
 from peoplepose.errors import RecordingError
+from peoplepose.io.decoding import DESERIALISE_ERRORS
 from peoplepose.io.messages.definitions import Encoding, deserialize, stamp_of
 from peoplepose.io.messages.people import deserialize_pose_list
 from peoplepose.people import PeoplePoseList
@@ -71,7 +74,7 @@ def read_snapshots(path: Path, stamps: Collection[int], methods: Collection[str]
     try:
         with path.open("rb") as stream:
             summary = make_reader(stream).get_summary()
-    except Exception as err:
+    except (McapError, struct.error, OSError, ValueError) as err:
         raise RecordingError(path, f"not a readable MCAP: {err}") from err
     if summary is None:
         raise RecordingError(path, "the MCAP has no summary section")
@@ -94,7 +97,7 @@ def read_snapshots(path: Path, stamps: Collection[int], methods: Collection[str]
             image = deserialize(
                 message.data, "sensor_msgs/msg/Image", WIRE[channel.message_encoding]
             )
-        except Exception:  # e.g. a per-message-compressed input image: skip it
+        except DESERIALISE_ERRORS:  # e.g. a per-message-compressed input image: skip it
             continue
         stamp = stamp_of(image.header)
         for snapshot in snapshots.values():
