@@ -171,3 +171,20 @@ def test_run_on_a_file_with_no_depth_fails_cleanly(
     assert "rosbag2_talker" in err
     assert "depth" in err
     assert not (tmp_path / "out" / "rosbag2_talker.mcap").exists()
+
+
+def test_frames_and_report_say_how_each_detector_got_the_floor(run_dir: Path) -> None:
+    frames = pq.read_table(next((run_dir / "frames").glob("*.parquet"))).to_pylist()
+    floors: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
+    for row in frames:
+        if row["floor"] is not None:
+            floors[row["method"]][row["floor"]] += 1
+    assert set(floors) == {"ppm", "tabletop"}  # the detectors of METHODS that fit a floor
+    assert {kind for kinds in floors.values() for kind in kinds} <= {"fitted", "carried", "none"}
+    assert all(row["floor"] is None for row in frames if row["method"] == "multimask")
+    text = (run_dir / "report.md").read_text()
+    assert "How each detector got the floor:" in text
+    used = [m for m in METHODS if m in floors]
+    for kind in ("fitted", "carried", "none"):
+        cells = " | ".join(str(floors[m].get(kind, 0)) for m in used)
+        assert f"| {kind} | {cells} |" in text

@@ -20,6 +20,7 @@ from peoplepose.metrics.report.figures import (
 )
 from peoplepose.metrics.report.overlays import frames_overlay
 from peoplepose.metrics.report.sections import (
+    floor_section,
     methods_of,
     people_section,
     review_section,
@@ -173,6 +174,7 @@ def _recording(
         return lines
     rec_detections = _of(detections, "recording", stem)
     lines += [frames_overlay(out_dir, stem, rec_frames, ran), ""]
+    lines += floor_section(rec_frames, ran)
     if labelled:
         rec_truth = _of(truth, "recording", stem)
         birdseye = _birdseye(out_dir, stem, rec_frames, rec_detections, rec_truth, ran, gate_m)

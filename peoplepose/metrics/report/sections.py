@@ -144,3 +144,27 @@ def review_section(
 def methods_of(rows: Sequence[Row]) -> list[str]:
     """The methods that ran on some frame of ``rows``, in the paper's order."""
     return sorted({r["method"] for r in rows if r["frames_run"] > 0}, key=method_key)
+
+
+FLOOR_KINDS = ("fitted", "carried", "none")
+
+
+def floor_section(frames: pa.Table, methods: list[str]) -> list[str]:
+    """Per detector that uses a floor, how many frames got it fitted, carried or not at all."""
+    if "floor" not in frames.column_names:
+        return []
+    counts: dict[str, dict[str, int]] = {}
+    for method, floor in zip(
+        frames["method"].to_pylist(), frames["floor"].to_pylist(), strict=True
+    ):
+        if floor is not None:
+            per_kind = counts.setdefault(method, dict.fromkeys(FLOOR_KINDS, 0))
+            per_kind[floor] = per_kind.get(floor, 0) + 1
+    used = [m for m in methods if m in counts]
+    if not used:
+        return []
+    seen = {kind for per_kind in counts.values() for kind, n in per_kind.items() if n}
+    kinds = [*FLOOR_KINDS, *sorted(seen - set(FLOOR_KINDS))]
+    table = [["floor (frames)", *used]]
+    table += [[kind, *(str(counts[m].get(kind, 0)) for m in used)] for kind in kinds]
+    return ["How each detector got the floor:", "", markdown_table(table), ""]
