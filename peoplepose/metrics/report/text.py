@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import Any
 
 import pyarrow as pa
 
+from peoplepose.metrics.report.cells import count_cell, number_cell, percent_cell
 from peoplepose.metrics.report.figures import PAPER_ACCURACY
 from peoplepose.metrics.report.unlabelled import (
     agreement_table,
@@ -20,30 +20,18 @@ from peoplepose.metrics.tables import ALL, method_key
 Row = dict[str, Any]
 
 
-def _count(value: int | None) -> str:
-    return "–" if value is None else str(value)
-
-
-def _percent(value: float | None) -> str:
-    return "–" if value is None else f"{100.0 * value:.1f}"
-
-
-def _number(value: float | None, digits: int) -> str:
-    return "–" if value is None or math.isnan(value) else f"{value:.{digits}f}"
-
-
 TABLE_ROWS: list[tuple[str, Any]] = [
-    ("TP", lambda r: _count(r["tp"])),
-    ("TN", lambda r: _count(r["tn"])),
-    ("FP", lambda r: _count(r["fp"])),
-    ("FN", lambda r: _count(r["fn"])),
-    ("Accuracy %", lambda r: _percent(r["accuracy"])),
-    ("Hit rate %", lambda r: _percent(r["hit_rate"])),
-    ("Precision %", lambda r: _percent(r["precision"])),
-    ("Recall %", lambda r: _percent(r["recall"])),
-    ("F1 %", lambda r: _percent(r["f1"])),
-    ("Mean error (m)", lambda r: _number(r["mean_error_m"], 3)),
-    ("fps", lambda r: _number(r["fps"], 1)),
+    ("TP", lambda r: count_cell(r["tp"])),
+    ("TN", lambda r: count_cell(r["tn"])),
+    ("FP", lambda r: count_cell(r["fp"])),
+    ("FN", lambda r: count_cell(r["fn"])),
+    ("Accuracy %", lambda r: percent_cell(r["accuracy"])),
+    ("Hit rate %", lambda r: percent_cell(r["hit_rate"])),
+    ("Precision %", lambda r: percent_cell(r["precision"])),
+    ("Recall %", lambda r: percent_cell(r["recall"])),
+    ("F1 %", lambda r: percent_cell(r["f1"])),
+    ("Mean error (m)", lambda r: number_cell(r["mean_error_m"], 3)),
+    ("fps", lambda r: number_cell(r["fps"], 1)),
     (
         "Frames scored / run / all",
         lambda r: f"{r['frames_scored']} / {r['frames_run']} / {r['frames']}",
@@ -52,10 +40,10 @@ TABLE_ROWS: list[tuple[str, Any]] = [
 
 
 TRACKING_ROWS: list[tuple[str, Any]] = [
-    ("MOTA %", lambda r: _percent(r["mota"])),
-    ("MOTP (m)", lambda r: _number(r["motp_m"], 3)),
-    ("ID switches", lambda r: _count(r["id_switches"])),
-    ("IDF1 %", lambda r: _percent(r["idf1"])),
+    ("MOTA %", lambda r: percent_cell(r["mota"])),
+    ("MOTP (m)", lambda r: number_cell(r["motp_m"], 3)),
+    ("ID switches", lambda r: count_cell(r["id_switches"])),
+    ("IDF1 %", lambda r: percent_cell(r["idf1"])),
 ]
 
 
@@ -70,7 +58,7 @@ def paper_table(rows: Sequence[Row], paper: bool = False) -> list[list[str]]:
     if any(r.get("mota") is not None for r in ordered):
         lines += [[name, *(cell(r) for r in ordered)] for name, cell in TRACKING_ROWS]
     if paper:
-        cells = [_number(PAPER_ACCURACY.get(r["method"]), 1) for r in ordered]
+        cells = [number_cell(PAPER_ACCURACY.get(r["method"]), 1) for r in ordered]
         lines.append(["Paper accuracy % (Table 2)", *cells])
     return lines
 

@@ -8,21 +8,10 @@ from typing import Any
 
 import pyarrow as pa
 
+from peoplepose.metrics.report.cells import count_cell, number_cell, percent_cell
 from peoplepose.metrics.tables import method_key
 
 Row = dict[str, Any]
-
-
-def _count(value: int | None) -> str:
-    return "–" if value is None else str(value)
-
-
-def _percent(value: float | None) -> str:
-    return "–" if value is None else f"{100.0 * value:.1f}"
-
-
-def _number(value: float | None, digits: int) -> str:
-    return "–" if value is None else f"{value:.{digits}f}"
 
 
 def unlabelled_recordings(summary_rows: Sequence[Row]) -> list[str]:
@@ -60,13 +49,13 @@ def people_rows(summary_rows: Sequence[Row], recordings: Collection[str]) -> lis
 
 
 PEOPLE_LINES: list[tuple[str, Any]] = [
-    ("People found", lambda r: _count(r["people"])),
-    ("Frames with people", lambda r: _count(r["frames_with_people"])),
-    ("People per frame, mean", lambda r: _number(r["people_per_frame"], 2)),
-    ("People per frame, max", lambda r: _count(r["people_max"])),
-    ("Mean confidence", lambda r: _number(r["mean_confidence"], 2)),
-    ("Confirmed by another %", lambda r: _percent(r["agreement"])),
-    ("fps", lambda r: _number(r["fps"], 1)),
+    ("People found", lambda r: count_cell(r["people"])),
+    ("Frames with people", lambda r: count_cell(r["frames_with_people"])),
+    ("People per frame, mean", lambda r: number_cell(r["people_per_frame"], 2)),
+    ("People per frame, max", lambda r: count_cell(r["people_max"])),
+    ("Mean confidence", lambda r: number_cell(r["mean_confidence"], 2)),
+    ("Confirmed by another %", lambda r: percent_cell(r["agreement"])),
+    ("fps", lambda r: number_cell(r["fps"], 1)),
     ("Frames run / all", lambda r: f"{r['frames_run']} / {r['frames']}"),
 ]
 
@@ -93,7 +82,9 @@ def agreement_table(agreement: pa.Table, recordings: Collection[str]) -> list[li
         for other in methods:
             detections, confirmed = counts.get((method, other), (0, 0))
             cells.append(
-                "·" if other == method else _percent(confirmed / detections if detections else None)
+                "·"
+                if other == method
+                else percent_cell(confirmed / detections if detections else None)
             )
         lines.append([method, *cells])
     return lines
