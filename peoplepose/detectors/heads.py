@@ -14,7 +14,6 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 import numpy.typing as npt
-from scipy.ndimage import maximum_position
 
 from peoplepose.detectors.ground import GroundPlane
 
@@ -45,26 +44,35 @@ class HeadSplit:
         origin = xy.min(axis=0)
         cells = np.floor((xy - origin) / self.cell_m).astype(np.intp)
         rows, cols = int(cells[:, 1].max()) + 1, int(cells[:, 0].max()) + 1
-        height_map = np.zeros((rows, cols), np.float32)
-        order = np.argsort(h, kind="stable")  # the highest point of a cell is written last
-        height_map[cells[order, 1], cells[order, 0]] = h[order]
+        flat = np.zeros(rows * cols, np.float32)  # the highest point over each cell
+        np.maximum.at(flat, cells[:, 1] * cols + cells[:, 0], h.astype(np.float32))
+        height_map = flat.reshape(rows, cols)
         radius = max(1, round(self.min_gap_m / 2 / self.cell_m))
         disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
         peaks = (height_map >= cv2.dilate(height_map, disk)) & (height_map >= self.min_head_m)
         peaks &= height_map <= self.max_head_m
-        count, labels = cv2.connectedComponents(peaks.view(np.uint8), connectivity=8)
-        tops = maximum_position(height_map, labels, np.arange(1, count))
-        candidates = sorted(
-            ((float(height_map[r, c]), int(r), int(c)) for r, c in tops), reverse=True
-        )
         kept: list[tuple[float, int, int]] = []
-        for candidate in candidates[:MAX_CANDIDATES]:
+        for candidate in self._candidates(height_map, peaks):
             apart = all(self._apart(height_map, candidate, other) for other in kept)
             if apart and self._head_shaped(height_map, candidate):
                 kept.append(candidate)
         centres = np.array([(c + 0.5, r + 0.5) for _, r, c in kept], np.float64).reshape(-1, 2)
         heads: F64 = centres * self.cell_m + np.asarray(origin, np.float64)
         return heads
+
+    def _candidates(
+        self, height_map: npt.NDArray[np.float32], peaks: npt.NDArray[np.bool_]
+    ) -> list[tuple[float, int, int]]:
+        """The top cell (height, row, col) of each connected patch of ``peaks``, the first in
+        raster order where a patch is flat, highest first, at most ``MAX_CANDIDATES``."""
+        _, labels = cv2.connectedComponents(peaks.view(np.uint8), connectivity=8)
+        rows, cols = np.nonzero(peaks)  # raster order
+        values = height_map[rows, cols]
+        order = np.argsort(-values, kind="stable")
+        _, first = np.unique(labels[rows, cols][order], return_index=True)
+        tops = order[first]
+        tops = tops[np.argsort(-values[tops], kind="stable")][:MAX_CANDIDATES]
+        return [(float(values[t]), int(rows[t]), int(cols[t])) for t in tops]
 
     def _head_shaped(
         self, height_map: npt.NDArray[np.float32], peak: tuple[float, int, int]
@@ -80,11 +88,14 @@ class HeadSplit:
         r0, r1 = max(r - reach, 0), min(r + reach + 1, rows)
         c0, c1 = max(c - reach, 0), min(c + reach + 1, cols)
         window = height_map[r0:r1, c0:c1]
-        dr, dc = np.mgrid[r0 - r : r1 - r, c0 - c : c1 - c].astype(np.float64)
-        head = (np.hypot(dr, dc) * self.cell_m <= inner) & (window >= height - self.min_drop_m / 2)
-        radius = np.hypot(dr - dr[head].mean(), dc - dc[head].mean()) * self.cell_m
+        dr = np.arange(r0 - r, r1 - r, dtype=np.float64)[:, None]
+        dc = np.arange(c0 - c, c1 - c, dtype=np.float64)[None, :]
+        near = dr**2 + dc**2 <= (inner / self.cell_m) ** 2
+        hr, hc = np.nonzero(near & (window >= height - self.min_drop_m / 2))
+        radius = np.sqrt((dr - (hr.mean() + r0 - r)) ** 2 + (dc - (hc.mean() + c0 - c)) ** 2)
+        radius *= self.cell_m
         ring = window[(radius >= inner) & (radius <= outer) & (window > 0)]
-        return ring.size > 0 and float(np.percentile(ring, 90)) <= height - self.min_drop_m
+        return ring.size > 0 and _percentile_90(ring) <= height - self.min_drop_m
 
     def _apart(
         self,
@@ -122,6 +133,15 @@ class HeadSplit:
                 return np.asarray(owner, np.intp)
             heads = heads[~weak]
         return None
+
+
+def _percentile_90(values: npt.NDArray[np.float32]) -> float:
+    """The 90th percentile of ``values`` as ``np.percentile`` gives it (linear), by partition."""
+    at = 0.9 * (len(values) - 1)
+    low = int(at)
+    high = min(low + 1, len(values) - 1)
+    part = np.partition(values, (low, high))
+    return float(part[low] + (at - low) * (float(part[high]) - float(part[low])))
 
 
 def floor_coordinates(points: npt.ArrayLike, plane: GroundPlane) -> tuple[F64, F64]:

@@ -7,7 +7,7 @@ import pytest
 from family_scenes import group, render
 
 from peoplepose.detectors import describe_detectors, make_detector
-from peoplepose.detectors.heads import HeadSplit
+from peoplepose.detectors.heads import HeadSplit, _percentile_90
 from peoplepose.metrics.counts import score_frame
 from peoplepose.metrics.truth import frame_truth
 
@@ -73,3 +73,12 @@ def test_the_split_option_is_listed_with_its_defaults() -> None:
     for name, default in (("tabletop", "False"), ("ppm", "False"), ("fusion", "True")):
         line = next(row for row in sections[name].splitlines() if "split_heads" in row)
         assert default in line and "head" in line.split(default, 1)[1]
+
+
+def test_ring_percentile_is_numpys() -> None:
+    """The head test's 90th percentile by partition equals np.percentile (linear) on rings of
+    every size, ties and float32 heights included."""
+    rng = np.random.default_rng(3)
+    for size in range(1, 60):
+        ring = rng.choice(np.linspace(0.0, 2.0, 9), size).astype(np.float32)
+        assert _percentile_90(ring) == pytest.approx(float(np.percentile(ring, 90)), abs=1e-6)
