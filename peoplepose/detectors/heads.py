@@ -146,6 +146,5 @@ def _percentile_90(values: npt.NDArray[np.float32]) -> float:
 
 def floor_coordinates(points: npt.ArrayLike, plane: GroundPlane) -> tuple[F64, F64]:
     """Camera points (N, 3) as floor coordinates (N, 2: right, forward) and heights (N,)."""
-    pts = np.asarray(points, np.float64)
-    right, forward, _ = plane.axes()
-    return pts @ np.stack([right, forward], 1), plane.heights(pts)
+    local = np.asarray(points, np.float64) @ np.stack(plane.axes(), 1)  # one product, 3 axes
+    return local[:, :2], local[:, 2] + plane.offset
