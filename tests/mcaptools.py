@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
 from mcap.reader import make_reader
+from mcap.records import Channel, Schema
+from mcap.records import Message as McapMessage
 from mcap.writer import CompressionType, IndexType, Writer
 
 Message = tuple[str, int, int, bytes]
@@ -50,3 +52,23 @@ def rewritten(
             writer.add_message(ids[channel.topic], message.log_time, data, message.publish_time)
         writer.finish()
     return out
+
+
+def copy_messages(
+    writer: Writer, stored: Iterable[tuple[Schema | None, Channel, McapMessage]]
+) -> None:
+    """Write ``stored`` (as mcap's ``iter_messages`` gives it) into ``writer``, registering each
+    schema and channel once, in the order they first appear."""
+    schemas: dict[int, int] = {}
+    channels: dict[int, int] = {}
+    for schema, channel, message in stored:
+        assert schema is not None
+        if schema.id not in schemas:
+            schemas[schema.id] = writer.register_schema(schema.name, schema.encoding, schema.data)
+        if channel.id not in channels:
+            channels[channel.id] = writer.register_channel(
+                channel.topic, channel.message_encoding, schemas[schema.id]
+            )
+        writer.add_message(
+            channels[channel.id], message.log_time, message.data, message.publish_time
+        )

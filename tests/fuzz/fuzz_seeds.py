@@ -16,6 +16,7 @@ from bagmaker import write_bag
 from hypothesis import HealthCheck, settings
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
+from mcaptools import copy_messages
 from shared_data import SHARED_DATA, shared_data_present
 
 from peoplepose.commands.info import describe
@@ -105,21 +106,7 @@ def recompress(
         if records:
             writer.add_metadata("robot", {"name": "fuzz", "site": "lab"})
             writer.add_attachment(1, 2, "calibration.yaml", "application/yaml", b"fx: 525\n")
-        schemas: dict[int, int] = {}
-        channels: dict[int, int] = {}
-        for schema, channel, message in make_reader(handle).iter_messages():
-            assert schema is not None
-            if schema.id not in schemas:
-                schemas[schema.id] = writer.register_schema(
-                    schema.name, schema.encoding, schema.data
-                )
-            if channel.id not in channels:
-                channels[channel.id] = writer.register_channel(
-                    channel.topic, channel.message_encoding, schemas[schema.id]
-                )
-            writer.add_message(
-                channels[channel.id], message.log_time, message.data, message.publish_time
-            )
+        copy_messages(writer, make_reader(handle).iter_messages())
         writer.finish()
     return out
 

@@ -9,6 +9,7 @@ import pytest
 from mcap.reader import make_reader
 from mcap.summary import Summary
 from mcap.writer import Writer
+from mcaptools import copy_messages
 
 from peoplepose.io.recording import open_recording
 from peoplepose.synth import write_recording
@@ -20,24 +21,10 @@ def _rewrite(src: Path, out: Path, by_topic: bool = False, **options: object) ->
     with src.open("rb") as handle, out.open("wb") as sink:
         writer = Writer(sink, **options)  # type: ignore[arg-type]
         writer.start(profile="ros2", library="test")
-        schemas: dict[int, int] = {}
-        channels: dict[int, int] = {}
         stored = list(make_reader(handle).iter_messages())
         if by_topic:
             stored.sort(key=lambda item: (item[1].topic, item[2].log_time))
-        for schema, channel, message in stored:
-            assert schema is not None
-            if schema.id not in schemas:
-                schemas[schema.id] = writer.register_schema(
-                    schema.name, schema.encoding, schema.data
-                )
-            if channel.id not in channels:
-                channels[channel.id] = writer.register_channel(
-                    channel.topic, channel.message_encoding, schemas[schema.id]
-                )
-            writer.add_message(
-                channels[channel.id], message.log_time, message.data, message.publish_time
-            )
+        copy_messages(writer, stored)
         writer.finish()
     return out
 
