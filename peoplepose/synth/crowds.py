@@ -22,18 +22,23 @@ BODY_RADIUS_M = 0.35  # floor-plan footprint of a person (half a stride, half th
 SWAY_SAMPLES = 9  # instants of a standing person's sway checked against the wall
 
 
-def adult(
+def dressed_person(
     rng: np.random.Generator,
     pid: int,
+    height: float,
+    girth_range: tuple[float, float],
+    speed_range_mps: tuple[float, float],
     activity: Activity,
     a: tuple[float, float],
     b: tuple[float, float] | None = None,
 ) -> PersonSpec:
-    """An adult of drawn height, build and clothes doing ``activity`` at ``a`` (to ``b``)."""
+    """A person of ``height`` with drawn build, clothes, walking speed and start, doing
+    ``activity`` at ``a`` (to ``b``); the draws come in one fixed order, so a seed gives one
+    person."""
     return PersonSpec(
         pid=pid,
-        height=float(rng.uniform(*ADULT_HEIGHT_M)),
-        girth=float(rng.uniform(*GIRTH)),
+        height=height,
+        girth=float(rng.uniform(*girth_range)),
         skin=SKIN_TONES[int(rng.integers(len(SKIN_TONES)))],
         hair=HAIR_COLOURS[int(rng.integers(len(HAIR_COLOURS)))],
         shirt=SHIRTS[int(rng.integers(len(SHIRTS)))],
@@ -42,9 +47,21 @@ def adult(
         activity=activity,
         a=a,
         b=a if b is None else b,
-        speed=float(rng.uniform(*WALK_SPEED_MPS)),
+        speed=float(rng.uniform(*speed_range_mps)),
         start=float(rng.uniform(0.0, 5.0)),
     )
+
+
+def adult(
+    rng: np.random.Generator,
+    pid: int,
+    activity: Activity,
+    a: tuple[float, float],
+    b: tuple[float, float] | None = None,
+) -> PersonSpec:
+    """An adult of drawn height, build and clothes doing ``activity`` at ``a`` (to ``b``)."""
+    height = float(rng.uniform(*ADULT_HEIGHT_M))
+    return dressed_person(rng, pid, height, GIRTH, WALK_SPEED_MPS, activity, a, b)
 
 
 def half_width_m(spec: PersonSpec) -> float:

@@ -14,6 +14,7 @@ import numpy as np
 
 from peoplepose.errors import ParameterError
 from peoplepose.synth.bodies import Activity, PersonSpec, chair
+from peoplepose.synth.crowds import dressed_person
 from peoplepose.synth.furniture import (
     Pieces,
     coat_rack,
@@ -27,7 +28,6 @@ from peoplepose.synth.furniture import (
     television,
 )
 from peoplepose.synth.layout import CAMERAS, CameraPose, Layout
-from peoplepose.synth.materials import HAIR_COLOURS, SHIRTS, SKIN_TONES, TROUSERS
 from peoplepose.synth.meshes import Soup
 
 
@@ -55,21 +55,7 @@ def _person(
 ) -> PersonSpec:
     child = rng.random() < 0.2
     height = float(rng.uniform(1.1, 1.45) if child else rng.uniform(1.55, 2.0))
-    return PersonSpec(
-        pid=pid,
-        height=height,
-        girth=float(rng.uniform(0.85, 1.2)),
-        skin=SKIN_TONES[int(rng.integers(len(SKIN_TONES)))],
-        hair=HAIR_COLOURS[int(rng.integers(len(HAIR_COLOURS)))],
-        shirt=SHIRTS[int(rng.integers(len(SHIRTS)))],
-        trousers=TROUSERS[int(rng.integers(len(TROUSERS)))],
-        striped=bool(rng.random() < 0.3),
-        activity=activity,
-        a=a,
-        b=a if b is None else b,
-        speed=float(rng.uniform(0.7, 1.3)),
-        start=float(rng.uniform(0.0, 5.0)),
-    )
+    return dressed_person(rng, pid, height, (0.85, 1.2), (0.7, 1.3), activity, a, b)
 
 
 def _walker(
