@@ -1,4 +1,5 @@
-"""Small RGB-D bags written with rosbags (ROS 1, ROS 2 sqlite3 and ROS 2 mcap), for tests."""
+"""Small RGB-D bags written with rosbags (ROS 1, ROS 2 sqlite3 and ROS 2 mcap), for tests: random
+pixels, or a synthetic lab with people in it."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Writer2
 
 from peoplepose.io.messages.definitions import Encoding, typestore
+from peoplepose.synth import render_frames
 
 FRAMES = 4
 SIZE = (24, 32)
@@ -19,6 +21,7 @@ PERIOD = 100_000_000
 RNG = np.random.default_rng(7)
 RGB = RNG.integers(0, 256, (FRAMES, *SIZE, 3), dtype=np.uint8)
 MM = RNG.integers(0, 4000, (FRAMES, *SIZE)).astype(np.uint16)
+LAB_SIZE = {"width": 160, "height": 120}
 
 
 def messages(
@@ -119,3 +122,61 @@ def write_bag(
                 data = store.serialize_cdr(msg, typename)
             writer.write(conns[topic], time, data)
     return path
+
+
+def ros1_image(header: Any, encoding: str, pixels: np.ndarray[Any, Any]) -> Any:
+    """A ROS 1 sensor_msgs/Image of ``pixels``."""
+    data = np.ascontiguousarray(pixels).reshape(-1).view(np.uint8)
+    height, width = pixels.shape[:2]
+    return typestore(Encoding.ROS1).types["sensor_msgs/msg/Image"](
+        header=header,
+        height=height,
+        width=width,
+        encoding=encoding,
+        is_bigendian=0,
+        step=data.size // height,
+        data=data,
+    )
+
+
+def lab_ros1_bag(path: Path, frames: int = 6) -> Path:
+    """A ROS 1 bag of a synthetic lab (160x120): 16UC1 depth, a mono8 user mask and
+    CameraInfo."""
+    t = typestore(Encoding.ROS1).types
+    items: list[Any] = []
+    for i, frame in enumerate(render_frames("lab", frames, seed=2, **LAB_SIZE)):
+        time = t["builtin_interfaces/msg/Time"](
+            sec=frame.stamp_ns // 10**9, nanosec=frame.stamp_ns % 10**9
+        )
+        header = t["std_msgs/msg/Header"](seq=i, stamp=time, frame_id="xtion_depth")
+        cam = frame.camera
+        roi = t["sensor_msgs/msg/RegionOfInterest"](
+            x_offset=0, y_offset=0, height=0, width=0, do_rectify=False
+        )
+        info = t["sensor_msgs/msg/CameraInfo"](
+            header=header,
+            height=frame.depth_mm.shape[0],
+            width=frame.depth_mm.shape[1],
+            distortion_model="plumb_bob",
+            D=np.zeros(5),
+            K=np.array([cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1], float),
+            R=np.eye(3).ravel(),
+            P=np.zeros(12),
+            binning_x=0,
+            binning_y=0,
+            roi=roi,
+        )
+        log = frame.stamp_ns + 1000
+        depth = ros1_image(header, "16UC1", frame.depth_mm)
+        mask = frame.labels
+        items += [
+            ("/xtion/depth/image_raw", "sensor_msgs/msg/Image", log, depth),
+            (
+                "/xtion/user_mask",
+                "sensor_msgs/msg/Image",
+                log + 1,
+                ros1_image(header, "mono8", mask),
+            ),
+            ("/xtion/depth/camera_info", "sensor_msgs/msg/CameraInfo", log + 2, info),
+        ]
+    return write_bag(path, "ros1", items=items)

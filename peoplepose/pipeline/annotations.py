@@ -10,12 +10,12 @@ from __future__ import annotations
 from peoplepose.frame import CameraModel
 from peoplepose.io.messages.annotations import (
     LINE_LOOP,
-    NO_ANNOTATIONS,
     Box,
     Circle,
     Rgba,
     Shapes,
     Text,
+    no_annotations,
     serialize_annotations,
 )
 from peoplepose.io.messages.definitions import Encoding
@@ -55,7 +55,8 @@ def annotation_shapes(people: PeoplePoseList, camera: CameraModel) -> Shapes:
 
 
 def annotations_bytes(people: PeoplePoseList, camera: CameraModel, encoding: Encoding) -> bytes:
-    """The serialised ImageAnnotations of one frame's people."""
-    if not people.poses:  # most frames of most detectors: three empty lists
-        return NO_ANNOTATIONS[encoding]
+    """The serialised ImageAnnotations of one frame's people, stamped with their list's stamp
+    (the frame's image stamp) also when there is nobody to draw."""
+    if not people.poses:  # most frames of most detectors: four empty lists
+        return no_annotations(people.stamp_ns, encoding)
     return serialize_annotations(annotation_shapes(people, camera), encoding)

@@ -9,20 +9,19 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pytest
-from bagmaker import write_bag
+from bagmaker import lab_ros1_bag
 from mcap.reader import make_reader
 from mcap_ros1.decoder import DecoderFactory as Ros1Decoders
 from mcap_ros2.decoder import DecoderFactory as Ros2Decoders
 
 from peoplepose.cli import main
 from peoplepose.commands.verify import verify
-from peoplepose.io.messages.definitions import Encoding, typestore
+from peoplepose.io.messages.definitions import Encoding
 from peoplepose.io.messages.scene import SCENE_UPDATE, deserialize_scene, scene_update_definition
 from peoplepose.people import PeoplePose, PeoplePoseList
 from peoplepose.pipeline.scene import DEFAULT_HEIGHT_M, DIAMETER_M, bodies, scene_bytes
-from peoplepose.synth import render_frames, write_recording
+from peoplepose.synth import write_recording
 
 METHODS = ("multimask", "ppm", "fusion")
 SIZE = {"width": 160, "height": 120}
@@ -170,65 +169,8 @@ def test_verify_passes_with_the_scene_channels(recording: Path, ros2_out: Path) 
     assert verify(recording, ros2_out) == []
 
 
-def ros1_image(header: Any, encoding: str, pixels: np.ndarray[Any, Any]) -> Any:
-    """A ROS 1 sensor_msgs/Image of ``pixels``."""
-    data = np.ascontiguousarray(pixels).reshape(-1).view(np.uint8)
-    height, width = pixels.shape[:2]
-    return typestore(Encoding.ROS1).types["sensor_msgs/msg/Image"](
-        header=header,
-        height=height,
-        width=width,
-        encoding=encoding,
-        is_bigendian=0,
-        step=data.size // height,
-        data=data,
-    )
-
-
-def ros1_bag(path: Path, frames: int = 6) -> Path:
-    """A ROS 1 bag of a synthetic lab: 16UC1 depth, a mono8 user mask and CameraInfo."""
-    t = typestore(Encoding.ROS1).types
-    items: list[Any] = []
-    for i, frame in enumerate(render_frames("lab", frames, seed=2, **SIZE)):
-        time = t["builtin_interfaces/msg/Time"](
-            sec=frame.stamp_ns // 10**9, nanosec=frame.stamp_ns % 10**9
-        )
-        header = t["std_msgs/msg/Header"](seq=i, stamp=time, frame_id="xtion_depth")
-        cam = frame.camera
-        roi = t["sensor_msgs/msg/RegionOfInterest"](
-            x_offset=0, y_offset=0, height=0, width=0, do_rectify=False
-        )
-        info = t["sensor_msgs/msg/CameraInfo"](
-            header=header,
-            height=frame.depth_mm.shape[0],
-            width=frame.depth_mm.shape[1],
-            distortion_model="plumb_bob",
-            D=np.zeros(5),
-            K=np.array([cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1], float),
-            R=np.eye(3).ravel(),
-            P=np.zeros(12),
-            binning_x=0,
-            binning_y=0,
-            roi=roi,
-        )
-        log = frame.stamp_ns + 1000
-        depth = ros1_image(header, "16UC1", frame.depth_mm)
-        mask = frame.labels
-        items += [
-            ("/xtion/depth/image_raw", "sensor_msgs/msg/Image", log, depth),
-            (
-                "/xtion/user_mask",
-                "sensor_msgs/msg/Image",
-                log + 1,
-                ros1_image(header, "mono8", mask),
-            ),
-            ("/xtion/depth/camera_info", "sensor_msgs/msg/CameraInfo", log + 2, info),
-        ]
-    return write_bag(path, "ros1", items=items)
-
-
 def test_a_ros1_output_gets_marker_arrays(tmp_path: Path) -> None:
-    bag = ros1_bag(tmp_path / "lab.bag")
+    bag = lab_ros1_bag(tmp_path / "lab.bag")
     run_cli([bag], tmp_path / "out", ("multimask", "ppm"))
     out = tmp_path / "out" / "lab.mcap"
     assert verify(bag, out) == []

@@ -1,7 +1,8 @@
 """foxglove_msgs/ImageAnnotations: the shapes one frame's annotations draw, and their codec.
 
-``serialize_annotations`` writes the standard layout (``definitions.FOXGLOVE_MSGS``) with
-``cdr.Writer``; the tests prove its bytes equal to the typestore's serialisation.
+``serialize_annotations`` writes the layout of ``@foxglove/schemas`` 2.1.0 (the
+``ImageAnnotations*.msg`` files of ``definitions``) with ``cdr.Writer``; the tests prove its
+bytes equal to the typestore's serialisation.
 """
 
 from __future__ import annotations
@@ -48,7 +49,7 @@ class Text(NamedTuple):
 
 
 class Shapes(NamedTuple):
-    """What one frame's annotations draw, all stamped ``sec, nanosec``."""
+    """What one frame's annotations draw, all stamped ``sec, nanosec`` (the image's stamp)."""
 
     sec: int
     nanosec: int
@@ -58,11 +59,11 @@ class Shapes(NamedTuple):
 
 
 def serialize_annotations(shapes: Shapes, encoding: Encoding) -> bytes:
-    """A foxglove_msgs/ImageAnnotations of ``shapes``, serialised in ``encoding``."""
-    if not (shapes.circles or shapes.boxes or shapes.texts):
-        return NO_ANNOTATIONS[encoding]
+    """A foxglove_msgs/ImageAnnotations of ``shapes``, serialised in ``encoding``: the message
+    and every annotation stamped ``shapes.sec, shapes.nanosec``, all metadata empty."""
     stamp = shapes.sec, shapes.nanosec
     writer = Writer(encoding)
+    writer.time(*stamp)
     writer.uint32(len(shapes.circles))
     for circle in shapes.circles:
         writer.time(*stamp)
@@ -75,6 +76,7 @@ def serialize_annotations(shapes: Shapes, encoding: Encoding) -> bytes:
             *circle.fill_color,
             *circle.outline_color,
         )
+        writer.uint32(0)  # metadata
     writer.uint32(len(shapes.boxes))
     for box in shapes.boxes:
         writer.time(*stamp)
@@ -84,21 +86,21 @@ def serialize_annotations(shapes: Shapes, encoding: Encoding) -> bytes:
         writer.fields(f"{len(corners) + 4}d", 8, *corners, *box.outline_color)
         writer.uint32(0)  # no per-point outline_colors
         writer.fields("5d", 8, *box.fill_color, box.thickness)
+        writer.uint32(0)  # metadata
     writer.uint32(len(shapes.texts))
     for text in shapes.texts:
         writer.time(*stamp)
         writer.fields("2d", 8, *text.position)
         writer.string(text.text)
         writer.fields("9d", 8, text.font_size, *text.text_color, *text.background_color)
+        writer.uint32(0)  # metadata
+    writer.uint32(0)  # metadata
     return writer.finish()
 
 
-def _no_annotations(encoding: Encoding) -> bytes:
+def no_annotations(stamp_ns: int, encoding: Encoding) -> bytes:
+    """A foxglove_msgs/ImageAnnotations with nothing to draw, stamped ``stamp_ns``."""
     writer = Writer(encoding)
-    for _ in ("circles", "points", "texts"):
-        writer.uint32(0)
+    writer.time(*divmod(stamp_ns, 1_000_000_000))
+    writer.fields("4I", 4, 0, 0, 0, 0)  # circles, points, texts, metadata
     return writer.finish()
-
-
-NO_ANNOTATIONS = {encoding: _no_annotations(encoding) for encoding in Encoding}
-"""An ImageAnnotations with nothing to draw, per wire format."""

@@ -4,12 +4,20 @@ One typestore per ROS version holds the standard messages plus ours; generic ser
 goes through rosbags (CDR for ROS 2, ROS 1 wire format), and the full definition text for an
 MCAP schema comes from the same store, so a file this package writes is self-describing. The
 messages written every frame have codecs of their own (``people``, ``annotations``).
+
+``ImageAnnotations.msg`` and ``ImageAnnotations.ros1.msg`` beside this module are the
+definitions of foxglove_msgs/msg/ImageAnnotations with every type it depends on, as the npm
+package ``@foxglove/schemas`` 2.1.0 generates them
+(``generateRosMsgMergedSchema(foxgloveMessageSchemas.ImageAnnotations, {rosVersion: 2})``,
+and ``rosVersion: 1``), kept byte for byte: they define the foxglove_msgs types of both
+typestores and are the schemas of the annotation channels.
 """
 
 from __future__ import annotations
 
 from enum import StrEnum
 from functools import cache
+from importlib.resources import files
 from typing import Any
 
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
@@ -42,52 +50,28 @@ string method
 people_msgs/PeoplePose[] poses
 """
 
-FOXGLOVE_MSGS = {
-    "foxglove_msgs/msg/Point2": "float64 x\nfloat64 y\n",
-    "foxglove_msgs/msg/Color": "float64 r\nfloat64 g\nfloat64 b\nfloat64 a\n",
-    "foxglove_msgs/msg/CircleAnnotation": """\
-builtin_interfaces/Time timestamp
-foxglove_msgs/Point2 position
-float64 diameter
-float64 thickness
-foxglove_msgs/Color fill_color
-foxglove_msgs/Color outline_color
-""",
-    "foxglove_msgs/msg/PointsAnnotation": """\
-uint8 UNKNOWN=0
-uint8 POINTS=1
-uint8 LINE_LOOP=2
-uint8 LINE_STRIP=3
-uint8 LINE_LIST=4
-builtin_interfaces/Time timestamp
-uint8 type
-foxglove_msgs/Point2[] points
-foxglove_msgs/Color outline_color
-foxglove_msgs/Color[] outline_colors
-foxglove_msgs/Color fill_color
-float64 thickness
-""",
-    "foxglove_msgs/msg/TextAnnotation": """\
-builtin_interfaces/Time timestamp
-foxglove_msgs/Point2 position
-string text
-float64 font_size
-foxglove_msgs/Color text_color
-foxglove_msgs/Color background_color
-""",
-    IMAGE_ANNOTATIONS: """\
-foxglove_msgs/CircleAnnotation[] circles
-foxglove_msgs/PointsAnnotation[] points
-foxglove_msgs/TextAnnotation[] texts
-""",
-}
-
-
 class Encoding(StrEnum):
     """Wire formats: ROS 2 CDR and ROS 1 serialisation."""
 
     CDR = "cdr"
     ROS1 = "ros1"
+
+
+PINNED_FILES = {
+    IMAGE_ANNOTATIONS: {
+        Encoding.CDR: "ImageAnnotations.msg",
+        Encoding.ROS1: "ImageAnnotations.ros1.msg",
+    },
+}
+"""Per type, the package files that hold its ``@foxglove/schemas`` definition per wire format."""
+
+
+@cache
+def pinned_definition(typename: str, encoding: Encoding) -> str:
+    """The ``@foxglove/schemas`` definition of ``typename`` in ``encoding``, as kept in the
+    package (a KeyError for a type without one)."""
+    name = PINNED_FILES[typename][encoding]
+    return files("peoplepose.io.messages").joinpath(name).read_text(encoding="utf-8")
 
 
 @cache
@@ -97,8 +81,8 @@ def typestore(encoding: Encoding) -> Typestore:
     types: dict[str, Any] = {}
     types.update(get_types_from_msg(PEOPLE_POSE_MSG, PEOPLE_POSE))
     types.update(get_types_from_msg(PEOPLE_POSE_LIST_MSG, PEOPLE_POSE_LIST))
-    for name, text in FOXGLOVE_MSGS.items():
-        types.update(get_types_from_msg(text, name))
+    for typename in PINNED_FILES:
+        types.update(get_types_from_msg(pinned_definition(typename, encoding), typename))
     store.register(types)
     return store
 
@@ -110,8 +94,11 @@ def schema_name(typename: str, encoding: Encoding) -> str:
 
 @cache
 def schema_text(typename: str, encoding: Encoding) -> str:
-    """The full message definition (with its dependencies) for an MCAP schema record; made
-    once per type and wire format (rosbags takes about 1 ms to generate one)."""
+    """The full message definition (with its dependencies) for an MCAP schema record: the
+    pinned ``@foxglove/schemas`` text where there is one, else the typestore's; made once per
+    type and wire format (rosbags takes about 1 ms to generate one)."""
+    if typename in PINNED_FILES:
+        return pinned_definition(typename, encoding)
     version = 1 if encoding is Encoding.ROS1 else 2
     return typestore(encoding).generate_msgdef(typename, ros_version=version)[0]
 

@@ -1,4 +1,5 @@
-"""Hypothesis strategies for random people lists, shared by the serialiser tests."""
+"""Hypothesis strategies for random people lists, and a fixed sample, shared by the serialiser
+tests."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import numpy.typing as npt
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
+from peoplepose.methods import METHOD_ORDER
 from peoplepose.people import PeoplePose, PeoplePoseList
 
 ANY_FLOAT = st.floats(allow_nan=True, allow_infinity=True)
@@ -62,4 +64,42 @@ def people(
         poses=poses,
         stamp_ns=draw(stamps),
         frame_id=draw(st.text(max_size=8)),
+    )
+
+
+# Stamps whose seconds fit the int32 of builtin_interfaces/Time, and any up to 2**62 (most not).
+WRITER_PEOPLE = people(
+    INT32_SECONDS | st.integers(0, 2**62),
+    INT16 | st.integers(-(10**6), 10**6),
+    st.sampled_from(METHOD_ORDER) | st.text(max_size=8),
+)
+"""People lists for the writers, with stamps and offsets also out of their fields' range."""
+
+
+def sample_people() -> PeoplePoseList:
+    """Two people with crops (one offset out of int16 range) and one behind the camera."""
+    user = np.array([[0, 1, 1], [0, 1, 0]], np.uint8)
+    depth = np.array([[np.nan, 1.5, 2.0], [0.0, -1.0, np.inf]], np.float32)
+    rgb = np.arange(18, dtype=np.uint8).reshape(2, 3, 3)
+    return PeoplePoseList(
+        method="multimask",
+        poses=[
+            PeoplePose(
+                position=(0.25, -0.5, 2.0),
+                confidence=0.75,
+                std_dev=0.125,
+                orientation=(0.0, 0.0, 0.5, 0.5),
+                rgb=rgb,
+                depth=depth,
+                user=user,
+                offset_x=40_000,
+                offset_y=-7,
+                attributes={"activity": "walking", "gesture": "wave"},
+                person_name="ana",
+            ),
+            PeoplePose(position=(1.0, 0.0, 3.0), user=user, offset_x=10, offset_y=20),
+            PeoplePose(position=(0.0, 0.0, -1.0), person_name="behind"),
+        ],
+        stamp_ns=1_700_000_000_123_456_789,
+        frame_id="camera_rgb_optical_frame",
     )

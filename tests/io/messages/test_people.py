@@ -1,4 +1,5 @@
-"""The in-place PeoplePoseList reader agrees with the typestore and refuses what it cannot read."""
+"""The PeoplePoseList codec: the struct writer gives the typestore's bytes, to the byte, in CDR
+and ROS 1; the in-place reader agrees with the typestore and refuses what it cannot read."""
 
 from __future__ import annotations
 
@@ -8,9 +9,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from people_strategies import people
+from people_strategies import WRITER_PEOPLE, people, sample_people
 from rosbags.serde import SerdeError
-from typestore_reference import pose_list_to_msg
+from typestore_reference import outcome, pose_list_to_msg
 
 from peoplepose.io import recording
 from peoplepose.io.messages.definitions import (
@@ -20,7 +21,7 @@ from peoplepose.io.messages.definitions import (
     serialize,
     typestore,
 )
-from peoplepose.io.messages.people import parse_pose_list, pose_list_from_msg
+from peoplepose.io.messages.people import parse_pose_list, pose_list_from_msg, serialize_pose_list
 from peoplepose.people import PeoplePose, PeoplePoseList
 from peoplepose.synth import write_recording
 
@@ -143,3 +144,63 @@ def test_recording_ground_truth_through_the_fast_path(
     for got, want in zip(fast, slow, strict=True):
         assert got is not None and want is not None
         assert_same(got, want)
+
+
+@settings(max_examples=300, deadline=None)
+@given(people=WRITER_PEOPLE, encoding=st.sampled_from(Encoding))
+def test_pose_list_bytes_equal_the_typestore(people: PeoplePoseList, encoding: Encoding) -> None:
+    expected = outcome(
+        lambda: serialize(pose_list_to_msg(people, encoding), PEOPLE_POSE_LIST, encoding)
+    )
+    assert outcome(lambda: serialize_pose_list(people, encoding)) == expected
+
+
+@pytest.mark.parametrize("encoding", list(Encoding))
+def test_pose_list_bytes_round_trip(encoding: Encoding) -> None:
+    expected = sample_people()
+    data = serialize_pose_list(expected, encoding)
+    assert data == serialize(pose_list_to_msg(expected, encoding), PEOPLE_POSE_LIST, encoding)
+    got = pose_list_from_msg(deserialize(data, PEOPLE_POSE_LIST, encoding))
+    expected.poses[0].offset_x = 32767  # int16 images_offsetx
+    assert (got.method, got.stamp_ns, got.frame_id) == (
+        expected.method,
+        expected.stamp_ns,
+        expected.frame_id,
+    )
+    assert len(got.poses) == len(expected.poses)
+    for mine, theirs in zip(got.poses, expected.poses, strict=True):
+        for name in ("position", "orientation", "confidence", "std_dev", "offset_x", "offset_y"):
+            assert getattr(mine, name) == getattr(theirs, name)
+        assert (mine.attributes, mine.person_name) == (theirs.attributes, theirs.person_name)
+        for name in ("rgb", "depth", "user"):
+            a, b = getattr(mine, name), getattr(theirs, name)
+            assert (a is None) == (b is None)
+            if a is not None:
+                assert (a.dtype, a.shape) == (b.dtype, b.shape)
+                assert np.array_equal(a, b, equal_nan=True)
+
+
+@pytest.mark.parametrize(
+    ("encoding", "pose_list"),
+    [
+        (Encoding.CDR, "00010000 00000000 05000000 04000000 63616d00 04000000 686f6700 00000000"),
+        (Encoding.ROS1, "00000000 00000000 05000000 03000000 63616d 03000000 686f67 00000000"),
+    ],
+)
+def test_empty_list(encoding: Encoding, pose_list: str) -> None:
+    empty = PeoplePoseList(method="hog", stamp_ns=5, frame_id="cam")
+    data = serialize_pose_list(empty, encoding)
+    assert data == bytes.fromhex(pose_list)
+    assert data == serialize(pose_list_to_msg(empty, encoding), PEOPLE_POSE_LIST, encoding)
+
+
+@pytest.mark.parametrize("encoding", list(Encoding))
+def test_a_one_row_crop_cut_from_a_wider_image_round_trips(encoding: Encoding) -> None:
+    image = np.arange(2 * 5 * 3, dtype=np.uint8).reshape(2, 5, 3)
+    crop = image[:1, 1:3]  # numpy calls it contiguous, yet its row stride is the image's
+    people = PeoplePoseList("hog", [PeoplePose((1.0, 0.0, 2.0), rgb=crop)], stamp_ns=5)
+    data = serialize_pose_list(people, encoding)
+    assert data == serialize(pose_list_to_msg(people, encoding), PEOPLE_POSE_LIST, encoding)
+    back = pose_list_from_msg(deserialize(data, PEOPLE_POSE_LIST, encoding))
+    assert back.poses[0].rgb is not None
+    assert np.array_equal(back.poses[0].rgb, crop)

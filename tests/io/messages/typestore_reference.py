@@ -4,6 +4,8 @@ against, serialised by rosbags."""
 
 from __future__ import annotations
 
+import struct
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -24,6 +26,14 @@ from peoplepose.io.messages.image import crop_pixels
 from peoplepose.io.messages.people import clip_int16
 from peoplepose.people import PeoplePoseList
 from peoplepose.pipeline.annotations import annotation_shapes
+
+
+def outcome(write: Callable[[], bytes]) -> bytes | str:
+    """The bytes written, or the struct error's name where a value does not fit its field."""
+    try:
+        return write()
+    except struct.error as err:
+        return type(err).__name__
 
 
 def _image(store: Typestore, array: npt.NDArray[Any] | None, header: Any) -> Any:
@@ -101,6 +111,7 @@ def annotations_msg(people: PeoplePoseList, camera: CameraModel, encoding: Encod
             thickness=c.thickness,
             fill_color=colour(c.fill_color),
             outline_color=colour(c.outline_color),
+            metadata=[],
         )
         for c in shapes.circles
     ]
@@ -113,6 +124,7 @@ def annotations_msg(people: PeoplePoseList, camera: CameraModel, encoding: Encod
             outline_colors=[],
             fill_color=colour(b.fill_color),
             thickness=b.thickness,
+            metadata=[],
         )
         for b in shapes.boxes
     ]
@@ -124,7 +136,10 @@ def annotations_msg(people: PeoplePoseList, camera: CameraModel, encoding: Encod
             font_size=t.font_size,
             text_color=colour(t.text_color),
             background_color=colour(t.background_color),
+            metadata=[],
         )
         for t in shapes.texts
     ]
-    return types[IMAGE_ANNOTATIONS](circles=circles, points=boxes, texts=texts)
+    return types[IMAGE_ANNOTATIONS](
+        timestamp=time, circles=circles, points=boxes, texts=texts, metadata=[]
+    )
