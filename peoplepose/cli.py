@@ -78,7 +78,8 @@ def _overrides(args: argparse.Namespace) -> dict[str, str | None]:
 
 
 def cmd_info(args: argparse.Namespace) -> int:
-    """Print the streams of a recording."""
+    """Print the streams of a recording; raises what ``describe`` raises (FileNotFoundError,
+    RecordingError, StreamError)."""
     from peoplepose.commands.info import describe
 
     print(describe(args.recording, **_overrides(args)))
@@ -86,7 +87,9 @@ def cmd_info(args: argparse.Namespace) -> int:
 
 
 def cmd_import(args: argparse.Namespace) -> int:
-    """Import a folder of frames into an MCAP recording."""
+    """Import a folder of frames into an MCAP recording; raises RecordingError for a frame or
+    file that cannot be read, ParameterError for a bad ``--fps`` or CameraInfo, OutputError
+    when OUT cannot be written."""
     from peoplepose.io.importers import import_uc3m
 
     out = import_uc3m(args.src_dir, args.out, fps=args.fps, camera_info=args.camera_info)
@@ -95,7 +98,9 @@ def cmd_import(args: argparse.Namespace) -> int:
 
 
 def cmd_synth(args: argparse.Namespace) -> int:
-    """Write a synthetic recording, or list the scene presets and families."""
+    """Write a synthetic recording, or list the scene presets and families; returns 2 without
+    OUT, raises ParameterError for an unknown scene or a bad frame count, seed or fps, and
+    OutputError when OUT cannot be written."""
     from peoplepose.synth import FAMILIES, SCENES, write_recording
 
     if args.list:
@@ -152,7 +157,10 @@ def _print_run(result: RunResult) -> int:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    """Run the detectors over recordings and write MCAP, tables and a report."""
+    """Run the detectors over recordings and write MCAP, tables and a report; returns 1 when
+    a recording failed (each is reported), raises FileNotFoundError for a missing
+    ``--config``, ParameterError for a bad config file or setting, and OutputError when
+    ``--out`` cannot be written or would overwrite an input."""
     from peoplepose.jobs.runner import run
 
     result = run(
@@ -169,14 +177,17 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    """Synthesise example recordings, run every detector on them, print the summary."""
+    """Synthesise example recordings, run every detector on them, print the summary; raises
+    OutputError when ``--out`` cannot be written."""
     from peoplepose.commands.demo import demo
 
     return _print_run(demo(args.out, jobs=args.jobs, quiet=args.quiet))
 
 
 def cmd_verify(args: argparse.Namespace) -> int:
-    """Check that a run output holds every input message unchanged."""
+    """Check that a run output holds every input message unchanged; returns 1 when it does
+    not, raises what ``open_recording`` raises for INPUT and RecordingError when OUTPUT
+    cannot be read."""
     from peoplepose.commands.verify import verify
 
     problems = verify(args.input, args.output)
@@ -187,7 +198,9 @@ def cmd_verify(args: argparse.Namespace) -> int:
 
 
 def cmd_fit_fusion(args: argparse.Namespace) -> int:
-    """Estimate the fusion reliabilities from a labelled run and write them as TOML."""
+    """Estimate the fusion reliabilities from a labelled run and write them as TOML; raises
+    FileNotFoundError without a summary table, RecordingError when it has no scored rows,
+    OutputError when ``--out`` cannot be written."""
     from peoplepose.commands.fit_fusion import fit_fusion
 
     print(f"wrote {fit_fusion(args.run_dir, args.out)}")
@@ -276,7 +289,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
-    """Rebuild the report of a run directory from its tables."""
+    """Rebuild the report of a run directory from its tables; raises what ``write_report``
+    raises (FileNotFoundError, TableError, OutputError)."""
     from peoplepose.metrics.report import write_report
 
     print(f"report: {write_report(args.out_dir)}")
@@ -284,7 +298,13 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``peoplepose`` console script."""
+    """Entry point of the ``peoplepose`` console script: returns the exit status.
+
+    0 on success; 1 on the package's errors and missing files, each printed as one
+    ``ERROR:`` line, or when a command finds problems; 2 on a usage error (argparse raises
+    SystemExit(2)); 130 on Ctrl-C. Any other exception is a bug and surfaces with its
+    traceback.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     logging.basicConfig(

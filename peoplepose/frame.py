@@ -67,7 +67,9 @@ class Frame:
     missing at this instant is None. ``ground_truth`` holds exact people positions when the
     recording carries them (synthetic recordings). ``log_time_ns`` is when the depth message
     was logged (None for frames not read from a recording). Arrays read from a recording
-    may be read-only views of the message data; copy one before changing it.
+    may be read-only views of the message data; copy one before changing it. Raises
+    ValueError when an array's size differs from the camera model's, or rgb is not HxWx3
+    uint8, or depth not float32.
     """
 
     rgb: npt.NDArray[np.uint8] | None
@@ -104,7 +106,8 @@ class Frame:
         return self.camera.height, self.camera.width
 
     def points(self) -> npt.NDArray[np.float32]:
-        """Camera-frame 3-D points, HxWx3 float32 metres (NaN where no depth); cached."""
+        """Camera-frame 3-D points, HxWx3 float32 metres (NaN where no depth); cached. Raises
+        ValueError when the frame has no depth."""
         cached = self.cache.get("points")
         if cached is None:
             if self.depth is None:

@@ -18,7 +18,8 @@ class PeoplePose:
     ``position`` is metres in the camera optical frame (x right, y down, z forward).
     The crops ``rgb`` (HxWx3 uint8), ``depth`` (HxW float32 metres) and ``user``
     (HxW uint8, >0 = person) share one size and sit at ``offset_x, offset_y`` in the
-    full image.
+    full image. Raises ValueError when ``confidence`` is not in 0..1 (NaN included) or the
+    crops differ in size.
     """
 
     position: tuple[float, float, float]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from peoplepose.errors import write_failed
 from peoplepose.jobs.runner import RunResult, run
 from peoplepose.pipeline.settings import RunSettings
 
@@ -18,10 +19,14 @@ DEMO_SCENES = (
 
 
 def synthesise_inputs(folder: Path, seed: int = 0) -> list[Path]:
-    """The demo's recordings (made once; reused when they are already there)."""
+    """The demo's recordings (made once; reused when they are already there); raises
+    OutputError when ``folder`` or a recording cannot be written."""
     from peoplepose.synth import write_recording
 
-    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise write_failed(folder, err, "cannot create the folder") from err
     paths = []
     for index, (scene, frames) in enumerate(DEMO_SCENES):
         path = folder / f"{scene}.mcap"

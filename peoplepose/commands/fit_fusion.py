@@ -19,6 +19,8 @@ def fit_reliabilities(run_dir: str | Path) -> dict[str, float]:
     """``rel_<source>`` = the source's precision over every recording of the run (ALL rows).
 
     Sources the run did not score keep their defaults (they are left out of the result).
+    Raises FileNotFoundError when ``run_dir`` has no summary table, RecordingError when it has
+    no scored rows.
     """
     path = Path(run_dir) / "summary.parquet"
     if not path.exists():

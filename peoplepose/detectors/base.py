@@ -107,7 +107,11 @@ def make_params(name: str, **params: Any) -> Params:
 
 
 def make_detector(name: str, **params: Any) -> Detector:
-    """A detector by registry name, with parameters overriding its defaults."""
+    """A detector by registry name, with parameters overriding its defaults.
+
+    Raises ParameterError for an unknown name or parameter, or a value of the wrong type or
+    out of its range; DetectorError when a model it needs (face's Haar cascade) will not load.
+    """
     detector: Detector = spec_of(name).cls(make_params(name, **params))
     return detector
 

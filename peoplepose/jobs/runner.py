@@ -185,7 +185,9 @@ def assemble_all(
     n_jobs: int,
     failures: dict[str, str],
 ) -> dict[str, RecordingOutputs]:
-    """Merge the parts of every finished recording into its outputs, in parallel."""
+    """Merge the parts of every finished recording into its outputs, in parallel; a recording
+    that fails goes to ``failures`` and the manifest, and only the manifest's write raises
+    (OutputError)."""
     outputs: dict[str, RecordingOutputs] = {}
     if not ready:
         return outputs
@@ -235,6 +237,8 @@ def finish(
 
     ``fresh_frames`` holds the frame rows of units done in this run, by unit key: a recording
     all of whose units are there is summarised from memory, the others from their tables.
+    Raises OutputError when a table or the report cannot be written, and what ``read_table``
+    raises for a table left by an earlier run.
     """
     fresh = fresh_frames or {}
     statuses: dict[str, tuple[str, str | None]] = {}

@@ -158,7 +158,8 @@ def write_reviews(
     detections: pa.Table,
     confirmed: npt.NDArray[np.bool_],
 ) -> dict[str, Path]:
-    """Write DIR/review/<stem>.parquet for each recording of ``stems``; returns their paths."""
+    """Write DIR/review/<stem>.parquet for each recording of ``stems``; returns their paths.
+    Raises OutputError naming a table that cannot be written."""
     written = {}
     for stem in stems:
         mine = pc.equal(detections["recording"], stem).to_numpy(zero_copy_only=False)

@@ -50,6 +50,7 @@ string method
 people_msgs/PeoplePose[] poses
 """
 
+
 class Encoding(StrEnum):
     """Wire formats: ROS 2 CDR and ROS 1 serialisation."""
 

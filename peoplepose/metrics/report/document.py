@@ -86,7 +86,12 @@ def _read_optional(path: Path, kind: str) -> pa.Table:
 
 
 def write_report(out_dir: Path) -> Path:
-    """Write DIR/report.md and DIR/figures/*.png from DIR's tables and output MCAPs."""
+    """Write DIR/report.md and DIR/figures/*.png from DIR's tables and output MCAPs.
+
+    Raises FileNotFoundError when DIR has no summary.parquet, what ``read_table`` raises for a
+    table of DIR, and OutputError when report.md cannot be written; an output MCAP that is
+    missing or unreadable only leaves its frame images out of the report.
+    """
     out_dir = Path(out_dir)
     summary = read_table(out_dir / "summary.parquet", "summary")
     agreement = _read_optional(out_dir / "agreement.parquet", "agreement")

@@ -67,6 +67,8 @@ def read_snapshots(path: Path, stamps: Collection[int], methods: Collection[str]
 
     People lists are found by their header stamp (the frame's), not their log time: a run
     logs them at the depth message's log time, which trails the stamp in a recorded log.
+    Raises FileNotFoundError when ``path`` is not a file, RecordingError when its summary
+    cannot be read or it has none.
     """
     if not path.is_file():
         raise FileNotFoundError(2, "no such file", str(path))

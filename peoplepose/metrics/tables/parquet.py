@@ -34,7 +34,8 @@ def _with_version(table: pa.Table, name: str) -> pa.Table:
 
 
 def write_table(table: pa.Table, path: Path) -> None:
-    """Write a table atomically (temporary file + rename) with the schema version metadata."""
+    """Write a table atomically (temporary file + rename) with the schema version metadata;
+    raises OutputError naming ``path`` when it cannot be written."""
     path = Path(path)
     name = (table.schema.metadata or {}).get(TABLE_KEY, path.stem.encode()).decode()
     try:
@@ -46,7 +47,12 @@ def write_table(table: pa.Table, path: Path) -> None:
 
 
 def read_table(path: Path, kind: str) -> pa.Table:
-    """Read one of this package's tables, checking its schema version and columns."""
+    """Read one of this package's tables, checking its schema version and columns.
+
+    Raises FileNotFoundError when ``path`` is not a file, TableError when its schema version is
+    missing or not this package's or it lacks a column of ``kind``; a file that is not Parquet
+    raises pyarrow's ArrowInvalid (a ValueError).
+    """
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(2, "no such file", str(path))
@@ -66,7 +72,8 @@ def read_table(path: Path, kind: str) -> pa.Table:
 
 
 def read_tables(out_dir: Path, kind: str, stems: Iterable[str] | None = None) -> pa.Table:
-    """Every ``DIR/<kind>/*.parquet`` of a run (or those of ``stems``) as one table."""
+    """Every ``DIR/<kind>/*.parquet`` of a run (or those of ``stems``) as one table (empty when
+    there is none); raises what ``read_table`` raises for each."""
     if stems is None:
         paths = sorted((Path(out_dir) / kind).glob("*.parquet"))
     else:
@@ -217,7 +224,8 @@ class TableWriter(AtomicOutput):
 
 
 def read_frames(frames_tables: Sequence[Path] | pa.Table) -> pa.Table:
-    """Frames tables (files, all of which must exist, or a table) as one frames table."""
+    """Frames tables (files, all of which must exist, or a table) as one frames table; raises
+    what ``read_table`` raises for each file."""
     if isinstance(frames_tables, pa.Table):
         return frames_tables.select(FRAMES_SCHEMA.names).cast(FRAMES_SCHEMA)
     if not frames_tables:

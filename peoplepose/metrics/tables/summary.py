@@ -104,7 +104,8 @@ def summarize(
     missing there is ``ok``, one missing from the frames gets a row per method of the run with
     no frames. A method with failed frames in an ``ok`` recording is ``partial``, and its error
     names the first failure. Frames the
-    method could not run on count neither as negatives nor as scored frames.
+    method could not run on count neither as negatives nor as scored frames. Raises ValueError
+    when ``gate_m`` is NaN, and what ``read_frames`` raises for the frames tables.
     """
     if gate_m is not None and math.isnan(gate_m):
         raise ValueError("gate_m must not be NaN")
