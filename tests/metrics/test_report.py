@@ -8,9 +8,11 @@ from pathlib import Path
 
 import polars as pl
 import pytest
+from matplotlib.figure import Figure
 
 from peoplepose.cli import main
 from peoplepose.metrics.report import format_summary, write_report
+from peoplepose.metrics.report.figures import save_figure
 from peoplepose.metrics.report.snapshots import read_snapshots
 from peoplepose.metrics.tables import read_table
 
@@ -87,3 +89,13 @@ def test_report_command_rebuilds_the_report(
     assert "report:" in capsys.readouterr().out
     assert main(["report", str(tmp_path / "nothing")]) == 1
     assert "no such file" in capsys.readouterr().err
+
+
+def test_save_figure_writes_a_whole_png_or_nothing(tmp_path: Path) -> None:
+    figure = Figure(figsize=(2, 2))
+    figure.add_subplot().plot([0, 1], [1, 0])
+    png = save_figure(figure, tmp_path / "fig" / "a.png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(ValueError, match="xyz"):
+        save_figure(figure, tmp_path / "fig" / "b.xyz")  # matplotlib knows no such format
+    assert sorted(p.name for p in (tmp_path / "fig").iterdir()) == ["a.png"]

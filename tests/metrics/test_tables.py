@@ -183,3 +183,7 @@ def test_read_table_rejects_foreign_and_future_files(tmp_path: Path) -> None:
         read_table(future, "summary")
     with pytest.raises(FileNotFoundError):
         read_table(tmp_path / "missing.parquet", "summary")
+    text = tmp_path / "text.parquet"
+    text.write_text("not parquet\n")
+    with pytest.raises(TableError, match=r"text.parquet: not a readable Parquet file"):
+        read_table(text, "summary")

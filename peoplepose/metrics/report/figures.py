@@ -13,6 +13,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 
+from peoplepose.atomicfile import atomic_path
 from peoplepose.methods import colour
 from peoplepose.metrics.report.snapshots import Snapshot
 from peoplepose.people import PeoplePoseList
@@ -22,8 +23,11 @@ MASK_ALPHA = 0.45
 
 
 def save_figure(figure: Figure, path: Path, dpi: int = 110) -> Path:
+    """Write ``figure`` to ``path`` (format from its suffix) atomically; raises OutputError
+    naming ``path`` when it cannot be written."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=dpi)
+    with atomic_path(path) as tmp:
+        figure.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".") or None)
     return path
 
 

@@ -50,14 +50,16 @@ def read_table(path: Path, kind: str) -> pa.Table:
     """Read one of this package's tables, checking its schema version and columns.
 
     Raises FileNotFoundError when ``path`` is not a file, TableError when its schema version is
-    missing or not this package's or it lacks a column of ``kind``; a file that is not Parquet
-    raises pyarrow's ArrowInvalid (a ValueError).
+    missing or not this package's, it lacks a column of ``kind`` or it is not Parquet.
     """
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(2, "no such file", str(path))
-    with pq.ParquetFile(path) as parquet:
-        table = parquet.read()
+    try:
+        with pq.ParquetFile(path) as parquet:
+            table = parquet.read()
+    except pa.ArrowInvalid as err:
+        raise TableError(f"{path}: not a readable Parquet file ({err})") from err
     version = (table.schema.metadata or {}).get(VERSION_KEY)
     if version is None:
         raise TableError(f"{path}: no {VERSION_KEY.decode()} in the file metadata")
