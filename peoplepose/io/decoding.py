@@ -17,6 +17,7 @@ from rosbags.typesys.store import Typestore
 from peoplepose.errors import DecodeError
 from peoplepose.io.discovery import CAMERA_INFO, COMPRESSED, IMAGE
 from peoplepose.io.messages.definitions import PEOPLE_POSE_LIST, Encoding, typestore
+from peoplepose.io.messages.foxglove import FoxgloveDecoder, is_foxglove
 from peoplepose.io.messages.image import IMAGE_LAYOUT_TYPES, parse_image
 from peoplepose.io.messages.people import PEOPLE_LAYOUT_TYPES
 from peoplepose.io.stored import Channel, Payload
@@ -95,6 +96,7 @@ class Decoders:
         self._channels = channels
         self._decoders: dict[str, Callable[[Payload], Any]] = {}
         self._standard: dict[str, bool] = {}
+        self._foxglove: dict[str, FoxgloveDecoder | None] = {}
         self.store = file_typestore(
             [c for c in channels.values() if c.msgtype in (IMAGE, COMPRESSED, CAMERA_INFO)],
             encoding,
@@ -107,7 +109,27 @@ class Decoders:
             store = typestore(self.encoding)
         return store
 
+    def _foxglove_decoder(self, topic: str) -> FoxgloveDecoder | None:
+        """The decoder of a Foxglove SDK image or calibration topic; None for other topics."""
+        if topic not in self._foxglove:
+            channel = self._channels[topic]
+            found = FoxgloveDecoder(channel, self.path) if is_foxglove(channel) else None
+            self._foxglove[topic] = found
+        return self._foxglove[topic]
+
+    def stamp(self, topic: str, data: Payload, log_time_ns: int) -> int:
+        """The stamp of one payload (zstd undone): its header's, or a Foxglove message's
+        timestamp (its log time when it has none)."""
+        foxglove = self._foxglove_decoder(topic)
+        if foxglove is None:
+            return header_stamp(data, self.encoding, self.path, topic)
+        stamp = foxglove.stamp(data)
+        return log_time_ns if stamp is None else stamp
+
     def _decoder(self, topic: str) -> Callable[[Payload], Any]:
+        foxglove = None if topic in self._decoders else self._foxglove_decoder(topic)
+        if foxglove is not None:
+            self._decoders[topic] = foxglove
         if topic not in self._decoders:
             msgtype = self._channels[topic].msgtype
             store = self.store_for(msgtype)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from peoplepose.errors import StreamError
 from peoplepose.io.images import COLOUR_ENCODINGS, DEPTH_ENCODINGS, LABEL_ENCODINGS
+from peoplepose.io.messages import foxglove
 
 IMAGE = "sensor_msgs/msg/Image"
 COMPRESSED = "sensor_msgs/msg/CompressedImage"
@@ -16,6 +17,17 @@ PEOPLE = "people_msgs/msg/PeoplePoseList"
 GROUND_TRUTH_TOPIC = "/people/ground_truth"
 ROLES = ("depth", "rgb", "labels", "info", "ground_truth")
 LABEL_WORDS = ("user", "label", "mask")
+ROS_KIND = {
+    foxglove.RAW_IMAGE: IMAGE,
+    foxglove.COMPRESSED_IMAGE: COMPRESSED,
+    foxglove.CAMERA_CALIBRATION: CAMERA_INFO,
+}
+"""The sensor_msgs type that a Foxglove SDK type stands for when roles are chosen."""
+
+
+def ros_kind(msgtype: str) -> str:
+    """``msgtype``, or the sensor_msgs type it stands for (``foxglove.RawImage``: Image)."""
+    return ROS_KIND.get(msgtype, msgtype)
 
 
 @dataclass(frozen=True)
@@ -34,6 +46,7 @@ class StreamInfo:
 def candidate_role(topic: str, msgtype: str, encoding: str | None) -> str | None:
     """The role a stream could play, from its type, image encoding and topic name."""
     enc = (encoding or "").lower()
+    msgtype = ros_kind(msgtype)
     if msgtype == CAMERA_INFO:
         return "info"
     if msgtype == PEOPLE:
@@ -57,7 +70,7 @@ def _score(
     name = topic.lower()
     words = {"depth": ("depth",), "rgb": ("rgb", "color", "colour", "image")}.get(role, ())
     named = sum(w in name for w in words)
-    raw = int(msgtype == IMAGE)
+    raw = int(ros_kind(msgtype) == IMAGE)
     colour = int((encoding or "").lower() not in ("mono8", "8uc1"))
     near = 0
     if role == "info" and depth is not None:
@@ -92,10 +105,10 @@ def choose_roles(
         fits = found == role or (
             role in ("labels", "rgb", "depth")
             and found is not None
-            and msgtype in (IMAGE, COMPRESSED)
+            and ros_kind(msgtype) in (IMAGE, COMPRESSED)
         )
         if role == "info":
-            fits = msgtype == CAMERA_INFO
+            fits = ros_kind(msgtype) == CAMERA_INFO
         if not fits:
             msg = f"cannot use {msgtype} ({encoding or 'no encoding'}) as the {role} stream"
             raise StreamError(path, msg, topic)

@@ -62,7 +62,8 @@ class AtomicMcapWriter(AtomicOutput):
     """An MCAP writer for one output file; nothing appears at ``path`` until ``close()``.
 
     Schemas are registered once per (name, encoding, text) and channels once per topic.
-    Leaving the ``with`` block by an exception removes the temporary file.
+    ``profile`` is the header's (default: the encoding's ROS profile). Leaving the ``with``
+    block by an exception removes the temporary file.
     """
 
     def __init__(
@@ -70,6 +71,7 @@ class AtomicMcapWriter(AtomicOutput):
         path: str | Path,
         encoding: Encoding = Encoding.CDR,
         compression: CompressionType = CompressionType.ZSTD,
+        profile: str | None = None,
     ) -> None:
         self.path = Path(path)
         self.encoding = encoding
@@ -81,7 +83,9 @@ class AtomicMcapWriter(AtomicOutput):
         except OSError as err:
             raise write_failed(self.path, err, "cannot write") from err
         self._writer = McapWriter(self._handle, COMPRESSION_NAME[compression])
-        self._writer.start(profile=PROFILE[encoding], library="peoplepose")
+        self._writer.start(
+            profile=PROFILE[encoding] if profile is None else profile, library="peoplepose"
+        )
         self._schemas: dict[tuple[str, str, bytes], int] = {}
         self._channels: dict[tuple[str, str, int], int] = {}
         self._closed = False

@@ -11,11 +11,12 @@ import numpy as np
 
 from peoplepose.errors import DecodeError, RecordingError, StreamError
 from peoplepose.frame import CameraModel, Frame
-from peoplepose.io.decoding import DESERIALISE_ERRORS, Decoders, header_stamp, unpack
-from peoplepose.io.discovery import COMPRESSED, IMAGE, StreamInfo, choose_roles
+from peoplepose.io.decoding import DESERIALISE_ERRORS, Decoders, unpack
+from peoplepose.io.discovery import COMPRESSED, IMAGE, StreamInfo, choose_roles, ros_kind
 from peoplepose.io.formats import FileRecords, Source, open_source
 from peoplepose.io.formats.source import StoredBatch
 from peoplepose.io.images import decode_image
+from peoplepose.io.messages import foxglove
 from peoplepose.io.messages.definitions import Encoding
 from peoplepose.io.messages.people import parse_pose_list, pose_list_from_msg
 from peoplepose.io.stored import Channel, Payload, RawMessage
@@ -77,6 +78,8 @@ class Recording:
         for enc in (Encoding.CDR, Encoding.ROS1):
             if enc.value in found:
                 return enc
+        if found & foxglove.ENCODINGS:  # a Foxglove SDK recording: people lists go in CDR
+            return Encoding.CDR
         raise RecordingError(self.path, f"unknown message encoding {sorted(found)[0]!r}")
 
     def decode(self, topic: str, data: Payload) -> Any:
@@ -90,14 +93,17 @@ class Recording:
         images = [
             t
             for t, c in channels.items()
-            if c.msgtype in (IMAGE, COMPRESSED)
-            and c.message_encoding in (Encoding.CDR.value, Encoding.ROS1.value)
+            if ros_kind(c.msgtype) in (IMAGE, COMPRESSED)
+            and (
+                c.message_encoding in (Encoding.CDR.value, Encoding.ROS1.value)
+                or foxglove.is_foxglove(c)
+            )
             and len(c.times)
         ]
         found: dict[str, str | None] = dict.fromkeys(channels)
         for topic, raw in self._source.first_messages(images, peek).items():
             message = self.decode(topic, raw.data)
-            compressed = channels[topic].msgtype == COMPRESSED
+            compressed = ros_kind(channels[topic].msgtype) == COMPRESSED
             found[topic] = str(message.format if compressed else message.encoding)
         return found
 
@@ -186,7 +192,7 @@ class Recording:
 
     def _candidate(self, topic: str, log_time: int, data: Payload) -> Candidate:
         payload = unpack(data, self.path, topic)
-        return Candidate(header_stamp(payload, self.encoding, self.path, topic), log_time, payload)
+        return Candidate(self._decoders.stamp(topic, payload, log_time), log_time, payload)
 
     def _finish(self, pairing: Pairing) -> Frame:
         try:
@@ -258,6 +264,8 @@ class Recording:
         """The model of one CameraInfo payload; the last one is kept, keyed by its bytes past
         the header stamp (bytes 4-12 in CDR, 0-12 with the sequence number in ROS 1)."""
         key = (bytes(data[:4]) if self.encoding is Encoding.CDR else b"", bytes(data[12:]), shape)
+        if foxglove.is_foxglove(self._source.channels[self.roles["info"].topic]):
+            key = (b"", bytes(data), shape)  # a Foxglove stamp is not at bytes 4-12
         if self._last_camera is None or self._last_camera[0] != key:
             self._last_camera = (key, self._decode_camera_model(data, shape))
         return self._last_camera[1]

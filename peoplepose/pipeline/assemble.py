@@ -56,7 +56,7 @@ def concat_messages(files: Sequence[Path], out: Path) -> Path:
     with files[0].open("rb") as handle:
         profile = make_reader(handle).get_header().profile
     encoding = ENCODING_OF_PROFILE.get(profile, Encoding.CDR)
-    with AtomicMcapWriter(out, encoding, PART_COMPRESSION) as writer:
+    with AtomicMcapWriter(out, encoding, PART_COMPRESSION, profile) as writer:
         for file in files:
             try:
                 with file.open("rb") as handle:

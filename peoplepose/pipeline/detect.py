@@ -23,7 +23,7 @@ from peoplepose.detectors import REGISTRY, Detector, make_detector
 from peoplepose.detectors.poses import unavailable
 from peoplepose.errors import ParameterError, StreamError
 from peoplepose.frame import Frame
-from peoplepose.io.messages.definitions import IMAGE_ANNOTATIONS, PEOPLE_POSE_LIST
+from peoplepose.io.messages.definitions import PEOPLE_POSE_LIST
 from peoplepose.io.messages.people import serialize_pose_list
 from peoplepose.io.output import AtomicMcapWriter
 from peoplepose.io.recording import Recording, open_recording
@@ -31,9 +31,9 @@ from peoplepose.metrics.scoring import score_people
 from peoplepose.metrics.tables import TableWriter, truth_rows
 from peoplepose.metrics.truth import frame_truth
 from peoplepose.people import PeoplePoseList
-from peoplepose.pipeline.annotations import annotations_bytes
 from peoplepose.pipeline.naming import people_topic
 from peoplepose.pipeline.ordered import OrderedWriter
+from peoplepose.pipeline.overlay import output_profile, overlay_for
 from peoplepose.pipeline.scene import scene_bytes, scene_channel
 from peoplepose.pipeline.settings import RunSettings
 
@@ -164,14 +164,16 @@ def detect_slice(
         part.methods = tuple(d.name for d in detectors)
         part.mcap = part_dir / f"{stem}.{tag}.mcap"
         tables = TableWriter(part_dir, f"{stem}.{tag}")
-        with AtomicMcapWriter(part.mcap, encoding, PART_COMPRESSION) as writer, tables:
+        overlay = overlay_for(recording)
+        profile = output_profile(recording)
+        with AtomicMcapWriter(part.mcap, encoding, PART_COMPRESSION, profile) as writer, tables:
             ordered = OrderedWriter(writer)
             copy = recording.copies_chunks
             ordered.declare_inputs(recording.stored_channels(), keep_ids=copy)
             channels = {
                 d.name: (
                     writer.typed_channel(people_topic(d.name), PEOPLE_POSE_LIST),
-                    writer.typed_channel(f"{people_topic(d.name)}/annotations", IMAGE_ANNOTATIONS),
+                    overlay.channel(writer, f"{people_topic(d.name)}/annotations"),
                 )
                 for d in detectors
             }
@@ -199,7 +201,7 @@ def detect_slice(
                     ordered.add(
                         notes_channel,
                         log_time,
-                        annotations_bytes(people, frame.camera, encoding),
+                        overlay.encode(people, frame),
                     )
                     if detector.name in scenes:
                         ordered.add(scenes[detector.name], log_time, scene_bytes(people, encoding))
