@@ -124,7 +124,10 @@ def _json_getter(data: Payload) -> Getter:
     def get(name: str, default: Any) -> Any:
         value = fields.get(name, default)
         if name == "data" and isinstance(value, str):
-            return base64.b64decode(value, validate=True)
+            try:
+                return base64.b64decode(value, validate=True)
+            except binascii.Error as err:
+                raise ValueError(f"'data' is not base64 text ({err})") from err
         if name == "data" and not isinstance(value, bytes):
             raise ValueError(f"'data' must be base64 text, got {type(value).__name__}")
         return value
@@ -142,7 +145,7 @@ def _protobuf_reader(channel: Channel) -> Callable[[Payload], Getter]:
     return read
 
 
-READ_ERRORS = (*protobuf.PROTOBUF_ERRORS, binascii.Error, AttributeError, OverflowError)
+READ_ERRORS = (*protobuf.PROTOBUF_ERRORS, AttributeError, OverflowError)
 """What reading a broken message raises (json.JSONDecodeError is a ValueError)."""
 
 
