@@ -139,7 +139,7 @@ def _protobuf_reader(channel: Channel) -> Callable[[Payload], Getter]:
     cls = protobuf.message_class(channel.schema_name, channel.schema_data)
 
     def read(data: Payload) -> Getter:
-        message = cls.FromString(bytes(data))
+        message = cls.FromString(data)  # takes a memoryview as it is: no copy
         return lambda name, default: protobuf.field(message, name, default)
 
     return read
