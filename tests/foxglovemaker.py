@@ -16,6 +16,7 @@ import numpy as np
 from foxglove.channels import CameraCalibrationChannel, CompressedImageChannel, RawImageChannel
 from foxglove.messages import CameraCalibration, CompressedImage, RawImage, Timestamp
 
+from peoplepose.frame import Frame
 from peoplepose.synth.render import SynthFrame
 
 FRAME_ID = "camera_depth_optical_frame"
@@ -210,4 +211,26 @@ def write_foxglove(
             for topic, kind, fields in messages:
                 changed = fields if edit is None else edit(topic, fields)
                 writer.log(topic, kind, changed, frame.stamp_ns + log_delay_ns)
+    return path
+
+
+def write_foxglove_frames(path: Path, frames: Sequence[Frame], encoding: str = "protobuf") -> Path:
+    """Frames read from another recording (real ones) as a Foxglove SDK recording: 32FC1 depth
+    (NaN kept), rgb8 and mono8 labels where the frame has them, its camera as calibration."""
+    context = foxglove.Context()
+    writer = _Writer(context, encoding)
+    with foxglove.open_mcap(path, context=context):
+        for frame in frames:
+            stamp, c = frame.stamp_ns, frame.camera
+            k = [c.fx, 0.0, c.cx, 0.0, c.fy, c.cy, 0.0, 0.0, 1.0]
+            calibration = {"frame_id": FRAME_ID, "width": c.width, "height": c.height, "K": k}
+            writer.log(CALIBRATION, "CameraCalibration", _stamped(calibration, stamp), stamp)
+            writer.log(
+                DEPTH, "RawImage", raw_fields(frame.depth.astype("<f4"), "32FC1", stamp), stamp
+            )
+            if frame.rgb is not None:
+                writer.log(COLOUR, "RawImage", raw_fields(frame.rgb, "rgb8", stamp), stamp)
+            if frame.labels is not None:
+                labels = frame.labels.astype(np.uint8)
+                writer.log(LABELS, "RawImage", raw_fields(labels, "mono8", stamp), stamp)
     return path

@@ -13,7 +13,7 @@ import foxglove.messages
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
-from foxglovemaker import FRAME_ID, write_foxglove
+from foxglovemaker import FRAME_ID, write_foxglove, write_foxglove_frames
 from google.protobuf.json_format import MessageToDict
 from mcap.reader import make_reader
 from mcap.records import Schema
@@ -22,6 +22,7 @@ from mcap_ros2.decoder import DecoderFactory as Ros2Decoders
 
 from peoplepose.cli import main
 from peoplepose.commands.verify import verify
+from peoplepose.io.recording import open_recording
 from peoplepose.jobs.runner import RunResult, run
 from peoplepose.pipeline.settings import RunSettings
 from peoplepose.synth import write_recording
@@ -177,3 +178,29 @@ def test_every_foxglove_message_is_in_the_output_unchanged(
     assert summary is not None
     assert {c.message_encoding for c in summary.channels.values()} == {encoding}
     assert all(by_topic[c.topic] == FRAMES for c in summary.channels.values())
+
+
+def test_real_kinect_frames_as_a_foxglove_recording_give_the_same_run(
+    uc3m_depth_mcap: Path, tmp_path: Path
+) -> None:
+    """The UC3M frames (real Kinect depth, labelled people) as foxglove.RawImage protobuf: the
+    same frames and the same detections as their sensor_msgs import."""
+    with open_recording(uc3m_depth_mcap) as recording:
+        frames = list(recording.frames())
+    twin = write_foxglove_frames(tmp_path / "uc3m_fox.mcap", frames)
+    with open_recording(twin) as recording:
+        again = list(recording.frames())
+    assert len(again) == len(frames) > 10
+    for frame, source in zip(again, frames, strict=True):
+        assert np.array_equal(frame.depth, source.depth, equal_nan=True)
+        assert (frame.rgb is None) == (source.rgb is None) and frame.camera == source.camera
+        assert (frame.labels is None) == (source.labels is None)
+    settings = RunSettings(detectors=("ppm",), scene=False)
+    done = run([uc3m_depth_mcap, twin], tmp_path / "out", settings, jobs=1, quiet=True)
+    assert done.failures == {}
+    tables = [
+        pq.read_table(outputs.tables["detections"]).drop(["recording"])
+        for outputs in done.outputs.values()
+    ]
+    assert tables[0].num_rows > 0 and tables[0].equals(tables[1])
+    assert verify(twin, done.outputs["uc3m_fox"].mcap) == []
