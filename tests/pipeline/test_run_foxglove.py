@@ -204,3 +204,22 @@ def test_real_kinect_frames_as_a_foxglove_recording_give_the_same_run(
     ]
     assert tables[0].num_rows > 0 and tables[0].equals(tables[1])
     assert verify(twin, done.outputs["uc3m_fox"].mcap) == []
+
+
+def test_a_run_in_slices_joins_the_foxglove_parts_alike(
+    result: RunResult, rendered: list[SynthFrame], tmp_path: Path
+) -> None:
+    source = result.outputs["fox_protobuf"].mcap.parent.parent / "fox_protobuf.mcap"
+    settings = RunSettings(detectors=METHODS)
+    sliced = run([source], tmp_path / "out", settings, jobs=1, quiet=True, slice_frames=2)
+    assert sliced.failures == {}
+    out = sliced.outputs["fox_protobuf"].mcap
+    assert verify(source, out) == []
+    with out.open("rb") as handle:
+        assert make_reader(handle).get_header().profile == ""
+    whole = result.outputs["fox_protobuf"].mcap
+    for method in METHODS:
+        topic = f"/people/{method}/annotations"
+        assert [m.data for _, _, m, _ in messages(out, topic)] == [
+            m.data for _, _, m, _ in messages(whole, topic)
+        ]
