@@ -180,6 +180,6 @@ class FoxgloveDecoder:
         return self._read(data, self._view)
 
     def stamp(self, data: Payload) -> int | None:
-        """The timestamp of one payload in ns (None: it has none), its bulk left undecoded."""
+        """The timestamp of one payload in ns (None: it has none); its image data stays as read."""
         stamp: int | None = self._read(data, lambda get: _stamp(get("timestamp", None)))
         return stamp
