@@ -34,7 +34,7 @@ import cv2  # noqa: E402
 
 from peoplepose.commands.demo import DEMO_SCENES  # noqa: E402
 from peoplepose.detectors.base import make_detector  # noqa: E402
-from peoplepose.detectors.fusion import DEFAULT_CANNY  # noqa: E402
+from peoplepose.detectors.fusion.detector import DEFAULT_CANNY  # noqa: E402
 from peoplepose.frame import Frame  # noqa: E402
 from peoplepose.io.importers.uc3m import read_frames, to_frame  # noqa: E402
 from peoplepose.metrics.counts import Totals, score_frame  # noqa: E402
@@ -175,7 +175,7 @@ def stages(runs: int) -> None:
     cached: floor fit, full-res depth edges, tabletop and ppm (half-res), whole-frame hog, face."""
     from peoplepose.detectors import geometry as geo
     from peoplepose.detectors.fusion import FusionDetector
-    from peoplepose.detectors.fusion_depth import full_size, share_depth_work, subsampled
+    from peoplepose.detectors.fusion.depth import full_size, share_depth_work, subsampled
 
     fusion = FusionDetector()
     p = fusion.params

@@ -9,7 +9,7 @@ from typing import Any
 import pyarrow.parquet as pq
 
 from peoplepose.atomicfile import atomic_path
-from peoplepose.detectors.fusion_params import SOURCE_NAMES, FusionParams
+from peoplepose.detectors.fusion.params import SOURCE_NAMES, FusionParams
 from peoplepose.errors import RecordingError
 
 ALL = "ALL"

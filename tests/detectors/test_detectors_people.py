@@ -7,7 +7,7 @@ import pytest
 from detector_scenes import box_scene, mask_centre, person_truth, real
 
 from peoplepose.detectors import make_detector
-from peoplepose.detectors.faceroi import face_bands
+from peoplepose.detectors.face.roi import face_bands
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose
 

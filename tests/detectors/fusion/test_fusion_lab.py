@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from peoplepose.detectors.fusion import FusionDetector
-from peoplepose.detectors.fusion_rgb import hog_in_box, window_shaped
+from peoplepose.detectors.fusion.rgb import hog_in_box, window_shaped
 from peoplepose.metrics.counts import Totals, score_frame
 from peoplepose.metrics.truth import frame_truth
 from peoplepose.synth import render_frames, synth_frame

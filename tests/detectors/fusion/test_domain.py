@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from peoplepose.detectors.fusion import FusionDetector
-from peoplepose.detectors.fusion_domain import FrameDomain, depth_view, human_blob
-from peoplepose.detectors.fusion_params import FusionParams
+from peoplepose.detectors.fusion.domain import FrameDomain, depth_view, human_blob
+from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.frame import CameraModel, Frame
 from peoplepose.metrics.truth import frame_truth
 from peoplepose.people import PeoplePose

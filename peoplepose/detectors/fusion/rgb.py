@@ -10,8 +10,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from peoplepose.detectors.face import load_cascade
-from peoplepose.detectors.hog import people_hog
+from peoplepose.detectors.face.detector import load_cascade
+from peoplepose.detectors.hog.detector import people_hog
 from peoplepose.frame import Frame
 
 Box = tuple[int, int, int, int]

@@ -11,8 +11,8 @@ import numpy as np
 import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
-from peoplepose.detectors.facebody import body_mask
-from peoplepose.detectors.faceroi import face_bands
+from peoplepose.detectors.face.body import body_mask
+from peoplepose.detectors.face.roi import face_bands
 from peoplepose.detectors.params import Params, param
 from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
 from peoplepose.errors import DetectorError

@@ -9,7 +9,7 @@ import cv2
 import numpy as np
 
 from peoplepose.detectors import geometry as geo
-from peoplepose.detectors.hogscan import Band, StandingPrior, level_scales, scan, standing_bands
+from peoplepose.detectors.hog.scan import Band, StandingPrior, level_scales, scan, standing_bands
 from peoplepose.detectors.humans import dims_text, human_box
 from peoplepose.detectors.params import Params, param
 from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable

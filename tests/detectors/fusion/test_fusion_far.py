@@ -8,8 +8,8 @@ import numpy as np
 
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion import FusionDetector
-from peoplepose.detectors.fusion_domain import FrameDomain
-from peoplepose.detectors.fusion_params import FusionParams
+from peoplepose.detectors.fusion.domain import FrameDomain
+from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.people import PeoplePoseList
 from peoplepose.synth import render_frames, synth_frame
 

@@ -7,9 +7,9 @@ import numpy as np
 from detector_scenes import real
 
 from peoplepose.detectors import geometry as geo
-from peoplepose.detectors import hogscan as hs
 from peoplepose.detectors import make_detector
-from peoplepose.detectors.hog import people_hog
+from peoplepose.detectors.hog import scan as hs
+from peoplepose.detectors.hog.detector import people_hog
 
 SIZE = (512, 384)  # the default resize 0.8 of 640x480
 

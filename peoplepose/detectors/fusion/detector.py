@@ -25,23 +25,23 @@ import numpy as np
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.face import FaceDetector
 from peoplepose.detectors.floor import FloorTracker
-from peoplepose.detectors.fusion_depth import full_size, share_depth_work, subsampled
-from peoplepose.detectors.fusion_domain import (
+from peoplepose.detectors.fusion.depth import full_size, share_depth_work, subsampled
+from peoplepose.detectors.fusion.domain import (
     FrameDomain,
     covers,
     domain_weight,
     lowest_m,
     silence_weight,
 )
-from peoplepose.detectors.fusion_groups import Group, Hit, group_hits
-from peoplepose.detectors.fusion_params import FusionParams
-from peoplepose.detectors.fusion_rgb import face_in_box, hog_in_box
+from peoplepose.detectors.fusion.groups import Group, Hit, group_hits
+from peoplepose.detectors.fusion.params import FusionParams
+from peoplepose.detectors.fusion.rgb import face_in_box, hog_in_box
+from peoplepose.detectors.fusion.tracking import Track, Tracker, TrackerConfig
 from peoplepose.detectors.hog import HogDetector
 from peoplepose.detectors.multimask import MultimaskDetector
 from peoplepose.detectors.poses import fmt, missing_stream, unavailable
 from peoplepose.detectors.ppm import PpmDetector
 from peoplepose.detectors.tabletop import TabletopDetector
-from peoplepose.detectors.tracking import Track, Tracker, TrackerConfig
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
 

@@ -7,8 +7,8 @@ import numpy as np
 from detector_scenes import real
 
 from peoplepose.detectors import geometry as geo
-from peoplepose.detectors import hogscan as hs
-from peoplepose.detectors.hog import people_hog
+from peoplepose.detectors.hog import scan as hs
+from peoplepose.detectors.hog.detector import people_hog
 
 SIZE = (320, 240)  # fusion's whole-frame pass: resize 0.5 of 640x480, pyramid step 1.1
 

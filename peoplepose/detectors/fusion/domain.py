@@ -8,7 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
-from peoplepose.detectors.fusion_params import FusionParams
+from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.humans import human_box
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose

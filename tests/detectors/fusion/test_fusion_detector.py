@@ -10,8 +10,8 @@ from shared_data import shared_data_dir
 
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion import FusionDetector, FusionParams
-from peoplepose.detectors.fusion_depth import share_depth_work, subsampled
-from peoplepose.detectors.tracking import Tracker
+from peoplepose.detectors.fusion.depth import share_depth_work, subsampled
+from peoplepose.detectors.fusion.tracking import Tracker
 from peoplepose.errors import ParameterError
 from peoplepose.frame import Frame
 from peoplepose.io.importers.uc3m import read_frame, to_frame
