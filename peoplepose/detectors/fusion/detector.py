@@ -36,10 +36,11 @@ from peoplepose.detectors.fusion.domain import (
 from peoplepose.detectors.fusion.groups import Group, Hit, group_hits
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.rgb import face_in_box, hog_in_box
-from peoplepose.detectors.fusion.tracking import Track, Tracker, TrackerConfig
+from peoplepose.detectors.fusion.tracked import coasted_pose, depth_supports, group_pose
+from peoplepose.detectors.fusion.tracking import Tracker, TrackerConfig
 from peoplepose.detectors.hog import HogDetector
 from peoplepose.detectors.multimask import MultimaskDetector
-from peoplepose.detectors.poses import fmt, missing_stream, unavailable
+from peoplepose.detectors.poses import missing_stream, unavailable
 from peoplepose.detectors.ppm import PpmDetector
 from peoplepose.detectors.tabletop import TabletopDetector
 from peoplepose.frame import Frame
@@ -350,54 +351,13 @@ class FusionDetector:
             if confidence >= p.min_confidence or (
                 track.confirmed and track.score >= p.min_confidence
             ):
-                out.poses.append(self._pose(group, confidence, track))
+                out.poses.append(group_pose(self.name, group, confidence, track))
         for index in previous - set(assigned.values()):
             track = self.tracker.tracks[index]
             track.score *= p.track_decay_frac
-            alive = self._depth_supports(frame, track)
+            alive = depth_supports(frame, track, p.coast_depth_m)
             self.tracker.miss(track, alive)
             if alive and track.confirmed and track.score >= p.min_confidence:
-                out.poses.append(self._coasted(track))
+                out.poses.append(coasted_pose(self.name, track))
         self.tracker.prune()
         return out
-
-    def _depth_supports(self, frame: Frame, track: Track, half_px: int = 4) -> bool:
-        """True unless the depth around the track's predicted pixel is all far from it."""
-        pos = track.position
-        if pos[2] <= 0:
-            return False
-        u, v = geo.points_to_pixels(frame, pos[None, :])[0]
-        depth = geo.depth_of(frame)[
-            max(v - half_px, 0) : v + half_px + 1, max(u - half_px, 0) : u + half_px + 1
-        ]
-        valid = depth[np.isfinite(depth)]
-        return valid.size == 0 or bool((np.abs(valid - pos[2]) <= self.params.coast_depth_m).any())
-
-    def _pose(self, group: Group, confidence: float, track: Track) -> PeoplePose:
-        best = group.best().pose
-        attributes = {"sources": ",".join(group.sources), "track_id": str(track.track_id)}
-        if "height_m" in best.attributes:
-            attributes["height_m"] = best.attributes["height_m"]
-        attributes["detector"] = self.name
-        return PeoplePose(
-            position=tuple(group.position()),
-            confidence=float(np.clip(confidence, 0.0, 1.0)),
-            std_dev=group.spread_m(),
-            rgb=best.rgb,
-            depth=best.depth,
-            user=best.user,
-            offset_x=best.offset_x,
-            offset_y=best.offset_y,
-            attributes=attributes,
-        )
-
-    def _coasted(self, track: Track) -> PeoplePose:
-        pos = track.position
-        attributes = {"sources": "track", "track_id": str(track.track_id), "detector": self.name}
-        attributes["coasted_s"] = fmt(track.unseen_s)
-        return PeoplePose(
-            position=(float(pos[0]), float(pos[1]), float(pos[2])),
-            confidence=float(np.clip(track.score, 0.0, 1.0)),
-            std_dev=float(np.sqrt(np.trace(track.cov[:3, :3]) / 3)),
-            attributes=attributes,
-        )
