@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, NamedTuple
 from zlib import crc32
 
 import cv2
@@ -16,7 +16,7 @@ import open3d as o3d
 from peoplepose.errors import ParameterError
 from peoplepose.frame import KINECT_FX, CameraModel, Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
-from peoplepose.synth.bodies import HeadFrame, PosedBody, pose_body
+from peoplepose.synth.bodies import HeadFrame, PersonSpec, PosedBody, pose_body
 from peoplepose.synth.families import scene_source
 from peoplepose.synth.kinect import kinect_depth
 from peoplepose.synth.layout import Layout
@@ -28,6 +28,15 @@ START_NS = 1_700_000_000_000_000_000
 LIGHT_WORLD = np.array([0.5, 3.0, 2.6])
 VISIBILITY_RAYS = 4_000
 RGB_NOISE = 2.0
+
+
+class FrameTruth(NamedTuple):
+    """The people seen in one frame: who, where, what share of each is in view, their tags."""
+
+    specs: list[PersonSpec]
+    positions: F64
+    visible: list[float]
+    tags: tuple[Mapping[str, str], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -233,23 +242,36 @@ class Renderer:
         blurred = cv2.GaussianBlur(rgb.reshape(*shape, 3), (3, 3), 0.6)
         image = blurred + RGB_NOISE * rng.standard_normal(blurred.shape, np.float32)
         rgb8 = np.clip(image, 0, 255).astype(np.uint8)
+        seen = labels.reshape(shape)
         if self.layout.visible_truth:
-            return self._visible_truth(
-                index, rgb8, depth_mm, labels.reshape(shape), z, bodies, people
-            )
-        return self._truth(index, rgb8, depth_mm, labels.reshape(shape), bodies, people)
+            truth = self._visible_truth(depth_mm, seen, z, bodies, people)
+        else:
+            truth = self._truth(seen, bodies, people)
+        return SynthFrame(
+            index=index,
+            stamp_ns=START_NS + round(index * 1e9 / self.fps),
+            camera=self.camera,
+            rgb=rgb8,
+            depth_mm=depth_mm,
+            labels=seen,
+            ids=np.array([s.pid for s in truth.specs], np.int64),
+            positions=truth.positions,
+            heights_m=np.array([s.height for s in truth.specs], np.float64),
+            visible_fraction=np.array(truth.visible, np.float64),
+            activities=tuple(str(s.activity) for s in truth.specs),
+            tags=truth.tags,
+        )
 
     def _visible_truth(
         self,
-        index: int,
-        rgb: npt.NDArray[np.uint8],
         depth_mm: npt.NDArray[np.uint16],
         labels: npt.NDArray[np.uint8],
         z: npt.NDArray[np.float32],
         bodies: list[PosedBody],
         person_soups: list[Soup],
-    ) -> SynthFrame:
-        """The families' truth: people at their visible pixels, with tags (``synth.truth``)."""
+    ) -> FrameTruth:
+        """The families' truth: people at their visible pixels, with tags (``synth.truth``);
+        ``labels`` loses the pixels of people with too few depth readings."""
         shape = labels.shape
         exact = (self.directions * np.where(np.isfinite(z), z, np.nan)[:, None]).reshape(*shape, 3)
         pids = [s.pid for s in self.layout.people]
@@ -262,33 +284,16 @@ class Renderer:
             min(1.0, counts[s.pid] / max(self._visible_area(person_soups[k]), 1.0))
             for s, k in zip(specs, order, strict=True)
         ]
-        return SynthFrame(
-            index=index,
-            stamp_ns=START_NS + round(index * 1e9 / self.fps),
-            camera=self.camera,
-            rgb=rgb,
-            depth_mm=depth_mm,
-            labels=labels,
-            ids=np.array(kept, np.int64),
-            positions=positions,
-            heights_m=np.array([s.height for s in specs], np.float64),
-            visible_fraction=np.array(visible, np.float64),
-            activities=tuple(str(s.activity) for s in specs),
-            tags=tuple(
-                tags(s, bodies[k].centre[:2], v, depth_counts[s.pid] / max(counts[s.pid], 1))
-                for s, k, v in zip(specs, order, visible, strict=True)
-            ),
+        found = tuple(
+            tags(s, bodies[k].centre[:2], v, depth_counts[s.pid] / max(counts[s.pid], 1))
+            for s, k, v in zip(specs, order, visible, strict=True)
         )
+        return FrameTruth(specs, positions, visible, found)
 
     def _truth(
-        self,
-        index: int,
-        rgb: npt.NDArray[np.uint8],
-        depth_mm: npt.NDArray[np.uint16],
-        labels: npt.NDArray[np.uint8],
-        bodies: list[PosedBody],
-        person_soups: list[Soup],
-    ) -> SynthFrame:
+        self, labels: npt.NDArray[np.uint8], bodies: list[PosedBody], person_soups: list[Soup]
+    ) -> FrameTruth:
+        """The presets' truth: people at their body centres."""
         counts = np.bincount(labels.reshape(-1), minlength=len(bodies) + 1)
         keep = [k for k in range(len(bodies)) if counts[self.layout.people[k].pid] > 0]
         specs = [self.layout.people[k] for k in keep]
@@ -297,19 +302,7 @@ class Renderer:
             min(1.0, counts[specs[i].pid] / max(self._visible_area(person_soups[k]), 1.0))
             for i, k in enumerate(keep)
         ]
-        return SynthFrame(
-            index=index,
-            stamp_ns=START_NS + round(index * 1e9 / self.fps),
-            camera=self.camera,
-            rgb=rgb,
-            depth_mm=depth_mm,
-            labels=labels,
-            ids=np.array([s.pid for s in specs], np.int64),
-            positions=centres.reshape(-1, 3),
-            heights_m=np.array([s.height for s in specs], np.float64),
-            visible_fraction=np.array(visible, np.float64),
-            activities=tuple(str(s.activity) for s in specs),
-        )
+        return FrameTruth(specs, centres.reshape(-1, 3), visible)
 
 
 def check_parameters(
