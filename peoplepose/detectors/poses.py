@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
+
 import numpy as np
 import numpy.typing as npt
 
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
+
+Box = tuple[int, int, int, int]
 
 
 def unavailable(name: str, frame: Frame) -> PeoplePoseList:
@@ -19,6 +23,22 @@ def unavailable(name: str, frame: Frame) -> PeoplePoseList:
 def missing_stream(frame: Frame, requires: frozenset[str]) -> bool:
     """True when one of the streams in ``requires`` is None in the frame."""
     return any(getattr(frame, stream) is None for stream in requires)
+
+
+def confirmed(
+    name: str,
+    frame: Frame,
+    found: Iterable[tuple[Box, float]],
+    check: Callable[[Frame, Box, float], PeoplePose | None],
+) -> PeoplePoseList:
+    """Detector ``name``'s people: the image boxes ``found`` (x, y, w, h and a weight) that
+    ``check`` confirms in the frame's depth, in their order."""
+    out = PeoplePoseList(name, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
+    for box, weight in found:
+        pose = check(frame, box, weight)
+        if pose is not None:
+            out.poses.append(pose)
+    return out
 
 
 def pose_from_mask(

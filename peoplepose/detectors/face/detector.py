@@ -14,7 +14,14 @@ from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.face.body import body_mask
 from peoplepose.detectors.face.roi import face_bands
 from peoplepose.detectors.params import Params, param
-from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
+from peoplepose.detectors.poses import (
+    Box,
+    confirmed,
+    fmt,
+    missing_stream,
+    pose_from_mask,
+    unavailable,
+)
 from peoplepose.errors import DetectorError
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
@@ -77,9 +84,12 @@ class FaceDetector:
         """The faces of the frame that pass the 3-D size check."""
         if missing_stream(frame, self.requires):
             return unavailable(self.name, frame)
+        return confirmed(self.name, frame, self._boxes(frame), self._check)
+
+    def _boxes(self, frame: Frame) -> list[tuple[Box, float]]:
+        """The cascade's faces (x, y, w, h in the full image) and their weights."""
         assert frame.rgb is not None
         p = self.params
-        out = PeoplePoseList(self.name, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
         h, w = frame.shape
         scale = p.image_width_px / w
         grey = cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2GRAY)
@@ -89,13 +99,10 @@ class FaceDetector:
         small = np.asarray(grey, np.uint8)
         if p.equalize:
             small = np.asarray(cv2.equalizeHist(small), np.uint8)
-        for (bx, by, bw, bh), weight in self._faces(frame, small, scale):
-            x0, y0 = int(bx / scale), int(by / scale)
-            fw, fh = int(bw / scale), int(bh / scale)
-            pose = self._check(frame, x0, y0, fw, fh, weight)
-            if pose is not None:
-                out.poses.append(pose)
-        return out
+        return [
+            ((int(bx / scale), int(by / scale), int(bw / scale), int(bh / scale)), weight)
+            for (bx, by, bw, bh), weight in self._faces(frame, small, scale)
+        ]
 
     def _faces(
         self, frame: Frame, small: npt.NDArray[np.uint8], scale: float
@@ -137,10 +144,10 @@ class FaceDetector:
             for (x, y, w, h), weight in zip(boxes, np.ravel(weights), strict=True)
         ]
 
-    def _check(
-        self, frame: Frame, x0: int, y0: int, fw: int, fh: int, weight: float
-    ) -> PeoplePose | None:
+    def _check(self, frame: Frame, box: Box, weight: float) -> PeoplePose | None:
+        """The person of a face whose depth samples are face-sized, at its body or head."""
         p = self.params
+        x0, y0, fw, fh = box
         grid_x, grid_y = np.meshgrid(
             np.arange(x0 + fw // 4, x0 + 3 * fw // 4, 2),
             np.arange(y0 + fh // 4, y0 + 3 * fh // 4, 2),

@@ -16,11 +16,12 @@ H = np.hstack([np.eye(3), np.zeros((3, 3))])
 
 @dataclass(frozen=True)
 class TrackerConfig:
-    """How tracks move, start and end."""
+    """How tracks start and end (the gate, hits and timeout of the detector's parameters, e.g.
+    fusion's ``track_gate_m``, ``confirm_hits``, ``timeout_s``) and how they move."""
 
-    gate_m: float = 0.6
-    confirm_hits: int = 3
-    timeout_s: float = 1.0
+    gate_m: float
+    confirm_hits: int
+    timeout_s: float
     accel_sigma: float = 2.0
     measure_sigma_m: float = 0.08
     max_speed: float = 3.0
@@ -67,7 +68,7 @@ class Track:
 class Tracker:
     """Tracks of one recording; ``step`` takes one frame's measured positions."""
 
-    config: TrackerConfig = field(default_factory=TrackerConfig)
+    config: TrackerConfig
     tracks: list[Track] = field(default_factory=list)
     next_id: int = 1
 

@@ -12,7 +12,14 @@ from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.hog.scan import Band, StandingPrior, level_scales, scan, standing_bands
 from peoplepose.detectors.humans import dims_text, human_box
 from peoplepose.detectors.params import Params, param
-from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
+from peoplepose.detectors.poses import (
+    Box,
+    confirmed,
+    fmt,
+    missing_stream,
+    pose_from_mask,
+    unavailable,
+)
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
 
@@ -48,6 +55,10 @@ class HogParams(Params):
     min_thickness_m: float = param(0.0, "human-size check: thinnest cluster", 0.0, 5.0)
     max_thickness_m: float = param(1.2, "human-size check: thickest cluster", 0.0, 5.0)
 
+    def standing_prior(self) -> StandingPrior:
+        """Who ``standing_rows`` looks for: heights and the slack of the rows."""
+        return StandingPrior(self.min_person_m, self.max_person_m, self.row_slack_frac)
+
 
 @cache
 def people_hog() -> cv2.HOGDescriptor:
@@ -73,9 +84,12 @@ class HogDetector:
         """The HOG detections whose depth holds a human-sized cluster."""
         if missing_stream(frame, self.requires):
             return unavailable(self.name, frame)
+        return confirmed(self.name, frame, self._windows(frame), self._person)
+
+    def _windows(self, frame: Frame) -> list[tuple[Box, float]]:
+        """The HOG windows (x, y, w, h in the full image, clipped to it) and their SVM scores."""
         assert frame.rgb is not None
         p = self.params
-        out = PeoplePoseList(self.name, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
         h, w = frame.shape
         size = (max(64, round(w * p.resize)), max(128, round(h * p.resize)))
         small = cv2.resize(frame.rgb, size, interpolation=cv2.INTER_AREA)
@@ -84,13 +98,12 @@ class HogDetector:
             self._hog, small, p.scale, p.win_stride_px, p.hit_threshold, bands, p.exact_pyramid
         )
         sx, sy = w / size[0], h / size[1]
+        windows = []
         for (bx, by, bw, bh), weight in zip(boxes, np.ravel(weights), strict=True):
             x0, y0 = max(0, int(bx * sx)), max(0, int(by * sy))
             x1, y1 = min(w, int((bx + bw) * sx)), min(h, int((by + bh) * sy))
-            pose = self._person(frame, x0, y0, x1, y1, float(weight))
-            if pose is not None:
-                out.poses.append(pose)
-        return out
+            windows.append(((x0, y0, x1 - x0, y1 - y0), float(weight)))
+        return windows
 
     def _bands(self, frame: Frame, size: tuple[int, int]) -> list[Band | None] | None:
         """The rows of each pyramid level a standing person can take (None: scan everything,
@@ -103,16 +116,16 @@ class HogDetector:
         finite = depth[np.isfinite(depth)]
         if len(finite) == 0:
             return None
-        prior = StandingPrior(p.min_person_m, p.max_person_m, slack_frac=p.row_slack_frac)
+        prior = p.standing_prior()
         cam = frame.camera
         scales = level_scales(size, p.scale)
         span = (float(finite.min()), float(finite.max()))
         return standing_bands(plane, cam.fy, cam.cy, size[1] / frame.shape[0], scales, span, prior)
 
-    def _person(
-        self, frame: Frame, x0: int, y0: int, x1: int, y1: int, weight: float
-    ) -> PeoplePose | None:
+    def _person(self, frame: Frame, box: Box, weight: float) -> PeoplePose | None:
+        """The biggest 3-D cluster in the window, when it is human-sized (``human_size``)."""
         p = self.params
+        x0, y0, x1, y1 = box[0], box[1], box[0] + box[2], box[1] + box[3]
         box_px = (x1 - x0) * (y1 - y0)
         step = max(1, int(np.ceil(np.sqrt(box_px / (4 * MAX_CLUSTER_POINTS)))))
         xs, ys = np.meshgrid(np.arange(x0, x1, step), np.arange(y0, y1, step))

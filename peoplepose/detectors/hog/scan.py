@@ -34,11 +34,11 @@ F64 = npt.NDArray[np.float64]
 class StandingPrior:
     """Who can stand in the image: heights (m), the share of a window a person fills, slack."""
 
-    min_person_m: float = 1.0
-    max_person_m: float = 2.1
+    min_person_m: float
+    max_person_m: float
+    slack_frac: float
     min_fill: float = 0.5
     max_fill: float = 1.2
-    slack_frac: float = 0.2
     depth_margin: float = 0.1
 
 

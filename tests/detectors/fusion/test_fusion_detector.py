@@ -11,7 +11,7 @@ from shared_data import shared_data_dir
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion import FusionDetector, FusionParams
 from peoplepose.detectors.fusion.depth import share_depth_work, subsampled
-from peoplepose.detectors.fusion.tracking import Tracker
+from peoplepose.detectors.fusion.tracking import Tracker, TrackerConfig
 from peoplepose.errors import ParameterError
 from peoplepose.frame import Frame
 from peoplepose.io.importers.uc3m import read_frame, to_frame
@@ -68,7 +68,7 @@ def test_a_track_ends_when_the_depth_shows_it_is_gone() -> None:
 
 
 def test_tracker_keeps_ids_of_two_walkers() -> None:
-    tracker = Tracker()
+    tracker = Tracker(TrackerConfig(gate_m=0.6, confirm_hits=3, timeout_s=1.0))
     seen: list[list[int]] = []
     for step in range(10):
         tracker.predict(0.1)

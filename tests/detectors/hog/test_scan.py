@@ -9,7 +9,7 @@ from detector_scenes import real
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors import make_detector
 from peoplepose.detectors.hog import scan as hs
-from peoplepose.detectors.hog.detector import people_hog
+from peoplepose.detectors.hog.detector import HogParams, people_hog
 
 SIZE = (512, 384)  # the default resize 0.8 of 640x480
 
@@ -39,8 +39,9 @@ def test_bands_hold_the_real_person_and_skip_levels_out_of_depth_range() -> None
     plane = geo.ground_plane(frame)
     assert plane is not None
     scales = hs.level_scales(SIZE, 1.05)
+    prior = HogParams().standing_prior()
     cam = frame.camera
-    bands = hs.standing_bands(plane, cam.fy, cam.cy, 0.8, scales, (0.5, 8.0), hs.StandingPrior())
+    bands = hs.standing_bands(plane, cam.fy, cam.cy, 0.8, scales, (0.5, 8.0), prior)
     assert len(bands) == len(scales) and all(b is not None for b in bands)
     # the person stands 2.2 m away: HOG's window of them starts near the top of the image
     # on the level whose window is their height, and that level's band holds that row
@@ -53,7 +54,7 @@ def test_bands_hold_the_real_person_and_skip_levels_out_of_depth_range() -> None
         band = bands[level]
         assert band is not None and band.top_lo <= y <= band.top_hi + 8
         assert band.top_hi - band.top_lo < SIZE[1]  # the band is narrower than the image
-    near = hs.standing_bands(plane, cam.fy, cam.cy, 0.8, scales, (0.5, 1.5), hs.StandingPrior())
+    near = hs.standing_bands(plane, cam.fy, cam.cy, 0.8, scales, (0.5, 1.5), prior)
     assert near[0] is None and near[-1] is not None  # nobody far: the finest levels are skipped
 
 

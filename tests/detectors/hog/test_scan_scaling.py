@@ -8,7 +8,7 @@ from detector_scenes import real
 
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.hog import scan as hs
-from peoplepose.detectors.hog.detector import people_hog
+from peoplepose.detectors.hog.detector import HogParams, people_hog
 
 SIZE = (320, 240)  # fusion's whole-frame pass: resize 0.5 of 640x480, pyramid step 1.1
 
@@ -22,7 +22,7 @@ def test_fast_levels_keep_the_boxes_of_the_exact_ones_on_real_people() -> None:
         scales = hs.level_scales(SIZE, 1.1)
         cam = frame.camera
         bands = hs.standing_bands(
-            plane, cam.fy, cam.cy, 0.5, scales, (0.5, 8.0), hs.StandingPrior()
+            plane, cam.fy, cam.cy, 0.5, scales, (0.5, 8.0), HogParams().standing_prior()
         )
         exact, exact_w = hs.scan(people_hog(), small, 1.1, 8, 0.0, bands)
         fast, fast_w = hs.scan(people_hog(), small, 1.1, 8, 0.0, bands, exact=False)
