@@ -22,6 +22,9 @@ from peoplepose.people import PeoplePose, PeoplePoseList
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
 MAX_BOX_POINTS = 3000
+# a PrimeSense sensor's (Kinect v1, Xtion) depth spread, z^2 x (disparity step 1/8 px + two
+# sigmas of its 0.063 px noise) / (focal 525 px x baseline 0.075 m): 0.16 m at 5 m
+DEPTH_SPREAD_PER_M2 = (0.125 + 2 * 0.063) / (525.0 * 0.075)
 
 
 @dataclass(frozen=True)
@@ -44,6 +47,18 @@ class PpmParams(Params):
     )
     max_point_height_m: float = param(
         2.3, "points higher than this above the floor are not binned (the ceiling)", -5.0, 50.0
+    )
+    cut_walls: bool = param(
+        False,
+        "cut groups reaching wall_height_m down to what stands in front of them, so a person"
+        " against a wall is not merged with it; off: the paper's groups",
+    )
+    wall_height_m: float = param(
+        2.2,
+        "with cut_walls, cells with points this high (below max_point_height_m) are a wall or"
+        " furniture taller than anyone (body: heads reach 2.1 m, max_height_m)",
+        0.0,
+        5.0,
     )
     min_width_m: float = param(0.3, "narrowest person box", 0.0, 5.0)
     max_width_m: float = param(1.0, "widest person box", 0.0, 5.0)
@@ -96,14 +111,12 @@ class PpmDetector:
         plane = floor.or_camera_axes(p.fallback_camera_height_m)
         z = geo.depth_of(frame)[:: p.step_px, :: p.step_px]
         coeff = axis_coefficients(frame, plane, p.step_px)
-        pixels, cells = self._cells(z, coeff, plane.offset)
+        pixels, cells, heights = self._cells(z, coeff, plane.offset)
         counts = np.bincount(cells, minlength=p.range_bins * p.angle_bins)
         occupied = counts > p.min_bin_points / p.step_px**2
-        grid = occupied.reshape(p.range_bins, p.angle_bins).view(np.uint8)
-        if p.dilate_px > 0:
-            size = 2 * p.dilate_px + 1
-            grid = np.asarray(cv2.dilate(grid, np.ones((size, size), np.uint8)), np.uint8)
-        labels, kept, _ = geo.components(grid)
+        if p.cut_walls:
+            occupied = self._without_walls(occupied, cells[heights >= p.wall_height_m])
+        labels, kept, _ = geo.components(self._dilated(occupied))
         if not kept:
             return out
         # reverse map: every sampled pixel takes the component of its (undilated) cell
@@ -122,6 +135,54 @@ class PpmDetector:
                 if pose is not None:
                     out.poses.append(pose)
         return out
+
+    def _dilated(self, occupied: npt.NDArray[np.bool_]) -> npt.NDArray[np.uint8]:
+        """The polar grid of occupied cells, dilated by ``dilate_px`` cells."""
+        p = self.params
+        grid = occupied.reshape(p.range_bins, p.angle_bins).view(np.uint8)
+        if p.dilate_px > 0:
+            size = 2 * p.dilate_px + 1
+            grid = np.asarray(cv2.dilate(grid, np.ones((size, size), np.uint8)), np.uint8)
+        return grid
+
+    def _without_walls(
+        self, occupied: npt.NDArray[np.bool_], tall: npt.NDArray[np.intp]
+    ) -> npt.NDArray[np.bool_]:
+        """The occupied cells without walls. A group holding cells taller than anyone
+        (``tall``: flat cells with points at or above ``wall_height_m``) is a wall, or
+        something standing against one: of its cells, only those with a tall cell behind them
+        in their angle column stay (a person hides the wall below their head and not above
+        it); the tall cells, the cells within the sensor's depth spread of them and the rest
+        of the wall (its top cut by the frame or hidden by something nearer) are dropped."""
+        p = self.params
+        high = np.zeros_like(occupied)
+        high[tall] = True
+        high &= occupied
+        if not high.any():
+            return occupied
+        labels = geo.components(self._dilated(occupied))[0].reshape(-1)
+        walls = np.isin(labels, np.unique(labels[high]))
+        rows = np.arange(p.range_bins)[:, None]
+        farthest = np.where(high.reshape(p.range_bins, p.angle_bins), rows, -1).max(axis=0)
+        in_front = (rows < farthest[None, :]).reshape(-1)
+        kept: npt.NDArray[np.bool_] = occupied & ~(
+            walls & (self._spread_in_range(high) | ~in_front)
+        )
+        return kept
+
+    def _spread_in_range(self, cells: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
+        """Flat cells within the sensor's depth spread (``DEPTH_SPREAD_PER_M2`` x range^2)
+        of the given flat cells along the range, in the same angle column."""
+        p = self.params
+        rows, cols = np.divmod(np.flatnonzero(cells), p.angle_bins)
+        bin_m = (p.max_range_m - p.min_range_m) / p.range_bins
+        reach = ((rows + 0.5) * bin_m + p.min_range_m) ** 2 * DEPTH_SPREAD_PER_M2 / bin_m
+        steps = np.ceil(reach).astype(np.intp)
+        marks = np.zeros((p.range_bins + 1, p.angle_bins), np.int32)
+        np.add.at(marks, (np.maximum(rows - steps, 0), cols), 1)
+        np.add.at(marks, (np.minimum(rows + steps + 1, p.range_bins), cols), -1)
+        spread: npt.NDArray[np.bool_] = (np.cumsum(marks, axis=0)[:-1] > 0).reshape(-1)
+        return spread
 
     def _parts(
         self, members: npt.NDArray[np.intp], local: F64, plane: geo.GroundPlane
@@ -161,9 +222,9 @@ class PpmDetector:
 
     def _cells(
         self, z: npt.NDArray[np.float32], coeff: tuple[F32, F32, F32], offset: float
-    ) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
+    ) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], F32]:
         """Flat indices of the sampled pixels inside the polar grid and the height band above
-        the floor (``offset``: camera height), and their flat cells."""
+        the floor (``offset``: camera height), their flat cells and their heights."""
         p = self.params
         side, up, ahead = coeff
         half = np.float32(np.radians(p.fov_deg) / 2)
@@ -179,7 +240,7 @@ class PpmDetector:
         pixels = np.flatnonzero(inside)
         cells = ri.reshape(-1)[pixels].astype(np.intp) * p.angle_bins
         cells += ai.reshape(-1)[pixels].astype(np.intp)
-        return pixels, cells
+        return pixels, cells, height.reshape(-1)[pixels]
 
     def _mask(
         self, frame: Frame, flat: npt.NDArray[np.intp], small_shape: tuple[int, int]

@@ -1,0 +1,61 @@
+"""ppm with cut_walls keeps a person standing against a wall apart from the wall (the wall
+reaches higher than anyone); without it (the paper) the person is part of the wall's group."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from family_scenes import person, render
+
+from peoplepose.detectors import describe_detectors, make_detector
+from peoplepose.metrics.counts import score_frame
+from peoplepose.metrics.truth import frame_truth
+from peoplepose.synth.bodies import PersonSpec
+from peoplepose.synth.crowds import _back_y
+
+WALL_Y = 4.0  # the back wall's face, metres from the camera
+
+
+def against(pid: int, x: float, gap_m: float) -> PersonSpec:
+    """A person standing with their back ``gap_m`` in front of the back wall."""
+    spec = person(pid, x, WALL_Y - 0.3)
+    for _ in range(3):
+        y = spec.a[1] + (WALL_Y - gap_m - _back_y(spec))
+        spec = replace(spec, a=(x, y), b=(x, y))
+    return spec
+
+
+@pytest.fixture(scope="module")
+def frames() -> list:
+    """Two people 3-8 cm in front of the back wall, from a level and a raised camera."""
+    people = [against(1, -0.8, 0.03), against(2, 0.7, 0.08)]
+    return [
+        render(people, 1.0, 0.0, room_m=(6.0, WALL_Y))[0],
+        render(people, 1.6, -12.0, room_m=(6.0, WALL_Y))[0],
+    ]
+
+
+def test_people_against_a_wall_are_found_by_ppm_cutting_walls(frames: list) -> None:
+    for frame in frames:
+        truth = frame_truth(frame)
+        assert truth is not None and len(truth.positions) == 2
+        found = make_detector("ppm", cut_walls=True).detect(frame).positions()
+        score = score_frame(truth.positions, found, 0.5)
+        assert (score.tp, score.fp, score.fn) == (2, 0, 0)
+        assert np.all(np.abs(found[:, 2] - WALL_Y) > 0.15)  # in front of the wall, not on it
+
+
+def test_by_default_ppm_merges_them_with_the_wall_as_in_the_paper(frames: list) -> None:
+    paper = make_detector("ppm")
+    for frame in frames:
+        truth = frame_truth(frame)
+        assert truth is not None
+        score = score_frame(truth.positions, paper.detect(frame).positions(), 0.5)
+        assert score.tp == 0
+
+
+def test_the_wall_option_is_listed_with_its_default() -> None:
+    listing = describe_detectors()
+    assert "cut_walls" in listing and "wall_height_m" in listing
