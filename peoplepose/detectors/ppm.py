@@ -115,7 +115,7 @@ class PpmDetector:
         counts = np.bincount(cells, minlength=p.range_bins * p.angle_bins)
         occupied = counts > p.min_bin_points / p.step_px**2
         if p.cut_walls:
-            occupied = self._without_walls(occupied, cells[heights >= p.wall_height_m])
+            occupied = self._without_walls(occupied, cells[heights[pixels] >= p.wall_height_m])
         labels, kept, _ = geo.components(self._dilated(occupied))
         if not kept:
             return out
@@ -224,7 +224,8 @@ class PpmDetector:
         self, z: npt.NDArray[np.float32], coeff: tuple[F32, F32, F32], offset: float
     ) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], F32]:
         """Flat indices of the sampled pixels inside the polar grid and the height band above
-        the floor (``offset``: camera height), their flat cells and their heights."""
+        the floor (``offset``: camera height), their flat cells, and the height of every
+        sampled pixel (flat)."""
         p = self.params
         side, up, ahead = coeff
         half = np.float32(np.radians(p.fov_deg) / 2)
@@ -240,7 +241,7 @@ class PpmDetector:
         pixels = np.flatnonzero(inside)
         cells = ri.reshape(-1)[pixels].astype(np.intp) * p.angle_bins
         cells += ai.reshape(-1)[pixels].astype(np.intp)
-        return pixels, cells, height.reshape(-1)[pixels]
+        return pixels, cells, height.reshape(-1)
 
     def _mask(
         self, frame: Frame, flat: npt.NDArray[np.intp], small_shape: tuple[int, int]
