@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from peoplepose.detectors.fusion import FusionDetector
+from peoplepose.detectors.fusion import FusionDetector, FusionParams
 from peoplepose.detectors.fusion_rgb import hog_in_box, window_shaped
 from peoplepose.metrics.counts import Totals, score_frame
 from peoplepose.metrics.truth import frame_truth
@@ -46,6 +46,7 @@ def test_a_still_checks_the_proposals_the_whole_frame_hog_pass_missed() -> None:
     frame = synth_frame("lab", 12, 8)  # first frame after reset: whole-frame passes run
     truth = frame_truth(frame)
     assert truth is not None
-    out = FusionDetector().detect(frame)
+    # ppm's reliability lowered (default 0.75) so that its far proposal alone is ambiguous
+    out = FusionDetector(FusionParams(rel_ppm=0.6)).detect(frame)
     assert score_frame(truth.positions, out.positions(), 0.5).tp == 1
     assert set(out.poses[0].attributes["sources"].split(",")) == {"ppm", "hog"}
