@@ -37,10 +37,11 @@ from peoplepose.io.mcap.chunks import (
     FileRecords,
     LoadedChunk,
     StoredChunk,
-    chunk_messages,
+    chunk_at,
     chunk_prefix,
     load_chunk,
     message_index_records,
+    read_chunk_messages,
     read_chunk_record,
 )
 from peoplepose.io.mcap.guard import BoundedFile, PositionalFile, check_records
@@ -172,7 +173,7 @@ class McapSource:
             yield from scan_messages(self._bounded)
             return
         for index in sorted(chunks, key=lambda c: c.chunk_start_offset):
-            yield from chunk_messages(read_chunk_record(self._bounded, index))
+            yield from read_chunk_messages(self._bounded, index)
 
     def _copyable_chunks(self) -> list[ChunkIndex] | None:
         """The chunk indexes in file order when their chunks can be copied one by one in log-time
@@ -306,7 +307,8 @@ class McapSource:
         def enough(messages: list[ChunkMessage]) -> bool:
             return missing <= {(m.channel_id, m.log_time) for m in messages}
 
-        return chunk_prefix(read_chunk_record(self._bounded, index), enough)
+        with chunk_at(index.chunk_start_offset):
+            return chunk_prefix(read_chunk_record(self._bounded, index), enough)
 
     def _read_chunk(self, index: ChunkIndex) -> LoadedChunk:
         """A stored chunk record, its message indexes and its messages; the last chunk read is

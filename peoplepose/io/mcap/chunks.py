@@ -8,8 +8,10 @@ summary declares them); other record kinds are skipped as the specification asks
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import threading
+import zlib
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import NamedTuple, Protocol
@@ -72,6 +74,21 @@ def read_chunk_record(handle: Seekable, index: ChunkIndex) -> bytes:
     if len(record) != index.chunk_length:
         raise EOFError(f"chunk at {index.chunk_start_offset} runs past the end of the file")
     return record
+
+
+@contextlib.contextmanager
+def chunk_at(offset: int) -> Iterator[None]:
+    """Name the chunk's file ``offset`` in a ChunkFormatError raised while it is parsed."""
+    try:
+        yield
+    except ChunkFormatError as err:
+        raise ChunkFormatError(f"chunk at offset {offset}: {err}") from err
+
+
+def read_chunk_messages(handle: Seekable, index: ChunkIndex) -> list[ChunkMessage]:
+    """The messages of the chunk ``index`` points at in ``handle`` (``chunk_messages``)."""
+    with chunk_at(index.chunk_start_offset):
+        return chunk_messages(read_chunk_record(handle, index))
 
 
 def read_chunk_bytes(handle: Seekable, index: ChunkIndex) -> tuple[bytes, bytes]:
@@ -145,11 +162,21 @@ def _zstd() -> zstandard.ZstdDecompressor:
     return found
 
 
-def _stored_data(record: Payload) -> tuple[str, int, memoryview]:
-    """A chunk record's compression, its uncompressed size and its stored bytes."""
+class StoredData(NamedTuple):
+    """What a chunk record holds: its compression, uncompressed size and CRC (0: not set),
+    and its stored bytes."""
+
+    compression: str
+    uncompressed_size: int
+    uncompressed_crc: int
+    data: memoryview
+
+
+def _stored_data(record: Payload) -> StoredData:
+    """A chunk record's compression, uncompressed size and CRC, and its stored bytes."""
     if len(record) < RECORD_HEAD.size + CHUNK_FIELDS.size or record[0] != CHUNK:
         raise ChunkFormatError("not a chunk record")
-    _, _, uncompressed_size, _, name_length = CHUNK_FIELDS.unpack_from(record, RECORD_HEAD.size)
+    _, _, uncompressed_size, crc, name_length = CHUNK_FIELDS.unpack_from(record, RECORD_HEAD.size)
     position = RECORD_HEAD.size + CHUNK_FIELDS.size
     compression = bytes(record[position : position + name_length]).decode("utf-8", "replace")
     position += name_length
@@ -163,7 +190,8 @@ def _stored_data(record: Payload) -> tuple[str, int, memoryview]:
         raise ChunkFormatError(f"chunk claims {uncompressed_size} uncompressed bytes")
     if compression not in COMPRESSIONS:
         raise ChunkFormatError(f"unknown chunk compression {compression!r}")
-    return compression, uncompressed_size, memoryview(record)[position : position + stored]
+    data = memoryview(record)[position : position + stored]
+    return StoredData(compression, uncompressed_size, crc, data)
 
 
 LoadedChunk = tuple[bytes, bytes, list[ChunkMessage]]
@@ -173,7 +201,8 @@ LoadedChunk = tuple[bytes, bytes, list[ChunkMessage]]
 def load_chunk(handle: Seekable, index: ChunkIndex) -> LoadedChunk:
     """The chunk record ``index`` points at, its message indexes and its messages."""
     record, indexes = read_chunk_bytes(handle, index)
-    return record, indexes, chunk_messages(record)
+    with chunk_at(index.chunk_start_offset):
+        return record, indexes, chunk_messages(record)
 
 
 def _check_size(decompressed: int, uncompressed_size: int) -> None:
@@ -182,9 +211,17 @@ def _check_size(decompressed: int, uncompressed_size: int) -> None:
         raise ChunkFormatError(msg)
 
 
+def _check_crc(crc: int, stored_crc: int) -> None:
+    """A CRC-32 of a chunk's decompressed records must be the one its header sets (0: none)."""
+    if stored_crc and crc != stored_crc:
+        msg = f"CRC mismatch: the records' CRC-32 is {crc:#010x}, the chunk says {stored_crc:#010x}"
+        raise ChunkFormatError(msg)
+
+
 def chunk_payload(record: Payload) -> bytes:
-    """The decompressed records of a chunk record (opcode and length included)."""
-    compression, uncompressed_size, data = _stored_data(record)
+    """The decompressed records of a chunk record (opcode and length included), its size and
+    CRC checked against its header."""
+    compression, uncompressed_size, stored_crc, data = _stored_data(record)
     if compression == "zstd":
         payload = _zstd().decompress(data, max_output_size=uncompressed_size)
     elif compression == "lz4":
@@ -195,6 +232,8 @@ def chunk_payload(record: Payload) -> bytes:
     else:
         payload = bytes(data)
     _check_size(len(payload), uncompressed_size)
+    if stored_crc:
+        _check_crc(zlib.crc32(payload), stored_crc)
     return payload
 
 
@@ -267,16 +306,19 @@ def chunk_prefix(
 ) -> list[ChunkMessage]:
     """The messages of a stored chunk from its start until ``enough`` accepts them (or all),
     decompressed ``step`` bytes at a time and no further (a plan reads a recording's first
-    images and no more); their data are copies, the buffer growing as it is read."""
-    compression, uncompressed_size, stored = _stored_data(record)
+    images and no more); their data are copies, the buffer growing as it is read. The CRC is
+    checked when the whole chunk is read (a prefix alone cannot be)."""
+    compression, uncompressed_size, stored_crc, stored = _stored_data(record)
     more = _pieces(compression, stored)
     out = bytearray()
-    walked = 0
+    walked = crc = 0
     found: list[ChunkMessage] = []
     while not enough(found):
         piece = more(step)
         if not piece:
+            _check_crc(crc, stored_crc)
             break
+        crc = zlib.crc32(piece, crc)
         out += piece
         if len(out) > uncompressed_size:
             _check_size(len(out), uncompressed_size)

@@ -10,7 +10,7 @@ from typing import Any
 from mcap.reader import NonSeekingReader
 from mcap.records import ChunkIndex
 
-from peoplepose.io.mcap.chunks import ChunkMessage, Seekable, chunk_messages, read_chunk_record
+from peoplepose.io.mcap.chunks import ChunkMessage, Seekable, read_chunk_messages
 
 
 def scan_messages(handle: Any) -> Iterator[ChunkMessage]:
@@ -59,7 +59,7 @@ def in_log_time_order(
     while heap:
         _, offset, _, item = heapq.heappop(heap)
         if isinstance(item, ChunkIndex):
-            messages = chunk_messages(read_chunk_record(handle, item))
+            messages = read_chunk_messages(handle, item)
             for place, message in enumerate(messages):
                 if keep(message):
                     heapq.heappush(heap, (message.log_time, offset, place, message))
