@@ -15,9 +15,9 @@ class RecordingError(PeopleposeError):
     def __init__(self, path: str | Path, what: str, topic: str | None = None) -> None:
         self.path = str(path)
         self.topic = topic
-        self.what = what
+        self.what = " ".join(what.split()) if "\n" in what else what  # an error is one line
         where = f"{self.path} [{topic}]" if topic else self.path
-        super().__init__(f"{where}: {what}")
+        super().__init__(f"{where}: {self.what}")
 
 
 class StreamError(RecordingError):

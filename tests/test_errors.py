@@ -23,3 +23,13 @@ def test_write_failed_carries_the_os_reason() -> None:
     assert str(err) == "out/x.parquet: write failed: No space left on device"
     with pytest.raises(OutputError, match=r"^d: cannot write: denied$"):
         raise write_failed("d", PermissionError(errno.EACCES, "denied"), "cannot write")
+
+
+def test_a_recording_error_quoting_a_many_line_reason_stays_one_line() -> None:
+    quoted = 'while parsing a flow sequence\n  in "<unicode string>", line 2\n    ^ (line: 2)'
+    err = RecordingError("bag/metadata.yaml", f"cannot load: {quoted}")
+    assert str(err) == (
+        'bag/metadata.yaml: cannot load: while parsing a flow sequence in "<unicode string>",'
+        " line 2 ^ (line: 2)"
+    )
+    assert err.what == str(err).removeprefix("bag/metadata.yaml: ")

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import collections
 from pathlib import Path
 
+from peoplepose.io.formats import sniff
 from peoplepose.io.recording import open_recording
 
 
@@ -15,7 +17,8 @@ def describe(
     labels_topic: str | None = None,
 ) -> str:
     """A readable summary of a recording's streams and the roles chosen for them; raises
-    what ``open_recording`` raises (FileNotFoundError, RecordingError, StreamError)."""
+    what ``open_recording`` raises (FileNotFoundError, RecordingError, StreamError), and
+    RecordingError for a ROS 1 bag any of whose message records is corrupt."""
     with open_recording(
         path,
         rgb_topic=rgb_topic,
@@ -23,6 +26,8 @@ def describe(
         info_topic=info_topic,
         labels_topic=labels_topic,
     ) as rec:
+        if sniff(rec.path) == "rosbag1":  # opening reads its index, not its records: read them
+            collections.deque(rec.messages(), maxlen=0)
         first, last = rec.time_range()
         duration = (last - first) / 1e9
         total = sum(s.count for s in rec.streams)

@@ -75,7 +75,7 @@ def exercise(path: Path) -> int:
     errors only.
 
     Returns how many file records, frames and messages were read. Any exception other than a
-    PeopleposeError naming ``path`` (or FileNotFoundError) propagates and fails the case.
+    PeopleposeError naming ``path`` on one line (or FileNotFoundError) fails the case.
     """
     count = 0
     try:
@@ -92,6 +92,7 @@ def exercise(path: Path) -> int:
                     count += 1
     except PeopleposeError as err:
         assert str(path) in str(err), f"error does not name the file: {err}"
+        assert "\n" not in str(err), f"error is more than one line: {err!r}"
     return count
 
 

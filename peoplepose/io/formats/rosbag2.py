@@ -8,6 +8,7 @@ from collections.abc import Collection, Iterator
 from pathlib import Path
 from typing import Any
 
+import yaml
 from rosbags.rosbag2 import Reader as Rosbag2Reader
 
 from peoplepose.errors import RecordingError
@@ -35,7 +36,7 @@ class Rosbag2Source(BagSource):
             self._reader = Rosbag2Reader(path)
             self._reader.open()
         except BROKEN_BAG as err:
-            raise RecordingError(path, f"unsupported ROS 2 bag: {err}") from err
+            raise _unsupported(path, err) from err
         try:
             self._setup()
         except RecordingError:
@@ -97,6 +98,22 @@ class Rosbag2Source(BagSource):
                 yield channels[topic].message(timestamp, timestamp, data)
         except BROKEN_BAG as err:
             raise broken(self.path, err) from err
+
+
+def _unsupported(path: Path, err: Exception) -> RecordingError:
+    """The error for a bag folder rosbags cannot open; a metadata.yaml that does not parse is
+    named with what is wrong and where (rosbags quotes the parser's lines, carets and all)."""
+    metadata = path / "metadata.yaml"
+    try:
+        yaml.safe_load(metadata.read_text(encoding="utf-8", errors="replace"))
+    except OSError:
+        pass
+    except yaml.YAMLError as bad:
+        mark = getattr(bad, "problem_mark", None)
+        where = "" if mark is None else f" at line {mark.line + 1}, column {mark.column + 1}"
+        problem = getattr(bad, "problem", None) or "not YAML"
+        return RecordingError(metadata, f"not valid YAML: {problem}{where}")
+    return RecordingError(path, f"unsupported ROS 2 bag: {err}")
 
 
 def _check_storage(file: Path) -> None:
