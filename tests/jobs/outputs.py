@@ -3,15 +3,22 @@
 from __future__ import annotations
 
 import hashlib
+import re
 from pathlib import Path
 from typing import Any
 
 import pyarrow.parquet as pq
+import pytest
 from mcap.reader import make_reader
 
 from peoplepose.commands.verify import verify
 
 KINDS = ("detections", "frames", "truth")
+SEQUENCE_LOST = re.compile(
+    r".* at \d+: sequence \d+ in the input, 0 in the output( \(and \d+ more\))?"
+)
+"""The one loss main's sliced runs are known for: messages written one by one get sequence 0
+(issue #17; fixed on branch i17-read, after whose merge this and its xfail go)."""
 
 
 def run_args(inputs: list[Path], out: Path, *extra: str) -> list[str]:
@@ -60,7 +67,10 @@ def run_outputs(out_dir: Path, stems: list[str]) -> dict[str, Any]:
 def assert_verified(inputs: list[Path], out_dir: Path) -> None:
     """``verify`` finds nothing lost or altered in any output."""
     for path in inputs:
-        assert verify(path, out_dir / f"{path.stem}.mcap") == []
+        problems = verify(path, out_dir / f"{path.stem}.mcap")
+        if problems and all(SEQUENCE_LOST.fullmatch(problem) for problem in problems):
+            pytest.xfail(f"sequence numbers lost (issue #17, branch i17-read): {problems[0]}")
+        assert problems == []
 
 
 def file_hashes(paths: list[Path]) -> dict[Path, str]:

@@ -83,10 +83,14 @@ def test_verify_names_the_file_records_an_output_lost(recording: Path, tmp_path:
 
     plain = recording.parent / "plain.mcap"
     assert not run([plain], tmp_path / "out", SETTINGS, jobs=1, report=False).failures
-    assert verify(recording, tmp_path / "out" / "plain.mcap") == [
-        "the input's metadata records are not in the output as they were",
-        "the input's attachments are not in the output as they were",
+    problems = verify(recording, tmp_path / "out" / "plain.mcap")
+    assert problems[:3] == [
+        "metadata record 'robot': missing from the output",
+        "attachment 'calibration.yaml': missing from the output",
+        "metadata record 'session': missing from the output",
     ]
+    # plain.mcap numbers its messages, robot.mcap (mcap's Writer, no sequence given) does not
+    assert all(": sequence 0 in the input, " in problem for problem in problems[3:]), problems
     assert verify(plain, tmp_path / "out" / "plain.mcap") == []
 
 
