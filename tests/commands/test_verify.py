@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from bagmaker import write_bag
 from mcap.reader import NonSeekingReader
 from mcap.records import Channel, Message, Schema
 from mcap.writer import CompressionType, IndexType, Writer
@@ -269,7 +270,9 @@ def test_many_problems_stay_bounded_and_are_counted(source: Path, tmp_path: Path
 
 
 def test_a_run_output_of_a_chunked_input_passes(source: Path, tmp_path: Path) -> None:
-    indexed = write_copy(source, tmp_path / "indexed.mcap", people=0, compression=CompressionType.ZSTD)
+    indexed = write_copy(
+        source, tmp_path / "indexed.mcap", people=0, compression=CompressionType.ZSTD
+    )
     result = run(
         [indexed], tmp_path / "out", RunSettings(detectors=("multimask",)), quiet=True, jobs=1
     )
@@ -277,6 +280,40 @@ def test_a_run_output_of_a_chunked_input_passes(source: Path, tmp_path: Path) ->
     output = tmp_path / "out" / "indexed.mcap"
     assert verify(indexed, output) == []
     assert verify(source, output) == []  # the same messages and records
+
+
+@pytest.mark.parametrize("kind", ["ros1", "ros2-sqlite3"])
+def test_a_bag_input_is_compared_by_what_a_bag_has(kind: str, tmp_path: Path) -> None:
+    bag = write_bag(tmp_path / f"in_{kind.replace('-', '_')}", kind)
+    settings = RunSettings(detectors=("multimask",))
+    result = run([bag], tmp_path / "out", settings, quiet=True, jobs=1)
+    assert not result.failures
+    (output,) = (r.mcap for r in result.outputs.values())
+    assert verify(bag, output) == []
+    depth = "/cam/depth/image_raw"
+    wire = "ros1" if kind == "ros1" else "cdr"
+
+    def retyped(schema: Schema, channel: Channel, message: Message) -> Edited:
+        if channel.topic != depth:
+            return schema, channel, message
+        return dataclasses.replace(schema, name="sensor_msgs/CompressedImage"), channel, message
+
+    def recoded(schema: Schema, channel: Channel, message: Message) -> Edited:
+        if channel.topic != depth:
+            return schema, channel, message
+        return schema, dataclasses.replace(channel, message_encoding="json"), message
+
+    copied = {"records": lambda writer: None, "people": 0}
+    renamed = verify(bag, write_copy(output, tmp_path / "retyped.mcap", retyped, **copied))
+    assert len(renamed) == 1 and f"{depth} at " in renamed[0], renamed
+    assert (
+        "schema name " in renamed[0] and "'sensor_msgs/CompressedImage' in the output" in renamed[0]
+    )
+    recoded_problems = verify(bag, write_copy(output, tmp_path / "json.mcap", recoded, **copied))
+    assert recoded_problems == [
+        p for p in recoded_problems if f"message encoding '{wire}' in the input, 'json'" in p
+    ]
+    assert len(recoded_problems) == 1
 
 
 def test_an_unreadable_output_is_one_line_naming_it(source: Path, tmp_path: Path) -> None:
