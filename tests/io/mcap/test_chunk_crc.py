@@ -86,6 +86,8 @@ def test_a_flipped_byte_in_a_chunk_is_an_error_naming_the_file_and_offset(
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and str(broken) in lines[0] and expected in lines[0]
 
+    with open_recording(whole) as rec:
+        assert rec.copies_chunks  # the run copies the chunk as stored: it is checked all the same
     code = main(["run", str(broken), "--out", str(tmp_path / "run"), "--jobs", "1", "--quiet"])
     err = capsys.readouterr().err
     assert code == 1 and str(broken) in err and expected in err
