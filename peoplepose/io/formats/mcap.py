@@ -21,13 +21,15 @@ import numpy as np
 import numpy.typing as npt
 import zstandard
 from mcap.exceptions import McapError
-from mcap.records import AttachmentIndex, ChunkIndex, MetadataIndex
+from mcap.records import AttachmentIndex, ChunkIndex, MetadataIndex, Schema
+from mcap.records import Channel as McapChannel
 from mcap.summary import Summary
 
 from peoplepose.errors import ChunkFormatError, RecordingError
 from peoplepose.io.formats.source import (
     StoredBatch,
     Window,
+    by_topic,
     first_by_reading,
     normalise_type,
     sorted_times,
@@ -43,9 +45,10 @@ from peoplepose.io.mcap.chunks import (
     message_index_records,
     read_chunk_record,
 )
-from peoplepose.io.mcap.guard import BoundedFile, PositionalFile, check_records
-from peoplepose.io.mcap.ordered import in_log_time_order, scan_messages
+from peoplepose.io.mcap.guard import BoundedFile, PositionalFile, TopLevelRecords, check_records
+from peoplepose.io.mcap.ordered import in_log_time_order
 from peoplepose.io.mcap.records import MAGIC, RECORD_HEAD, message_index_times
+from peoplepose.io.mcap.scan import ScannedSummary, add_unindexed, scan_summary, summary_complete
 from peoplepose.io.mcap.summary import read_summary
 from peoplepose.io.readahead import prefetched, read_ahead
 from peoplepose.io.stored import Channel, RawMessage
@@ -69,6 +72,25 @@ text, the summary reader's ValueError, and numbers too large for their use."""
 
 def _broken(path: Path, err: Exception) -> RecordingError:
     return RecordingError(path, f"corrupt or truncated recording ({type(err).__name__}: {err})")
+
+
+def stored_channel(
+    channel: McapChannel, schema: Schema | None, times: Collection[int] | npt.NDArray[np.int64]
+) -> Channel:
+    """One channel record (and its schema record) as a ``Channel``."""
+    name = schema.name if schema else ""
+    return Channel(
+        topic=channel.topic,
+        msgtype=normalise_type(name) if name else "",
+        message_encoding=channel.message_encoding,
+        schema_name=name,
+        schema_encoding=schema.encoding if schema else "",
+        schema_data=bytes(schema.data) if schema else b"",
+        times=sorted_times(times),
+        channel_id=channel.id,
+        schema_id=channel.schema_id,
+        metadata=dict(channel.metadata),
+    )
 
 
 class McapSource:
@@ -99,7 +121,7 @@ class McapSource:
         records = check_records(self._file, self.path, size)
         self._file.seek(0)
         self._bounded = BoundedFile(self._file, size)
-        summary = read_summary(self._bounded, size) or self._scanned_summary()
+        summary, scanned = self._summary_of(records)
         for index in summary.chunk_indexes:
             if index.chunk_start_offset not in records.chunks:
                 msg = f"chunk index points at offset {index.chunk_start_offset}, not a chunk"
@@ -109,48 +131,43 @@ class McapSource:
                 msg = f"channel {cid} names schema {channel.schema_id}, which is missing"
                 raise RecordingError(self.path, msg, channel.topic)
         self._summary = summary
+        self.indexed = scanned is None
+        """Whether the file is read through its own summary section (else through a scan)."""
         self._file_records = FileRecords(
             self.path,
             tuple(self._indexed(summary.metadata_indexes, records.metadata, "metadata")),
             tuple(self._indexed(summary.attachment_indexes, records.attachments, "attachment")),
         )
-        self._by_id: dict[int, Channel] = {}
-        self.channels: dict[str, Channel] = {}
-        times = self._message_times()
-        for cid, channel in summary.channels.items():
-            schema = summary.schemas.get(channel.schema_id)
-            name = schema.name if schema else ""
-            self.channels[channel.topic] = Channel(
-                topic=channel.topic,
-                msgtype=normalise_type(name) if name else "",
-                message_encoding=channel.message_encoding,
-                schema_name=name,
-                schema_encoding=schema.encoding if schema else "",
-                schema_data=bytes(schema.data) if schema else b"",
-                times=sorted_times(times.get(cid, [])),
-                channel_id=cid,
-                schema_id=channel.schema_id,
-            )
-        self._by_id = {c.channel_id: c for c in self.channels.values() if c.channel_id is not None}
-        self._copyable = self._copyable_chunks()
+        times = self._message_times() if scanned is None else scanned.times
+        self.stored_channels = [
+            stored_channel(channel, summary.schemas.get(channel.schema_id), times.get(cid, []))
+            for cid, channel in sorted(summary.channels.items())
+        ]
+        self.channels = by_topic(self.stored_channels)
+        self._by_id = {c.channel_id: c for c in self.stored_channels if c.channel_id is not None}
+        self._copyable = None if scanned is not None else self._copyable_chunks()
         self._last_chunk: tuple[int, LoadedChunk] | None = None
 
-    def _scanned_summary(self) -> Summary:
-        """The summary of a file whose footer points at none, from a scan of its data section.
-
-        Issue #17 ("every valid MCAP in") fills this in with ``mcap``'s stream reader, for files
-        whose summary is missing or incomplete; until then such a file is refused.
-        """
-        raise RecordingError(self.path, "MCAP has no summary section (re-index it)")
+    def _summary_of(self, records: TopLevelRecords) -> tuple[Summary, ScannedSummary | None]:
+        """The file's summary section where it indexes everything (``scan.summary_complete``),
+        its unindexed metadata and attachment records added; else a summary rebuilt by a scan
+        of the data section (``scan.scan_summary``), given as the second item too."""
+        try:
+            summary = read_summary(self._bounded, self._size)
+        except struct.error as err:  # a record too short for its fields: the data holds all
+            log.warning("%s: malformed summary record (%s); scanning the data", self.path, err)
+            summary = None
+        if summary is not None and summary_complete(summary, records):
+            add_unindexed(self._bounded, summary, records)
+            return summary, None
+        scanned = scan_summary(self._bounded, self._size)
+        if scanned.loose:
+            scanned.summary.chunk_indexes.clear()  # only a scan reads loose messages in order
+        return scanned.summary, scanned
 
     def _message_times(self) -> dict[int, list[int] | npt.NDArray[np.int64]]:
         """Log times per channel id from the message index records, no chunk decompressed."""
         chunks = self._summary.chunk_indexes
-        if not chunks or any(not c.message_index_offsets for c in chunks if c.uncompressed_size):
-            found: dict[int, list[int]] = {}
-            for message in self._all_messages():
-                found.setdefault(message.channel_id, []).append(message.log_time)
-            return dict(found)
         times: dict[int, list[int]] = {}
         for chunk in chunks:
             if not chunk.message_index_offsets:
@@ -165,20 +182,11 @@ class McapSource:
                 times.setdefault(cid, []).extend(message_index_times(block, start, size))
         return {cid: np.array(found, np.int64) for cid, found in times.items()}
 
-    def _all_messages(self) -> Iterator[ChunkMessage]:
-        """Every message in file order: chunk by chunk, or by a scan without chunks."""
-        chunks = self._summary.chunk_indexes
-        if not chunks:
-            yield from scan_messages(self._bounded)
-            return
-        for index in sorted(chunks, key=lambda c: c.chunk_start_offset):
-            yield from chunk_messages(read_chunk_record(self._bounded, index))
-
     def _copyable_chunks(self) -> list[ChunkIndex] | None:
         """The chunk indexes in file order when their chunks can be copied one by one in log-time
         order: no two overlap in time and each topic has one channel. None otherwise."""
         summary = self._summary
-        if len(self.channels) != len(summary.channels) or not summary.chunk_indexes:
+        if len(self.channels) != len(self.stored_channels) or not summary.chunk_indexes:
             return None
         chunks = sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
         for before, after in itertools.pairwise(chunks):
@@ -289,7 +297,9 @@ class McapSource:
                     topic, time = wanted.get(message.channel_id, ("", -1))
                     if message.log_time == time and topic not in found:
                         channel = self._by_id[message.channel_id]
-                        found[topic] = channel.message(time, message.publish_time, message.data)
+                        found[topic] = channel.message(
+                            time, message.publish_time, message.data, message.sequence
+                        )
                 if len(found) == len(wanted):
                     break
         except BROKEN_MCAP as err:
@@ -342,7 +352,11 @@ class McapSource:
             if (start_ns is None or record.log_time >= start_ns) and (
                 end_ns is None or record.log_time < end_ns
             ):
-                found.append(channel.message(record.log_time, record.publish_time, record.data))
+                found.append(
+                    channel.message(
+                        record.log_time, record.publish_time, record.data, record.sequence
+                    )
+                )
         found.sort(key=lambda m: m.log_time_ns)
         return found, counts
 
@@ -355,7 +369,9 @@ class McapSource:
             chunks = self._summary.chunk_indexes
             for message in in_log_time_order(self._bounded, chunks, ids, start_ns, end_ns):
                 channel = self._channel(message.channel_id)
-                yield channel.message(message.log_time, message.publish_time, message.data)
+                yield channel.message(
+                    message.log_time, message.publish_time, message.data, message.sequence
+                )
         except BROKEN_MCAP as err:
             raise _broken(self.path, err) from err
 

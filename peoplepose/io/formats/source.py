@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Collection, Iterator
+import dataclasses
+from collections.abc import Collection, Iterable, Iterator
 from pathlib import Path
 from typing import NamedTuple, Protocol
 
@@ -34,6 +35,9 @@ class Source(Protocol):
 
     path: Path
     channels: dict[str, Channel]
+    """Per topic: its first stored channel, with the log times of all the topic's channels."""
+    stored_channels: list[Channel]
+    """Every stored channel (an MCAP's channel records, a bag's connection types), by id."""
 
     @property
     def copies_chunks(self) -> bool:
@@ -70,6 +74,24 @@ class Source(Protocol):
 def normalise_type(name: str) -> str:
     """``pkg/Type`` or ``pkg/msg/Type`` to ``pkg/msg/Type``."""
     return normalize_msgtype(name) if name.count("/") == 1 else name
+
+
+def by_topic(stored: Iterable[Channel]) -> dict[str, Channel]:
+    """Per topic, its first stored channel (by id), with the log times of all its channels
+    (the very channel where the topic has one)."""
+    found: dict[str, list[Channel]] = {}
+    for channel in sorted(stored, key=lambda c: c.channel_id or 0):
+        found.setdefault(channel.topic, []).append(channel)
+    return {
+        topic: (
+            channels[0]
+            if len(channels) == 1
+            else dataclasses.replace(
+                channels[0], times=sorted_times(np.concatenate([c.times for c in channels]))
+            )
+        )
+        for topic, channels in found.items()
+    }
 
 
 def sorted_times(values: Collection[int] | npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:

@@ -132,6 +132,7 @@ class ChunkMessage(NamedTuple):
     log_time: int
     publish_time: int
     data: memoryview
+    sequence: int = 0
 
 
 _THREAD = threading.local()
@@ -223,9 +224,9 @@ def _messages_in(
             continue
         if length < message.size:
             raise ChunkFormatError(f"message record of {length} bytes at {body - header.size}")
-        channel_id, _, log_time, publish_time = message.unpack_from(payload, body)
+        channel_id, sequence, log_time, publish_time = message.unpack_from(payload, body)
         data = payload[body + message.size : position]
-        found.append(ChunkMessage(channel_id, log_time, publish_time, data))
+        found.append(ChunkMessage(channel_id, log_time, publish_time, data, sequence))
     return found, position
 
 

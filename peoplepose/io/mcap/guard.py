@@ -163,11 +163,13 @@ def _check_chunk(handle: IO[bytes], offset: int, length: int) -> str | None:
 @dataclass
 class TopLevelRecords:
     """Where a file's chunks are, and its metadata and attachment records with their lengths
-    (opcode and length prefix included, as an MCAP summary index gives them)."""
+    (opcode and length prefix included, as an MCAP summary index gives them); ``messages``
+    counts the message records outside chunks."""
 
     chunks: set[int] = field(default_factory=set)
     metadata: dict[int, int] = field(default_factory=dict)
     attachments: dict[int, int] = field(default_factory=dict)
+    messages: int = 0
 
 
 def check_records(handle: IO[bytes], path: Path, size: int) -> TopLevelRecords:
@@ -192,6 +194,8 @@ def check_records(handle: IO[bytes], path: Path, size: int) -> TopLevelRecords:
             found.metadata[pos] = RECORD_HEAD.size + length
         elif opcode == Opcode.ATTACHMENT:
             found.attachments[pos] = RECORD_HEAD.size + length
+        elif opcode == Opcode.MESSAGE:
+            found.messages += 1
         elif opcode == Opcode.FOOTER:
             return found
         pos += RECORD_HEAD.size + length

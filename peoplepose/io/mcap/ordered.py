@@ -19,7 +19,9 @@ def scan_messages(handle: Any) -> Iterator[ChunkMessage]:
     handle.seek(0)
     for _, channel, message in NonSeekingReader(handle).iter_messages(log_time_order=False):
         data = memoryview(message.data)
-        yield ChunkMessage(channel.id, message.log_time, message.publish_time, data)
+        yield ChunkMessage(
+            channel.id, message.log_time, message.publish_time, data, message.sequence
+        )
 
 
 def in_log_time_order(
