@@ -42,8 +42,6 @@ class Recording:
         self.path = source.path
         self._source = source
         channels = source.channels
-        if not any(len(c.times) for c in channels.values()):
-            raise RecordingError(self.path, "empty recording: it holds no messages")
         self.encoding = self._encoding(channels)
         self._decoders = Decoders(self.path, channels, self.encoding)
         image_encodings = self._first_encodings(channels, peek)
@@ -73,11 +71,13 @@ class Recording:
             log.warning("%s: no CameraInfo stream, using the Kinect defaults", self.path)
 
     def _encoding(self, channels: dict[str, Channel]) -> Encoding:
+        """The ROS encoding of the recording's messages; CDR (the output's) where it has no
+        ROS channel: its channels in other encodings are only copied."""
         found = {c.message_encoding for c in channels.values() if len(c.times)}
         for enc in (Encoding.CDR, Encoding.ROS1):
             if enc.value in found:
                 return enc
-        raise RecordingError(self.path, f"unknown message encoding {sorted(found)[0]!r}")
+        return Encoding.CDR
 
     def decode(self, topic: str, data: Payload) -> Any:
         """Deserialise one stored payload of ``topic`` (message-level zstd undone); raises
@@ -111,12 +111,15 @@ class Recording:
         return max(1, int(np.median(np.diff(times)) // 2))
 
     def stored_channels(self) -> list[Channel]:
-        """Every stored topic with its wire format and schema, sorted by topic."""
-        return [self._source.channels[topic] for topic in sorted(self._source.channels)]
+        """Every stored channel with its wire format, schema and metadata, sorted by topic
+        (a topic may have several channels: by id)."""
+        return sorted(self._source.stored_channels, key=lambda c: (c.topic, c.channel_id or 0))
 
     def time_range(self) -> tuple[int, int]:
-        """First and last log time of the recording, ns."""
+        """First and last log time of the recording, ns ((0, 0) without messages)."""
         used = [s for s in self.streams if s.count]
+        if not used:
+            return 0, 0
         return min(s.first_ns for s in used), max(s.last_ns for s in used)
 
     def messages(
@@ -138,6 +141,8 @@ class Recording:
 
     def _depth_topic(self) -> str:
         depth = self.roles.get("depth")
+        if not any(s.count for s in self.streams):
+            raise StreamError(self.path, "empty recording: it holds no messages")
         if depth is None:
             topics = ", ".join(s.topic for s in self.streams) or "none"
             raise StreamError(self.path, f"no depth stream (topics: {topics})")
