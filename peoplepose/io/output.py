@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+from collections.abc import Mapping
 from pathlib import Path
 from typing import IO, TYPE_CHECKING
 
@@ -61,7 +62,8 @@ class WritebackWriter(io.BufferedWriter):
 class AtomicMcapWriter(AtomicOutput):
     """An MCAP writer for one output file; nothing appears at ``path`` until ``close()``.
 
-    Schemas are registered once per (name, encoding, text) and channels once per topic.
+    Schemas are registered once per (name, encoding, text) and channels once per (topic,
+    message encoding, schema, metadata).
     Leaving the ``with`` block by an exception removes the temporary file.
     """
 
@@ -83,7 +85,7 @@ class AtomicMcapWriter(AtomicOutput):
         self._writer = McapWriter(self._handle, COMPRESSION_NAME[compression])
         self._writer.start(profile=PROFILE[encoding], library="peoplepose")
         self._schemas: dict[tuple[str, str, bytes], int] = {}
-        self._channels: dict[tuple[str, str, int], int] = {}
+        self._channels: dict[tuple[str, str, int, tuple[tuple[str, str], ...]], int] = {}
         self._closed = False
 
     def schema(self, name: str, encoding: str, data: bytes, schema_id: int | None = None) -> int:
@@ -104,14 +106,22 @@ class AtomicMcapWriter(AtomicOutput):
         topic: str,
         message_encoding: str,
         schema_id: int,
-        metadata: dict[str, str] | None = None,
+        metadata: Mapping[str, str] | None = None,
         channel_id: int | None = None,
     ) -> int:
-        """The id of a channel, registering it on first use (as ``channel_id`` if given)."""
-        key = (topic, message_encoding, schema_id)
+        """The id of a channel, registering it on first use (as ``channel_id`` if given: then
+        it is registered under that id even if an equal one has another id)."""
+        key = (topic, message_encoding, schema_id, tuple(sorted((metadata or {}).items())))
+        if channel_id is not None:
+            if channel_id not in self._writer.channels:
+                self._writer.add_channel(
+                    topic, message_encoding, schema_id, dict(metadata or {}), channel_id
+                )
+            self._channels.setdefault(key, channel_id)
+            return channel_id
         if key not in self._channels:
             self._channels[key] = self._writer.add_channel(
-                topic, message_encoding, schema_id, metadata or {}, channel_id
+                topic, message_encoding, schema_id, dict(metadata or {})
             )
         return self._channels[key]
 

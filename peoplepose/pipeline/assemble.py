@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import struct
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -13,7 +14,9 @@ from mcap.exceptions import McapError
 from mcap.reader import make_reader
 
 from peoplepose.errors import IncompatiblePartsError, RecordingError
+from peoplepose.io.mcap.chunks import FileRecords
 from peoplepose.io.mcap.concat import concat_chunks
+from peoplepose.io.mcap.summary import read_summary
 from peoplepose.io.messages.definitions import Encoding
 from peoplepose.io.output import PROFILE, AtomicMcapWriter
 from peoplepose.metrics.tables import TABLE_SCHEMAS, write_table
@@ -50,22 +53,37 @@ def concat_mcaps(files: Sequence[Path], out: Path) -> Path:
     return concat_messages(files, out)
 
 
+def _file_records(file: Path) -> FileRecords:
+    """A part's metadata and attachment records, by its summary's indexes."""
+    with file.open("rb") as handle:
+        summary = read_summary(handle, handle.seek(0, 2))
+    if summary is None:
+        return FileRecords()
+    return FileRecords(file, tuple(summary.metadata_indexes), tuple(summary.attachment_indexes))
+
+
 def concat_messages(files: Sequence[Path], out: Path) -> Path:
     """One MCAP from parts, their messages copied in file order (each part is in log-time
-    order and the parts cover consecutive time ranges)."""
+    order and the parts cover consecutive time ranges), each channel with its schema (or
+    none), metadata and sequence numbers; the parts' metadata and attachments are copied."""
     with files[0].open("rb") as handle:
         profile = make_reader(handle).get_header().profile
     encoding = ENCODING_OF_PROFILE.get(profile, Encoding.CDR)
     with AtomicMcapWriter(out, encoding, PART_COMPRESSION) as writer:
         for file in files:
             try:
+                writer.copy_file_records(_file_records(file))
                 with file.open("rb") as handle:
                     reader = make_reader(handle)
                     for schema, channel, message in reader.iter_messages(log_time_order=False):
-                        if schema is None:
-                            raise RecordingError(file, f"channel {channel.topic} has no schema")
-                        sid = writer.schema(schema.name, schema.encoding, schema.data)
-                        cid = writer.channel(channel.topic, channel.message_encoding, sid)
+                        sid = (
+                            0
+                            if schema is None
+                            else writer.schema(schema.name, schema.encoding, schema.data)
+                        )
+                        cid = writer.channel(
+                            channel.topic, channel.message_encoding, sid, channel.metadata
+                        )
                         writer.write(
                             cid,
                             message.log_time,
@@ -73,7 +91,7 @@ def concat_messages(files: Sequence[Path], out: Path) -> Path:
                             message.publish_time,
                             message.sequence,
                         )
-            except McapError as err:
+            except (McapError, ValueError, struct.error) as err:
                 raise RecordingError(file, f"slice part cannot be read: {err}") from err
     return out
 

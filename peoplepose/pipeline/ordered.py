@@ -24,6 +24,7 @@ class _Item(NamedTuple):
     channel: int
     publish_time_ns: int
     data: Payload
+    sequence: int
 
 
 class OrderedWriter:
@@ -33,37 +34,48 @@ class OrderedWriter:
     synchronisation, and a frame's people arrive after that look-ahead; ``flush_through(t)``
     writes everything logged up to ``t`` once nothing earlier can still come. The order is a
     function of the messages alone, so slices of a recording written this way and put one
-    after another equal the recording written in one piece.
+    after another equal the recording written in one piece. Every input channel keeps its
+    own output channel (schema, metadata) and every input message its sequence number.
     """
 
     def __init__(self, writer: AtomicMcapWriter) -> None:
         self.writer = writer
         self._heap: list[_Item] = []
         self._seq = 0
+        self._inputs: dict[Channel, int] = {}
         self._topics: dict[str, int] = {}
 
     def declare_inputs(self, channels: Iterable[Channel], keep_ids: bool = False) -> None:
-        """Register the input channels before any message, so that every slice of a recording
-        gives them the same ids (its parts can then be put together chunk by chunk);
-        ``keep_ids`` gives them their ids in the input, for copying its chunks as stored."""
+        """Register the stored input channels before any message, so that every slice of a
+        recording gives them the same ids (its parts can then be put together chunk by chunk);
+        ``keep_ids`` gives them (and their schemas) their ids in the input, for copying its
+        chunks as stored."""
         for channel in channels:
-            if not keep_ids:
-                self._topics[channel.topic] = self._input_channel(
-                    channel.topic,
-                    channel.message_encoding,
-                    channel.schema_name,
-                    channel.schema_encoding,
-                    channel.schema_data,
-                )
-                continue
-            schema_id = channel.schema_id or 0
-            if schema_id:
-                self.writer.schema(
-                    channel.schema_name, channel.schema_encoding, channel.schema_data, schema_id
-                )
-            self._topics[channel.topic] = self.writer.channel(
-                channel.topic, channel.message_encoding, schema_id, channel_id=channel.channel_id
+            self._inputs[channel] = self._input_channel(channel, keep_ids)
+
+    def _input_channel(self, channel: Channel, keep_ids: bool = False) -> int:
+        """The output channel of a stored input channel, registered on first use."""
+        found = self._inputs.get(channel)
+        if found is not None:
+            return found
+        if channel.schema_id == 0:  # a schemaless MCAP channel
+            schema_id = 0
+        else:
+            schema_id = self.writer.schema(
+                channel.schema_name,
+                channel.schema_encoding,
+                channel.schema_data,
+                channel.schema_id if keep_ids else None,
             )
+        found = self.writer.channel(
+            channel.topic,
+            channel.message_encoding,
+            schema_id,
+            channel.metadata,
+            channel.channel_id if keep_ids else None,
+        )
+        self._inputs[channel] = found
+        return found
 
     def copying(
         self, batches: Iterable[StoredBatch], start_ns: int | None, end_ns: int | None
@@ -88,32 +100,42 @@ class OrderedWriter:
         heap = self._heap
         while heap and (heap[0].log_time_ns, heap[0].kind) < (start, PEOPLE):
             item = heapq.heappop(heap)
-            self.writer.write(item.channel, item.log_time_ns, item.data, item.publish_time_ns)
+            self.writer.write(
+                item.channel, item.log_time_ns, item.data, item.publish_time_ns, item.sequence
+            )
         self.writer.copy_chunk(stored)
 
-    def _input_channel(
-        self, topic: str, encoding: str, schema_name: str, schema_encoding: str, schema: bytes
-    ) -> int:
-        schema_id = self.writer.schema(schema_name, schema_encoding, schema)
-        return self.writer.channel(topic, encoding, schema_id)
-
     def add_input(self, message: RawMessage) -> None:
-        """Queue one input message, unchanged."""
-        channel = self._topics.get(message.topic) or self._input_channel(
-            message.topic,
-            message.message_encoding,
-            message.schema_name,
-            message.schema_encoding,
-            message.schema_data,
+        """Queue one input message, unchanged, on its stored channel's output channel."""
+        stored = message.channel
+        if stored is not None:
+            channel = self._input_channel(stored)
+        else:  # a message made without its channel: one output channel per topic
+            channel = self._topics.get(message.topic, -1)
+            if channel < 0:
+                schema_id = self.writer.schema(
+                    message.schema_name, message.schema_encoding, message.schema_data
+                )
+                channel = self.writer.channel(message.topic, message.message_encoding, schema_id)
+                self._topics[message.topic] = channel
+        self._push(
+            message.log_time_ns,
+            INPUT,
+            channel,
+            message.publish_time_ns,
+            message.data,
+            message.sequence,
         )
-        self._push(message.log_time_ns, INPUT, channel, message.publish_time_ns, message.data)
 
     def add(self, channel: int, log_time_ns: int, data: bytes) -> None:
         """Queue one message this package made (a people list or its annotations)."""
-        self._push(log_time_ns, PEOPLE, channel, log_time_ns, data)
+        self._push(log_time_ns, PEOPLE, channel, log_time_ns, data, 0)
 
-    def _push(self, log_time: int, kind: int, channel: int, publish: int, data: Payload) -> None:
-        heapq.heappush(self._heap, _Item(log_time, kind, self._seq, channel, publish, data))
+    def _push(
+        self, log_time: int, kind: int, channel: int, publish: int, data: Payload, sequence: int
+    ) -> None:
+        item = _Item(log_time, kind, self._seq, channel, publish, data, sequence)
+        heapq.heappush(self._heap, item)
         self._seq += 1
 
     def flush_through(self, log_time_ns: int | None = None) -> None:
@@ -121,4 +143,6 @@ class OrderedWriter:
         heap = self._heap
         while heap and (log_time_ns is None or heap[0].log_time_ns <= log_time_ns):
             item = heapq.heappop(heap)
-            self.writer.write(item.channel, item.log_time_ns, item.data, item.publish_time_ns)
+            self.writer.write(
+                item.channel, item.log_time_ns, item.data, item.publish_time_ns, item.sequence
+            )

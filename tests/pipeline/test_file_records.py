@@ -106,7 +106,7 @@ def test_the_records_are_copied_as_stored(recording: Path, tmp_path: Path) -> No
     assert len(stored) == 3 and record_bytes(tmp_path / "out" / "robot.mcap") == stored
 
 
-def test_an_index_pointing_at_no_record_is_skipped_with_a_warning(
+def test_an_index_pointing_at_no_record_is_skipped_with_a_warning_and_the_record_copied(
     recording: Path, tmp_path: Path, caplog: pytest.LogCaptureFixture
 ) -> None:
     data = bytearray(recording.read_bytes())
@@ -125,4 +125,6 @@ def test_an_index_pointing_at_no_record_is_skipped_with_a_warning(
     assert not result.failures
     assert "metadata index 'robot' points at offset" in caplog.text and "lying.mcap" in caplog.text
     metadata, attachments = file_records(tmp_path / "out" / "lying.mcap")
-    assert metadata == [("session", {"operator": "ana"})] and len(attachments) == 1
+    # the record the index misses is found in the data section, and copied once
+    robot_record = ("robot", {"name": "maggie", "site": "uc3m"})
+    assert metadata == [robot_record, ("session", {"operator": "ana"})] and len(attachments) == 1

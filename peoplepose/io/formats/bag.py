@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import sqlite3
 import struct
-from collections.abc import Collection, Iterator
+from collections.abc import Callable, Collection, Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -39,6 +39,20 @@ decompressors it calls, and the lookups and asserts rosbags.rosbag1 makes on the
 fuzz suite found each one; tests/regressions keeps inputs)."""
 
 
+def type_channels(
+    conns: Iterable[Any], make: Callable[[str, str, list[Any], int], Channel]
+) -> dict[tuple[str, str], Channel]:
+    """One channel per (topic, message type) of a bag's connections, numbered from 1 in the
+    order they first appear, made by ``make(topic, msgtype, its connections, id)``."""
+    groups: dict[tuple[str, str], list[Any]] = {}
+    for conn in conns:
+        groups.setdefault((conn.topic, conn.msgtype), []).append(conn)
+    return {
+        key: make(key[0], key[1], found, number)
+        for number, (key, found) in enumerate(groups.items(), 1)
+    }
+
+
 def broken(path: Path, err: Exception) -> RecordingError:
     """The RecordingError for a foreign error raised while reading the bag at ``path``."""
     return RecordingError(path, f"corrupt or truncated recording ({type(err).__name__}: {err})")
@@ -50,8 +64,10 @@ class BagSource:
 
     path: Path
     channels: dict[str, Channel]
+    stored_channels: list[Channel]
     _reader: Any
     _conns: dict[str, list[Any]]
+    _channel_of: dict[tuple[str, str], Channel]
     copies_chunks = False
 
     def read(
@@ -68,7 +84,8 @@ class BagSource:
                 if conn.topic not in asked:
                     msg = f"a message of {conn.topic} where the index has one of another topic"
                     raise RecordingError(self.path, f"corrupt bag: {msg}")
-                yield self.channels[conn.topic].message(timestamp, timestamp, bytes(data))
+                channel = self._channel_of[conn.topic, conn.msgtype]
+                yield channel.message(timestamp, timestamp, bytes(data))
         except BROKEN_BAG as err:
             raise broken(self.path, err) from err
 

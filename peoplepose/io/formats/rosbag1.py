@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 from rosbags.rosbag1 import Reader as Rosbag1Reader
 from rosbags.typesys.msg import denormalize_msgtype
 
-from peoplepose.io.formats.bag import BROKEN_BAG, BagSource, broken
-from peoplepose.io.formats.source import sorted_times
+from peoplepose.io.formats.bag import BROKEN_BAG, BagSource, broken, type_channels
+from peoplepose.io.formats.source import by_topic, sorted_times
 from peoplepose.io.messages.definitions import Encoding
 from peoplepose.io.stored import Channel
 
@@ -28,16 +29,20 @@ class Rosbag1Source(BagSource):
         self._conns = {}
         for conn in self._reader.connections:
             self._conns.setdefault(conn.topic, []).append(conn)
-        self.channels = {}
-        for topic, conns in self._conns.items():
-            first = conns[0]
-            times = [entry.time for c in conns for entry in self._reader.indexes[c.id]]
-            self.channels[topic] = Channel(
-                topic=topic,
-                msgtype=first.msgtype,
-                message_encoding=Encoding.ROS1.value,
-                schema_name=denormalize_msgtype(first.msgtype),
-                schema_encoding="ros1msg",
-                schema_data=first.msgdef.data.encode(),
-                times=sorted_times(times),
-            )
+        self._channel_of = type_channels(self._reader.connections, self._channel)
+        self.stored_channels = list(self._channel_of.values())
+        self.channels = by_topic(self.stored_channels)
+
+    def _channel(self, topic: str, msgtype: str, conns: list[Any], number: int) -> Channel:
+        """The channel of one message type on ``topic``: its connections' messages."""
+        times = [entry.time for c in conns for entry in self._reader.indexes[c.id]]
+        return Channel(
+            topic=topic,
+            msgtype=msgtype,
+            message_encoding=Encoding.ROS1.value,
+            schema_name=denormalize_msgtype(msgtype),
+            schema_encoding="ros1msg",
+            schema_data=conns[0].msgdef.data.encode(),
+            times=sorted_times(times),
+            channel_id=number,
+        )

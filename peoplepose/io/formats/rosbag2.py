@@ -11,8 +11,8 @@ from typing import Any
 from rosbags.rosbag2 import Reader as Rosbag2Reader
 
 from peoplepose.errors import RecordingError
-from peoplepose.io.formats.bag import BROKEN_BAG, BagSource, broken
-from peoplepose.io.formats.source import sorted_times
+from peoplepose.io.formats.bag import BROKEN_BAG, BagSource, broken, type_channels
+from peoplepose.io.formats.source import by_topic, sorted_times
 from peoplepose.io.mcap.guard import check_records
 from peoplepose.io.mcap.summary import read_summary
 from peoplepose.io.messages.definitions import Encoding, typestore
@@ -58,29 +58,34 @@ class Rosbag2Source(BagSource):
                 msg = f"unknown message encoding {fmt!r} (expected 'cdr')"
                 raise RecordingError(self.path, msg, conn.topic)
             self._conns.setdefault(conn.topic, []).append(conn)
-        found: dict[str, list[int]] = {t: [] for t in self._conns}
+        found: dict[tuple[str, str], list[int]] = {}
         for raw in self.read(None, None, None):
-            found[raw.topic].append(raw.log_time_ns)
-        self.channels = {
-            topic: Channel(
+            found.setdefault((raw.topic, raw.schema_name), []).append(raw.log_time_ns)
+        conns = [c for topic_conns in self._conns.values() for c in topic_conns]
+
+        def channel(topic: str, msgtype: str, same: list[Any], number: int) -> Channel:
+            return Channel(
                 topic=topic,
-                msgtype=conns[0].msgtype,
+                msgtype=msgtype,
                 message_encoding=Encoding.CDR.value,
-                schema_name=conns[0].msgtype,
+                schema_name=msgtype,
                 schema_encoding="ros2msg",
-                schema_data=_ros2_msgdef(conns),
-                times=sorted_times(found[topic]),
+                schema_data=_ros2_msgdef(same),
+                times=sorted_times(found.get((topic, msgtype), [])),
+                channel_id=number,
             )
-            for topic, conns in self._conns.items()
-        }
+
+        self._channel_of = type_channels(conns, channel)
+        self.stored_channels = list(self._channel_of.values())
+        self.channels = by_topic(self.stored_channels)
 
     def _storage_messages(
         self, storage: Any, topics: Collection[str] | None, start: int | None, end: int | None
-    ) -> Iterator[tuple[int, str, bytes]]:
+    ) -> Iterator[tuple[int, tuple[str, str], bytes]]:
         conns = [c for c in storage.connections if topics is None or c.topic in topics]
         if conns:
             for conn, timestamp, data in storage.messages(conns, start, end):
-                yield timestamp, conn.topic, bytes(data)
+                yield timestamp, (conn.topic, conn.msgtype), bytes(data)
 
     def read(
         self, topics: Collection[str] | None, start_ns: int | None, end_ns: int | None
@@ -88,13 +93,13 @@ class Rosbag2Source(BagSource):
         """Messages in log-time order across the bag's files, payloads as stored."""
         wanted = None if topics is None else set(topics)
         streams = [self._storage_messages(s, wanted, start_ns, end_ns) for s in self._storages]
-        channels = getattr(self, "channels", None)
+        channels = getattr(self, "_channel_of", None)
         try:
-            for timestamp, topic, data in heapq.merge(*streams, key=lambda item: item[0]):
-                if channels is None:
-                    yield RawMessage(topic, timestamp, timestamp, data, "cdr", "", "", b"")
+            for timestamp, key, data in heapq.merge(*streams, key=lambda item: item[0]):
+                if channels is None:  # while the channels are being found: their types
+                    yield RawMessage(key[0], timestamp, timestamp, data, "cdr", key[1], "", b"")
                     continue
-                yield channels[topic].message(timestamp, timestamp, data)
+                yield channels[key].message(timestamp, timestamp, data)
         except BROKEN_BAG as err:
             raise broken(self.path, err) from err
 
