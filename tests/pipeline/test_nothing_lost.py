@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from mcap.reader import NonSeekingReader, make_reader
+from mcap.reader import NonSeekingReader, SeekingReader, make_reader
 from mcap.writer import IndexType, Writer
 
 from peoplepose.commands.info import describe
@@ -87,8 +87,11 @@ def write_input(
     return out
 
 
-def stored(path: Path, inputs_only: bool = True) -> list[Stored]:
-    """Every message as NonSeekingReader gives it, with its channel and schema, sorted."""
+def stored(path: Path, inputs_only: bool = True, seeking: bool = False) -> list[Stored]:
+    """Every message with its channel and schema, sorted, as NonSeekingReader gives it (the
+    channel records of the data section), or with ``seeking`` as SeekingReader gives it (the
+    summary's)."""
+    reader = SeekingReader if seeking else NonSeekingReader
     with path.open("rb") as handle:
         found = [
             (
@@ -101,9 +104,16 @@ def stored(path: Path, inputs_only: bool = True) -> list[Stored]:
                 message.sequence,
                 message.data,
             )
-            for schema, channel, message in NonSeekingReader(handle).iter_messages()
+            for schema, channel, message in reader(handle).iter_messages()
         ]
     return sorted(m for m in found if not (inputs_only and m[0].startswith("/people/")))
+
+
+def assert_kept(out: Path, source: Path) -> None:
+    """The output's input messages, read either way, are the input's."""
+    before = stored(source)
+    assert stored(out) == before
+    assert stored(out, seeking=True) == before
 
 
 def run_one(path: Path, out: Path) -> Path:
@@ -131,7 +141,7 @@ def test_every_channel_keeps_its_schema_metadata_and_sequences(
     before = stored(source)
     assert len({m[6] for m in before}) > 20  # sequence numbers, not all 0
     out = run_one(source, tmp_path / "out")
-    assert stored(out) == before
+    assert_kept(out, source)
     assert stored(out, inputs_only=False) != before  # the people were added
 
 
@@ -139,7 +149,7 @@ def test_sliced_runs_keep_them_too(synthetic: Path, tmp_path: Path) -> None:
     source = write_input(synthetic, tmp_path / "in.mcap", use_chunking=False)
     result = run([source], tmp_path / "out", SETTINGS, jobs=1, report=False, slice_frames=2)
     assert not result.failures
-    assert stored(tmp_path / "out" / "in.mcap") == stored(source)
+    assert_kept(tmp_path / "out" / "in.mcap", source)
 
 
 def test_messages_of_a_shared_topic_keep_their_own_channel(
@@ -203,4 +213,4 @@ def test_unindexed_metadata_and_attachments_are_copied(
     assert expected[0] and expected[1]
     out = run_one(source, tmp_path / "out")
     assert _file_records(out) == expected
-    assert stored(out) == stored(source)
+    assert_kept(out, source)
