@@ -25,7 +25,7 @@ RECORDINGS = [
     "ros1/no-messages.bag",
     "ros1/uc3m_ar_markers.bag",
 ]
-FAILING = {"rosbag2/wrong_rmw_mcap": "wrong_format", "ros1/no-messages.bag": "empty recording"}
+FAILING = {"rosbag2/wrong_rmw_mcap": "wrong_format"}
 
 
 def test_info_on_an_import(uc3m_depth_mcap: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -49,6 +49,8 @@ def test_info_on_every_real_recording(
     else:
         assert code == 0 and "Traceback" not in captured.err
         assert "topic" in captured.out and "duration" in captured.out
+        if name == "ros1/no-messages.bag":
+            assert "frames     none: the recording holds no messages" in captured.out
 
 
 def test_import_with_camera_info_then_info(

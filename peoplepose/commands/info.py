@@ -55,8 +55,8 @@ def describe(
         for s in rec.streams:
             span = (s.last_ns - s.first_ns) / 1e9
             rate = f"{(s.count - 1) / span:.2f}" if s.count > 1 and span > 0 else "-"
-            row = (s.topic, s.msgtype or "-", wire[s.topic], s.encoding or "-", str(s.count))
-            rows.append((*row, rate, s.role or "-"))
+            kind = (s.topic, s.msgtype or "-", wire[s.topic], s.encoding or "-")
+            rows.append((*kind, str(s.count), rate, s.role or "-"))
         widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
         for row in rows:
             lines.append(
@@ -75,7 +75,9 @@ def describe(
         elif not total:
             lines.append("frames     none: the recording holds no messages")
         else:
-            lines.append("frames     none: no depth stream (no RGB-D), this recording cannot be run")
+            lines.append(
+                "frames     none: no depth stream (no RGB-D), this recording cannot be run"
+            )
         lines.extend(f"channel    {line}" for line in _shared_topics(channels))
         records = rec.file_records()
         if records:

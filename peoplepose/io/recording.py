@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from peoplepose.errors import DecodeError, RecordingError, StreamError
+from peoplepose.errors import DecodeError, StreamError
 from peoplepose.frame import CameraModel, Frame
 from peoplepose.io.decoding import DESERIALISE_ERRORS, Decoders, header_stamp, unpack
 from peoplepose.io.discovery import COMPRESSED, IMAGE, StreamInfo, choose_roles

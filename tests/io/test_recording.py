@@ -141,8 +141,10 @@ def test_ros1_example_messages_keep_their_definitions(shared_data: Path) -> None
 
 def test_empty_bag_and_wrong_encoding(shared_data: Path) -> None:
     rec_dir = shared_data / "recordings"
-    with pytest.raises(RecordingError, match=r"no-messages\.bag: empty recording"):
-        open_recording(rec_dir / "ros1" / "no-messages.bag")
+    with open_recording(rec_dir / "ros1" / "no-messages.bag") as rec:  # info describes it
+        assert not any(s.count for s in rec.streams)
+        with pytest.raises(StreamError, match=r"no-messages\.bag: empty recording"):
+            next(rec.frames())
     with pytest.raises(RecordingError, match=r"wrong_rmw_mcap: .*wrong_format"):
         open_recording(rec_dir / "rosbag2" / "wrong_rmw_mcap")
 

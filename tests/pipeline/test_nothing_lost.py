@@ -152,9 +152,7 @@ def test_sliced_runs_keep_them_too(synthetic: Path, tmp_path: Path) -> None:
     assert_kept(tmp_path / "out" / "in.mcap", source)
 
 
-def test_messages_of_a_shared_topic_keep_their_own_channel(
-    synthetic: Path, tmp_path: Path
-) -> None:
+def test_messages_of_a_shared_topic_keep_their_own_channel(synthetic: Path, tmp_path: Path) -> None:
     source = write_input(synthetic, tmp_path / "in.mcap")
     with open_recording(source) as rec:
         chatter = [m for m in rec.messages() if m.topic == "/chatter"]

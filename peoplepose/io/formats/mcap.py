@@ -39,7 +39,6 @@ from peoplepose.io.mcap.chunks import (
     FileRecords,
     LoadedChunk,
     StoredChunk,
-    chunk_messages,
     chunk_prefix,
     load_chunk,
     message_index_records,

@@ -48,7 +48,10 @@ class ScannedSummary:
 
 def _record(opcode: int, body: bytes) -> Schema | Channel:
     stream = ReadDataStream(io.BytesIO(body))
-    return Schema.read(stream) if opcode == Opcode.SCHEMA else Channel.read(stream)
+    record: Schema | Channel = (
+        Schema.read(stream) if opcode == Opcode.SCHEMA else Channel.read(stream)
+    )
+    return record
 
 
 def record_index(handle: Seekable, offset: int, length: int) -> MetadataIndex | AttachmentIndex:
@@ -178,15 +181,15 @@ def summary_complete(summary: Summary, records: TopLevelRecords) -> bool:
             return False
         if not index.message_index_offsets.keys() <= summary.channels.keys():
             return False
-    return all(
-        not c.schema_id or c.schema_id in summary.schemas for c in summary.channels.values()
-    )
+    return all(not c.schema_id or c.schema_id in summary.schemas for c in summary.channels.values())
 
 
 def add_unindexed(handle: Seekable, summary: Summary, records: TopLevelRecords) -> None:
     """Add to ``summary`` an index for each metadata and attachment record of the data section
     that it does not index."""
-    indexed = {i.offset for i in (*summary.metadata_indexes, *summary.attachment_indexes)}
+    indexed = {i.offset for i in summary.metadata_indexes} | {
+        i.offset for i in summary.attachment_indexes
+    }
     for offset, length in sorted({**records.metadata, **records.attachments}.items()):
         if offset not in indexed:
             index = record_index(handle, offset, length)
