@@ -9,9 +9,11 @@ from pathlib import Path
 from typing import Any
 
 from rosbags.rosbag2 import Reader as Rosbag2Reader
+from rosbags.rosbag2.storage_mcap import McapReader as StorageMcapReader
 
 from peoplepose.errors import RecordingError
 from peoplepose.io.formats.bag import BROKEN_BAG, BagSource, broken, type_channels
+from peoplepose.io.formats.mcap import McapSource
 from peoplepose.io.formats.source import by_topic, sorted_times
 from peoplepose.io.mcap.guard import check_records
 from peoplepose.io.mcap.summary import read_summary
@@ -24,7 +26,8 @@ class Rosbag2Source(BagSource):
 
     Each storage file is read on its own (not through rosbags' merged view, whose topic
     matching fails when the QoS in metadata.yaml and in the file differ), so message-level
-    zstd payloads stay compressed, as in an MCAP written by rosbag2.
+    zstd payloads stay compressed, as in an MCAP written by rosbag2. MCAP storage files are
+    read by ``McapSource``, so that their channel metadata and sequence numbers are kept.
     """
 
     def __init__(self, path: Path) -> None:
@@ -36,14 +39,21 @@ class Rosbag2Source(BagSource):
             self._reader.open()
         except BROKEN_BAG as err:
             raise RecordingError(path, f"unsupported ROS 2 bag: {err}") from err
+        self._files: list[McapSource] = []
         try:
             self._setup()
         except RecordingError:
-            self._reader.close()
+            self.close()
             raise
         except BROKEN_BAG as err:
-            self._reader.close()
+            self.close()
             raise broken(path, err) from err
+
+    def close(self) -> None:
+        """Close the bag and its MCAP storage files."""
+        for file in self._files:
+            file.close()
+        self._reader.close()
 
     def _setup(self) -> None:
         storage = self._reader.storage
@@ -58,6 +68,12 @@ class Rosbag2Source(BagSource):
                 msg = f"unknown message encoding {fmt!r} (expected 'cdr')"
                 raise RecordingError(self.path, msg, conn.topic)
             self._conns.setdefault(conn.topic, []).append(conn)
+        if all(isinstance(s, StorageMcapReader) for s in self._storages):
+            for storage in self._storages:
+                self._files.append(McapSource(Path(storage.path)))
+            self.stored_channels = [c for file in self._files for c in file.stored_channels]
+            self.channels = by_topic(self.stored_channels)
+            return
         found: dict[tuple[str, str], list[int]] = {}
         for raw in self.read(None, None, None):
             found.setdefault((raw.topic, raw.schema_name), []).append(raw.log_time_ns)
@@ -92,6 +108,12 @@ class Rosbag2Source(BagSource):
     ) -> Iterator[RawMessage]:
         """Messages in log-time order across the bag's files, payloads as stored."""
         wanted = None if topics is None else set(topics)
+        if self._files:
+            yield from heapq.merge(
+                *(f.read(_present(f, wanted), start_ns, end_ns) for f in self._files),
+                key=lambda raw: raw.log_time_ns,
+            )
+            return
         streams = [self._storage_messages(s, wanted, start_ns, end_ns) for s in self._storages]
         channels = getattr(self, "_channel_of", None)
         try:
@@ -102,6 +124,11 @@ class Rosbag2Source(BagSource):
                 yield channels[key].message(timestamp, timestamp, data)
         except BROKEN_BAG as err:
             raise broken(self.path, err) from err
+
+
+def _present(file: McapSource, topics: set[str] | None) -> set[str] | None:
+    """Those of ``topics`` that a storage file holds (all: None)."""
+    return None if topics is None else topics & file.channels.keys()
 
 
 def _check_storage(file: Path) -> None:

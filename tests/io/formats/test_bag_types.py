@@ -8,7 +8,8 @@ from typing import Any
 
 import pytest
 from bagmaker import messages as rgbd_messages
-from mcap.reader import NonSeekingReader
+from mcap.reader import NonSeekingReader, make_reader
+from mcap.writer import Writer
 from rosbags.rosbag1 import Writer as Writer1
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Writer2
@@ -74,3 +75,48 @@ def test_both_types_of_a_topic_are_kept(tmp_path: Path, kind: str) -> None:
             if channel.topic == "/mixed"
         ]
     assert out == [(name, bytes(m.data)) for name, m in zip(names, mixed, strict=True)]
+
+
+def _with_sequences(storage: Path) -> list[tuple[str, str, int, bytes]]:
+    """Rewrite a bag's MCAP storage file as rosbag2 writes one, each message with a sequence
+    number (rosbags writes 0), the channels' metadata kept; its (topic, QoS metadata,
+    sequence, data) in log-time order."""
+    with storage.open("rb") as handle:
+        stored = list(make_reader(handle).iter_messages())
+    with storage.open("wb") as sink:
+        writer = Writer(sink)
+        writer.start(profile="ros2", library="rosbag2")
+        ids: dict[int, int] = {}
+        for number, (schema, channel, message) in enumerate(stored):
+            assert schema is not None
+            if channel.id not in ids:
+                sid = writer.register_schema(schema.name, schema.encoding, schema.data)
+                ids[channel.id] = writer.register_channel(
+                    channel.topic, channel.message_encoding, sid, channel.metadata
+                )
+            writer.add_message(
+                ids[channel.id], message.log_time, message.data, message.publish_time, number + 1
+            )
+        writer.finish()
+    with storage.open("rb") as handle:
+        return [
+            (c.topic, c.metadata["offered_qos_profiles"], m.sequence, m.data)
+            for _, c, m in NonSeekingReader(handle).iter_messages()
+        ]
+
+
+def test_a_ros2_mcap_bag_keeps_its_sequences_and_channel_metadata(tmp_path: Path) -> None:
+    bag = two_type_bag(tmp_path / "in", "ros2-mcap")
+    (storage,) = bag.glob("*.mcap")
+    expected = _with_sequences(storage)
+    assert {seq for _, _, seq, _ in expected} == set(range(1, len(expected) + 1))
+    assert all(qos for _, qos, _, _ in expected)
+    result = run([bag], tmp_path / "out", RunSettings(detectors=("multimask",)), jobs=1)
+    assert not result.failures
+    with (tmp_path / "out" / "in.mcap").open("rb") as handle:
+        found = [
+            (c.topic, c.metadata.get("offered_qos_profiles"), m.sequence, m.data)
+            for _, c, m in NonSeekingReader(handle).iter_messages()
+            if not c.topic.startswith("/people/")
+        ]
+    assert found == expected
