@@ -1,6 +1,9 @@
-"""An indexed MCAP file, read by seeking through its summary, chunk and message indexes.
+"""An MCAP file, read by seeking through its summary, chunk and message indexes.
 
-The summary is read once (``mcap.summary.read_summary``); chunks are read with their message
+The summary is read once (``mcap.summary.read_summary``); where it does not index everything
+(``mcap.scan.summary_complete``: no summary, no repeated channels or schemas, chunks or message
+indexes missing, messages outside chunks) one scan of the data section rebuilds it
+(``mcap.scan.scan_summary``). Chunks are read with their message
 indexes and split by ``mcap.chunks``, in log-time order whether or not they overlap. Chunks
 that do not overlap in time are handed out whole (``batches``) so a copy can take them as they
 are stored, and are read ahead in a thread (``readahead``).
@@ -93,7 +96,8 @@ def stored_channel(
 
 
 class McapSource:
-    """An indexed MCAP file (``Source``): chunks and messages by seeking."""
+    """An MCAP file (``Source``): chunks and messages by seeking, through its own summary or
+    one rebuilt by a scan."""
 
     def __init__(self, path: Path) -> None:
         self.path = path

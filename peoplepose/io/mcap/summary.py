@@ -6,9 +6,8 @@ about 30 reads per chunk index, which is most of opening a long recording (and a
 opens it once per slice). This reads the section into memory, parses the chunk indexes, the
 numerous records, with ``struct``, and leaves the few others to the ``mcap`` record readers.
 The result is the same ``mcap.summary.Summary``. A record or length that runs past the section
-raises ValueError or struct.error. A file whose footer points at no summary gives None: reading
-such a file by a scan of its data section is ``formats.mcap.McapSource._scanned_summary``'s
-job (issue #17).
+raises ValueError or struct.error. A file whose footer points at no summary gives None: such a
+file is read by a scan of its data section (``mcap.scan``).
 """
 
 from __future__ import annotations
