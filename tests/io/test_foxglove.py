@@ -133,8 +133,9 @@ def test_info_lists_the_foxglove_streams_and_roles(
     path = write_foxglove(tmp_path / "fox.mcap", rendered, "protobuf", colour="jpeg")
     assert main(["info", str(path)]) == 0
     lines = {line.split()[0]: line.split() for line in capsys.readouterr().out.splitlines() if line}
-    assert lines[DEPTH][1:3] == ["foxglove.RawImage", "16UC1"] and lines[DEPTH][-1] == "depth"
-    assert lines[COLOUR][1:3] == ["foxglove.CompressedImage", "jpeg"]
+    assert lines[DEPTH][1:4] == ["foxglove.RawImage", "protobuf", "16UC1"]
+    assert lines[DEPTH][-1] == "depth"
+    assert lines[COLOUR][1:4] == ["foxglove.CompressedImage", "protobuf", "jpeg"]
     assert lines[COLOUR][-1] == "rgb"
     assert lines[CALIBRATION][1] == "foxglove.CameraCalibration"
     assert lines[CALIBRATION][-1] == "info"

@@ -10,10 +10,12 @@ from typing import Any
 
 import yaml
 from rosbags.rosbag2 import Reader as Rosbag2Reader
+from rosbags.rosbag2.storage_mcap import McapReader as StorageMcapReader
 
 from peoplepose.errors import RecordingError
-from peoplepose.io.formats.bag import BROKEN_BAG, BagSource, broken
-from peoplepose.io.formats.source import sorted_times
+from peoplepose.io.formats.bag import BROKEN_BAG, BagSource, broken, type_channels
+from peoplepose.io.formats.mcap import McapSource
+from peoplepose.io.formats.source import by_topic, sorted_times
 from peoplepose.io.mcap.guard import check_records
 from peoplepose.io.mcap.summary import read_summary
 from peoplepose.io.messages.definitions import Encoding, typestore
@@ -25,7 +27,8 @@ class Rosbag2Source(BagSource):
 
     Each storage file is read on its own (not through rosbags' merged view, whose topic
     matching fails when the QoS in metadata.yaml and in the file differ), so message-level
-    zstd payloads stay compressed, as in an MCAP written by rosbag2.
+    zstd payloads stay compressed, as in an MCAP written by rosbag2. MCAP storage files are
+    read by ``McapSource``, so that their channel metadata and sequence numbers are kept.
     """
 
     def __init__(self, path: Path) -> None:
@@ -37,14 +40,21 @@ class Rosbag2Source(BagSource):
             self._reader.open()
         except BROKEN_BAG as err:
             raise _unsupported(path, err) from err
+        self._files: list[McapSource] = []
         try:
             self._setup()
         except RecordingError:
-            self._reader.close()
+            self.close()
             raise
         except BROKEN_BAG as err:
-            self._reader.close()
+            self.close()
             raise broken(path, err) from err
+
+    def close(self) -> None:
+        """Close the bag and its MCAP storage files."""
+        for file in self._files:
+            file.close()
+        self._reader.close()
 
     def _setup(self) -> None:
         storage = self._reader.storage
@@ -59,43 +69,60 @@ class Rosbag2Source(BagSource):
                 msg = f"unknown message encoding {fmt!r} (expected 'cdr')"
                 raise RecordingError(self.path, msg, conn.topic)
             self._conns.setdefault(conn.topic, []).append(conn)
-        found: dict[str, list[int]] = {t: [] for t in self._conns}
+        if all(isinstance(s, StorageMcapReader) for s in self._storages):
+            for storage in self._storages:
+                self._files.append(McapSource(Path(storage.path)))
+            self.stored_channels = [c for file in self._files for c in file.stored_channels]
+            self.channels = by_topic(self.stored_channels)
+            return
+        found: dict[tuple[str, str], list[int]] = {}
         for raw in self.read(None, None, None):
-            found[raw.topic].append(raw.log_time_ns)
-        self.channels = {
-            topic: Channel(
+            found.setdefault((raw.topic, raw.schema_name), []).append(raw.log_time_ns)
+        conns = [c for topic_conns in self._conns.values() for c in topic_conns]
+
+        def channel(topic: str, msgtype: str, same: list[Any], number: int) -> Channel:
+            return Channel(
                 topic=topic,
-                msgtype=conns[0].msgtype,
+                msgtype=msgtype,
                 message_encoding=Encoding.CDR.value,
-                schema_name=conns[0].msgtype,
+                schema_name=msgtype,
                 schema_encoding="ros2msg",
-                schema_data=_ros2_msgdef(conns),
-                times=sorted_times(found[topic]),
+                schema_data=_ros2_msgdef(same),
+                times=sorted_times(found.get((topic, msgtype), [])),
+                channel_id=number,
             )
-            for topic, conns in self._conns.items()
-        }
+
+        self._channel_of = type_channels(conns, channel)
+        self.stored_channels = list(self._channel_of.values())
+        self.channels = by_topic(self.stored_channels)
 
     def _storage_messages(
         self, storage: Any, topics: Collection[str] | None, start: int | None, end: int | None
-    ) -> Iterator[tuple[int, str, bytes]]:
+    ) -> Iterator[tuple[int, tuple[str, str], bytes]]:
         conns = [c for c in storage.connections if topics is None or c.topic in topics]
         if conns:
             for conn, timestamp, data in storage.messages(conns, start, end):
-                yield timestamp, conn.topic, bytes(data)
+                yield timestamp, (conn.topic, conn.msgtype), bytes(data)
 
     def read(
         self, topics: Collection[str] | None, start_ns: int | None, end_ns: int | None
     ) -> Iterator[RawMessage]:
         """Messages in log-time order across the bag's files, payloads as stored."""
         wanted = None if topics is None else set(topics)
+        if self._files:
+            yield from heapq.merge(
+                *(f.read(_present(f, wanted), start_ns, end_ns) for f in self._files),
+                key=lambda raw: raw.log_time_ns,
+            )
+            return
         streams = [self._storage_messages(s, wanted, start_ns, end_ns) for s in self._storages]
-        channels = getattr(self, "channels", None)
+        channels = getattr(self, "_channel_of", None)
         try:
-            for timestamp, topic, data in heapq.merge(*streams, key=lambda item: item[0]):
-                if channels is None:
-                    yield RawMessage(topic, timestamp, timestamp, data, "cdr", "", "", b"")
+            for timestamp, key, data in heapq.merge(*streams, key=lambda item: item[0]):
+                if channels is None:  # while the channels are being found: their types
+                    yield RawMessage(key[0], timestamp, timestamp, data, "cdr", key[1], "", b"")
                     continue
-                yield channels[topic].message(timestamp, timestamp, data)
+                yield channels[key].message(timestamp, timestamp, data)
         except BROKEN_BAG as err:
             raise broken(self.path, err) from err
 
@@ -114,6 +141,11 @@ def _unsupported(path: Path, err: Exception) -> RecordingError:
         problem = getattr(bad, "problem", None) or "not YAML"
         return RecordingError(metadata, f"not valid YAML: {problem}{where}")
     return RecordingError(path, f"unsupported ROS 2 bag: {err}")
+
+
+def _present(file: McapSource, topics: set[str] | None) -> set[str] | None:
+    """Those of ``topics`` that a storage file holds (all: None)."""
+    return None if topics is None else topics & file.channels.keys()
 
 
 def _check_storage(file: Path) -> None:
