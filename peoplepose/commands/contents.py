@@ -13,6 +13,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from mcap.exceptions import McapError
 from mcap.records import Attachment, Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 from rosbags.interfaces import MessageDefinitionFormat
@@ -104,6 +105,9 @@ def read_mcap(path: Path) -> Contents:
             elif isinstance(record, Channel):
                 channels[record.id] = _mcap_channel(record, schemas.get(record.schema_id))
             elif isinstance(record, Message):
+                if record.channel_id not in channels:
+                    msg = f"a message of channel {record.channel_id} comes before its channel record"
+                    raise McapError(f"not a valid MCAP: {msg}")
                 found.messages.append(
                     StoredMessage(
                         channels[record.channel_id],

@@ -14,7 +14,7 @@ from mcap.writer import CompressionType, Writer
 from run_helpers import cheap_run, snapshot
 
 from peoplepose.cli import main
-from peoplepose.errors import OutputError
+from peoplepose.errors import OutputError, RecordingError
 from peoplepose.synth import write_recording
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fuzz"))
@@ -207,4 +207,9 @@ def test_broken_recordings_through_run(
         assert str(bad) in result.failures["bad"]
         assert not (tmp_path / "out" / "bad.mcap").exists()
     else:
-        nothing_lost(bad, tmp_path / "out" / "bad.mcap")
+        try:
+            nothing_lost(bad, tmp_path / "out" / "bad.mcap")
+        except RecordingError as err:
+            # Read through its summary (as mcap's seeking reader reads it), a file whose records
+            # are out of the order a stream reader needs; verify's stream reader says so.
+            assert str(bad) in str(err) and "not a valid MCAP" in str(err)
