@@ -106,7 +106,9 @@ def read_mcap(path: Path) -> Contents:
                 channels[record.id] = _mcap_channel(record, schemas.get(record.schema_id))
             elif isinstance(record, Message):
                 if record.channel_id not in channels:
-                    msg = f"a message of channel {record.channel_id} comes before its channel record"
+                    msg = (
+                        f"a message of channel {record.channel_id} comes before its channel record"
+                    )
                     raise McapError(f"not a valid MCAP: {msg}")
                 found.messages.append(
                     StoredMessage(

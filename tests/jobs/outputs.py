@@ -12,6 +12,8 @@ from mcap.reader import make_reader
 from peoplepose.commands.verify import verify
 
 KINDS = ("detections", "frames", "truth")
+
+
 def run_args(inputs: list[Path], out: Path, *extra: str) -> list[str]:
     """``peoplepose run`` arguments of the jobs tests: 2 jobs, quiet, multimask and ppm."""
     return [
