@@ -19,6 +19,7 @@ CASES = {
     "ros1_bz2_chunk_zeroed.bag": "Invalid data stream",  # OSError from bz2
     "ros2_mcap_chunk_length_lie": "past the end of the file",  # read 12 messages from a lie
     "ros1_message_of_another_topic.bag": "index has one of another topic",  # KeyError
+    "ros2_mcap_summary_record_short": "corrupt MCAP summary",  # mcap's EndOfFile
 }
 
 

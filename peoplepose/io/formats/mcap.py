@@ -23,7 +23,7 @@ from typing import IO, TypeVar
 import numpy as np
 import numpy.typing as npt
 import zstandard
-from mcap.exceptions import McapError
+from mcap.exceptions import EndOfFile, McapError
 from mcap.records import AttachmentIndex, ChunkIndex, MetadataIndex, Schema
 from mcap.records import Channel as McapChannel
 from mcap.summary import Summary
@@ -158,7 +158,7 @@ class McapSource:
         of the data section (``scan.scan_summary``), given as the second item too."""
         try:
             summary = read_summary(self._bounded, self._size)
-        except struct.error as err:  # a record too short for its fields: the data holds all
+        except (struct.error, EndOfFile) as err:  # a record too short for its fields: scan
             log.warning("%s: malformed summary record (%s); scanning the data", self.path, err)
             summary = None
         if summary is not None and summary_complete(summary, records):

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from mcap.exceptions import McapError
 from rosbags.rosbag2 import Reader as Rosbag2Reader
 from rosbags.rosbag2.storage_mcap import McapReader as StorageMcapReader
 
@@ -156,8 +157,9 @@ def _check_storage(file: Path) -> None:
         check_records(handle, file, size)
         try:
             read_summary(handle, size)
-        except (ValueError, struct.error) as err:
-            raise RecordingError(file, f"corrupt MCAP summary ({err})") from err
+        except (ValueError, struct.error, McapError) as err:
+            reason = str(err) or "a record shorter than its fields"
+            raise RecordingError(file, f"corrupt MCAP summary ({reason})") from err
 
 
 def _ros2_msgdef(conns: list[Any]) -> bytes:
