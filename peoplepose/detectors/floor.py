@@ -96,3 +96,25 @@ class FloorTracker:
         if support >= KEEP_FRAC * plane.inlier_fraction and support >= s.min_inlier_frac:
             return True
         return None
+
+
+class FloorHoldingDetector:
+    """Base of the depth detectors that hold a floor over a recording's frames."""
+
+    def __init__(
+        self, settings: FloorSettings, hold: bool, fallback_camera_height_m: float
+    ) -> None:
+        self.floors = FloorTracker(settings, hold)
+        self.fallback_camera_height_m = fallback_camera_height_m
+
+    def reset(self) -> None:
+        """Start a new recording: forget the carried floor."""
+        self.floors.reset()
+
+    def frame_floor(self, frame: Frame) -> Floor:
+        """This frame's floor (fitted, carried or none) and how it was obtained."""
+        return self.floors.floor(frame)
+
+    def floor(self, frame: Frame) -> GroundPlane:
+        """The frame's ground plane (fitted or carried), or the camera-axes fallback."""
+        return self.frame_floor(frame).or_camera_axes(self.fallback_camera_height_m)

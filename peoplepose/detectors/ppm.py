@@ -10,7 +10,7 @@ import numpy as np
 import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
-from peoplepose.detectors.floor import NONE, Floor, FloorTracker
+from peoplepose.detectors.floor import NONE, Floor, FloorHoldingDetector
 from peoplepose.detectors.ground import FloorSettings
 from peoplepose.detectors.heads import HeadSplit
 from peoplepose.detectors.humans import dims_text, human_box
@@ -74,7 +74,7 @@ class PpmParams(Params):
     )
 
 
-class PpmDetector:
+class PpmDetector(FloorHoldingDetector):
     """Points on the floor in a polar grid; dense cells grouped; human-sized groups kept."""
 
     name = "ppm"
@@ -82,29 +82,23 @@ class PpmDetector:
 
     def __init__(self, params: PpmParams | None = None) -> None:
         self.params = params or PpmParams()
-        self.floors = FloorTracker(
-            FloorSettings(self.params.plane_distance_m), self.params.hold_floor
+        p = self.params
+        super().__init__(
+            FloorSettings(p.plane_distance_m), p.hold_floor, p.fallback_camera_height_m
         )
 
-    def reset(self) -> None:
-        """Start a new recording: forget the carried floor."""
-        self.floors.reset()
-
-    def _floor(self, frame: Frame) -> Floor:
+    def frame_floor(self, frame: Frame) -> Floor:
+        """The floor the points are projected on; none (the camera's x-z plane) for ``xz``."""
         if self.params.projection != "ground":
             return Floor(None, NONE)
-        return self.floors.floor(frame)
-
-    def floor(self, frame: Frame) -> geo.GroundPlane:
-        """The plane the points are projected on: the ground plane, or the camera's x-z plane."""
-        return self._floor(frame).or_camera_axes(self.params.fallback_camera_height_m)
+        return super().frame_floor(frame)
 
     def detect(self, frame: Frame) -> PeoplePoseList:
         """The human-sized groups of dense polar cells."""
         if missing_stream(frame, self.requires):
             return unavailable(self.name, frame)
         p = self.params
-        floor = self._floor(frame)
+        floor = self.frame_floor(frame)
         out = PeoplePoseList(
             self.name, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id, floor=floor.source
         )

@@ -9,7 +9,7 @@ import numpy as np
 import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
-from peoplepose.detectors.floor import FloorTracker
+from peoplepose.detectors.floor import FloorHoldingDetector
 from peoplepose.detectors.ground import FloorSettings
 from peoplepose.detectors.heads import HeadSplit, floor_coordinates
 from peoplepose.detectors.humans import HumanBox, dims_text, human_box
@@ -66,7 +66,7 @@ class TabletopParams(Params):
     )
 
 
-class TabletopDetector:
+class TabletopDetector(FloorHoldingDetector):
     """Depth clamp, ground-plane removal, depth-Canny cuts, big connected components."""
 
     name = "tabletop"
@@ -76,22 +76,14 @@ class TabletopDetector:
         self.params = params or TabletopParams()
         p = self.params
         settings = FloorSettings(p.plane_distance_m, p.ground_lower_frac, p.ground_step_px)
-        self.floors = FloorTracker(settings, self.params.hold_floor)
-
-    def reset(self) -> None:
-        """Start a new recording: forget the carried floor."""
-        self.floors.reset()
-
-    def floor(self, frame: Frame) -> geo.GroundPlane:
-        """The frame's ground plane (fitted or carried), or the camera-axes fallback."""
-        return self.floors.floor(frame).or_camera_axes(self.params.fallback_camera_height_m)
+        super().__init__(settings, p.hold_floor, p.fallback_camera_height_m)
 
     def detect(self, frame: Frame) -> PeoplePoseList:
         """The blobs of the frame inside the depth clamp that stand on the floor."""
         if missing_stream(frame, self.requires):
             return unavailable(self.name, frame)
         p = self.params
-        floor = self.floors.floor(frame)
+        floor = self.frame_floor(frame)
         out = PeoplePoseList(
             self.name, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id, floor=floor.source
         )
