@@ -8,6 +8,7 @@ drawn camera, and returns the static pieces and the people. World frame: x right
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import replace
 
 import numpy as np
@@ -35,10 +36,21 @@ from peoplepose.synth.meshes import Surface, box
 IN_VIEW_SLOPE = 0.45  # |x| / y of a place well inside the 29-31 deg horizontal half-view
 EDGE_SLOPE = 0.6  # |x| / y of the horizontal image edge (tan 31 deg for a Kinect)
 VERTICAL_SLOPE = 0.46  # tan of the 24.6 deg vertical half-view of a Kinect
+TRIES = 20  # places drawn for a person before they are left out
 
 
 def _in_view(rng: np.random.Generator, y: float, slope: float = IN_VIEW_SLOPE) -> float:
     return float(rng.uniform(-slope, slope) * y)
+
+
+def _placed(plan: FloorPlan, draw: Callable[[], PersonSpec | None]) -> PersonSpec | None:
+    """The first person ``draw`` places at a free spot in ``TRIES`` draws, taken on the plan."""
+    for _ in range(TRIES):
+        spec = draw()
+        if spec is not None:
+            plan.take_person(spec)
+            return spec
+    return None
 
 
 def _distractors(
@@ -68,7 +80,8 @@ def _walker(
     rng: np.random.Generator, plan: FloorPlan, y_range: tuple[float, float]
 ) -> PersonSpec | None:
     """Someone walking across the view or towards / away from the camera, on a free path."""
-    for _ in range(20):
+
+    def draw() -> PersonSpec | None:
         y = float(rng.uniform(*y_range))
         if rng.random() < 0.5:
             reach = IN_VIEW_SLOPE * y
@@ -78,11 +91,9 @@ def _walker(
         else:
             x = _in_view(rng, y, 0.3)
             a, b = (x, y), (x + float(rng.uniform(-0.3, 0.3)), y + float(rng.uniform(1.0, 2.0)))
-        if plan.free(a, 0.35, b):
-            spec = adult(rng, 0, Activity.WALK, a, b)
-            plan.take_person(spec)
-            return spec
-    return None
+        return adult(rng, 0, Activity.WALK, a, b) if plan.free(a, 0.35, b) else None
+
+    return _placed(plan, draw)
 
 
 def _stander(
@@ -93,15 +104,16 @@ def _stander(
 ) -> PersonSpec | None:
     """Someone standing in view (facing the camera or turned away) at a free spot, ``slopes``
     bounding x / y."""
-    for _ in range(20):
+
+    def draw() -> PersonSpec | None:
         y = float(rng.uniform(*y_range))
         spot = (float(rng.uniform(*slopes)) * y, y)
-        if plan.free(spot, 0.35):
-            activity = Activity.AWAY if rng.random() < 0.3 else Activity.STAND
-            spec = adult(rng, 0, activity, spot)
-            plan.take_person(spec)
-            return spec
-    return None
+        if not plan.free(spot, 0.35):
+            return None
+        activity = Activity.AWAY if rng.random() < 0.3 else Activity.STAND
+        return adult(rng, 0, activity, spot)
+
+    return _placed(plan, draw)
 
 
 def _some(people: list[PersonSpec | None]) -> list[PersonSpec]:
@@ -219,17 +231,14 @@ def build_corridor(
     width, depth = float(rng.uniform(1.8, 3.0)), float(rng.uniform(9.0, 14.0))
     pieces = room(rng, width, depth, float(rng.uniform(2.5, 3.0)))
     half = width / 2
-    people: list[PersonSpec | None] = []
-    for _ in range(int(rng.integers(1, 4))):
-        for _ in range(20):
-            x = float(rng.uniform(-half + 0.4, half - 0.4))
-            y = float(rng.uniform(1.8, 5.5))
-            a, b = (x, y), (x + float(rng.uniform(-0.2, 0.2)), y + float(rng.uniform(1.0, 2.5)))
-            if plan.free(a, 0.35, b):
-                spec = adult(rng, 0, Activity.WALK, a, b)
-                plan.take_person(spec)
-                people.append(spec)
-                break
+
+    def walker() -> PersonSpec | None:
+        x = float(rng.uniform(-half + 0.4, half - 0.4))
+        y = float(rng.uniform(1.8, 5.5))
+        a, b = (x, y), (x + float(rng.uniform(-0.2, 0.2)), y + float(rng.uniform(1.0, 2.5)))
+        return adult(rng, 0, Activity.WALK, a, b) if plan.free(a, 0.35, b) else None
+
+    people = [_placed(plan, walker) for _ in range(int(rng.integers(1, 4)))]
     if rng.random() < 0.6:
         side = 1.0 if rng.random() < 0.5 else -1.0
         y = float(rng.uniform(2.0, 5.0))
@@ -254,19 +263,20 @@ def build_corridor(
 def _crosser(rng: np.random.Generator, plan: FloorPlan, leftwards: bool) -> PersonSpec | None:
     """Someone crossing the whole view 2-5.5 m away, clear of the other paths (so people pass
     in front of each other, not through), near the middle of their path at the start."""
-    for _ in range(20):
+
+    def draw() -> PersonSpec | None:
         y = float(rng.uniform(2.0, 5.5))
         reach = IN_VIEW_SLOPE * y
         a, b = (-reach, y), (reach, y + float(rng.uniform(-0.2, 0.2)))
         if leftwards:
             a, b = b, a
-        if plan.free(a, 0.35, b):
-            walker = adult(rng, 0, Activity.WALK, a, b)
-            length = float(np.hypot(b[0] - a[0], b[1] - a[1]))
-            walker = replace(walker, start=float(rng.uniform(0.3, 0.7)) * length)
-            plan.take_person(walker)
-            return walker
-    return None
+        if not plan.free(a, 0.35, b):
+            return None
+        walker = adult(rng, 0, Activity.WALK, a, b)
+        length = float(np.hypot(b[0] - a[0], b[1] - a[1]))
+        return replace(walker, start=float(rng.uniform(0.3, 0.7)) * length)
+
+    return _placed(plan, draw)
 
 
 def build_hall(
@@ -335,18 +345,17 @@ def build_border(
     """People close to the camera and cut by the left or right image border; one in view."""
     width, depth = float(rng.uniform(5.0, 8.0)), float(rng.uniform(5.0, 8.0))
     pieces = room(rng, width, depth)
-    people: list[PersonSpec | None] = []
-    for _ in range(int(rng.integers(1, 3))):
-        for _ in range(20):
-            y = float(rng.uniform(0.9, 2.5))
-            side = 1.0 if rng.random() < 0.5 else -1.0
-            x = side * (EDGE_SLOPE * y + float(rng.uniform(-0.25, 0.15)))
-            if plan.free((x, y), 0.35) and abs(x) < width / 2 - 0.4:
-                activity = Activity.STAND if rng.random() < 0.6 else Activity.AWAY
-                spec = adult(rng, 0, activity, (x, y))
-                plan.take_person(spec)
-                people.append(spec)
-                break
+
+    def cut() -> PersonSpec | None:
+        y = float(rng.uniform(0.9, 2.5))
+        side = 1.0 if rng.random() < 0.5 else -1.0
+        x = side * (EDGE_SLOPE * y + float(rng.uniform(-0.25, 0.15)))
+        if not (plan.free((x, y), 0.35) and abs(x) < width / 2 - 0.4):
+            return None
+        activity = Activity.STAND if rng.random() < 0.6 else Activity.AWAY
+        return adult(rng, 0, activity, (x, y))
+
+    people = [_placed(plan, cut) for _ in range(int(rng.integers(1, 3)))]
     people.append(_stander(rng, plan, (2.2, 4.0)))
     pieces += _distractors(rng, plan, int(rng.integers(0, 2)), width, depth)
     return pieces, _some(people)
