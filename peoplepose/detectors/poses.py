@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterable
 
 import numpy as np
@@ -39,6 +40,27 @@ def confirmed(
         if pose is not None:
             out.poses.append(pose)
     return out
+
+
+class BoxConfirmingDetector(ABC):
+    """Base of the detectors that find boxes in the image and confirm each in the depth."""
+
+    name: str
+    requires: frozenset[str]
+
+    def detect(self, frame: Frame) -> PeoplePoseList:
+        """The frame's image boxes that the depth confirms, in their order."""
+        if missing_stream(frame, self.requires):
+            return unavailable(self.name, frame)
+        return confirmed(self.name, frame, self.image_boxes(frame), self.confirm)
+
+    @abstractmethod
+    def image_boxes(self, frame: Frame) -> list[tuple[Box, float]]:
+        """The boxes (x, y, w, h in the full image) found in the frame and their weights."""
+
+    @abstractmethod
+    def confirm(self, frame: Frame, box: Box, weight: float) -> PeoplePose | None:
+        """The person the depth confirms in ``box``, or None."""
 
 
 def pose_from_mask(

@@ -16,15 +16,13 @@ from peoplepose.detectors.face.roi import face_bands
 from peoplepose.detectors.params import Params, param
 from peoplepose.detectors.poses import (
     Box,
-    confirmed,
+    BoxConfirmingDetector,
     fmt,
-    missing_stream,
     pose_from_mask,
-    unavailable,
 )
 from peoplepose.errors import DetectorError
 from peoplepose.frame import Frame
-from peoplepose.people import PeoplePose, PeoplePoseList
+from peoplepose.people import PeoplePose
 
 # bands of cascade window sides (scaled image px), one cascade call each; they overlap
 BANDS_PX = ((24, 36), (34, 60), (56, 4096))
@@ -70,7 +68,7 @@ def load_cascade(name: str) -> cv2.CascadeClassifier:
     return cascade
 
 
-class FaceDetector:
+class FaceDetector(BoxConfirmingDetector):
     """Haar faces on a downscaled grey image, kept when their depth samples look like a face."""
 
     name = "face"
@@ -80,13 +78,7 @@ class FaceDetector:
         self.params = params or FaceParams()
         self._cascade = load_cascade(self.params.cascade)
 
-    def detect(self, frame: Frame) -> PeoplePoseList:
-        """The faces of the frame that pass the 3-D size check."""
-        if missing_stream(frame, self.requires):
-            return unavailable(self.name, frame)
-        return confirmed(self.name, frame, self._boxes(frame), self._check)
-
-    def _boxes(self, frame: Frame) -> list[tuple[Box, float]]:
+    def image_boxes(self, frame: Frame) -> list[tuple[Box, float]]:
         """The cascade's faces (x, y, w, h in the full image) and their weights."""
         assert frame.rgb is not None
         p = self.params
@@ -144,7 +136,7 @@ class FaceDetector:
             for (x, y, w, h), weight in zip(boxes, np.ravel(weights), strict=True)
         ]
 
-    def _check(self, frame: Frame, box: Box, weight: float) -> PeoplePose | None:
+    def confirm(self, frame: Frame, box: Box, weight: float) -> PeoplePose | None:
         """The person of a face whose depth samples are face-sized, at its body or head."""
         p = self.params
         x0, y0, fw, fh = box

@@ -14,14 +14,12 @@ from peoplepose.detectors.humans import dims_text, human_box
 from peoplepose.detectors.params import Params, param
 from peoplepose.detectors.poses import (
     Box,
-    confirmed,
+    BoxConfirmingDetector,
     fmt,
-    missing_stream,
     pose_from_mask,
-    unavailable,
 )
 from peoplepose.frame import Frame
-from peoplepose.people import PeoplePose, PeoplePoseList
+from peoplepose.people import PeoplePose
 
 MAX_CLUSTER_POINTS = 1500
 DEPTH_STEP = 4
@@ -69,7 +67,7 @@ def people_hog() -> cv2.HOGDescriptor:
     return hog
 
 
-class HogDetector:
+class HogDetector(BoxConfirmingDetector):
     """HOG windows on a resized image (each pyramid level on the rows where someone standing on
     the floor can be); the biggest 3-D cluster in each window is the person."""
 
@@ -80,13 +78,7 @@ class HogDetector:
         self.params = params or HogParams()
         self._hog = people_hog()
 
-    def detect(self, frame: Frame) -> PeoplePoseList:
-        """The HOG detections whose depth holds a human-sized cluster."""
-        if missing_stream(frame, self.requires):
-            return unavailable(self.name, frame)
-        return confirmed(self.name, frame, self._windows(frame), self._person)
-
-    def _windows(self, frame: Frame) -> list[tuple[Box, float]]:
+    def image_boxes(self, frame: Frame) -> list[tuple[Box, float]]:
         """The HOG windows (x, y, w, h in the full image, clipped to it) and their SVM scores."""
         assert frame.rgb is not None
         p = self.params
@@ -122,7 +114,7 @@ class HogDetector:
         span = (float(finite.min()), float(finite.max()))
         return standing_bands(plane, cam.fy, cam.cy, size[1] / frame.shape[0], scales, span, prior)
 
-    def _person(self, frame: Frame, box: Box, weight: float) -> PeoplePose | None:
+    def confirm(self, frame: Frame, box: Box, weight: float) -> PeoplePose | None:
         """The biggest 3-D cluster in the window, when it is human-sized (``human_size``)."""
         p = self.params
         x0, y0, x1, y1 = box[0], box[1], box[0] + box[2], box[1] + box[3]
