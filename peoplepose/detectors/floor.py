@@ -12,6 +12,7 @@ The floor each frame got says how it was obtained: ``fitted``, ``carried`` or ``
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -23,6 +24,7 @@ from peoplepose.detectors.ground import (
     ground_plane,
     lower_points,
 )
+from peoplepose.detectors.params import param
 from peoplepose.frame import Frame
 
 FITTED = "fitted"
@@ -98,8 +100,26 @@ class FloorTracker:
         return None
 
 
+def plane_distance_param() -> Any:
+    """The ``plane_distance_m`` parameter of a floor-holding detector."""
+    return param(0.05, "RANSAC inlier distance of the ground plane", 0.005, 0.5)
+
+
+def fallback_height_param() -> Any:
+    """The ``fallback_camera_height_m`` parameter of a floor-holding detector."""
+    return param(1.0, "floor below the camera when none is seen", 0, 5)
+
+
+def hold_floor_param() -> Any:
+    """The ``hold_floor`` parameter of a floor-holding detector (off, as the papers)."""
+    return param(
+        False, "carry the floor over a recording's frames; off: a fit per frame, as the paper"
+    )
+
+
 class FloorHoldingDetector:
-    """Base of the depth detectors that hold a floor over a recording's frames."""
+    """Base of the depth detectors that hold a floor over a recording's frames (their parameters
+    declare it with the ``*_param()`` fields above)."""
 
     def __init__(
         self, settings: FloorSettings, hold: bool, fallback_camera_height_m: float

@@ -10,7 +10,14 @@ import numpy as np
 import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
-from peoplepose.detectors.floor import NONE, Floor, FloorHoldingDetector
+from peoplepose.detectors.floor import (
+    NONE,
+    Floor,
+    FloorHoldingDetector,
+    fallback_height_param,
+    hold_floor_param,
+    plane_distance_param,
+)
 from peoplepose.detectors.ground import FloorSettings
 from peoplepose.detectors.heads import HeadSplit
 from peoplepose.detectors.humans import dims_text, human_box
@@ -40,8 +47,8 @@ class PpmParams(Params):
     min_bin_points: float = param(50.0, "points a bin needs at step 1 (divided by step^2)", 0.0)
     dilate_px: int = param(1, "dilation radius of the occupied bins (bins)", 0, 20)
     projection: str = param("ground", "plane the points are projected on", choices=("ground", "xz"))
-    plane_distance_m: float = param(0.05, "RANSAC inlier distance of the ground plane", 0.005, 0.5)
-    fallback_camera_height_m: float = param(1.0, "floor below the camera when none is seen", 0, 5)
+    plane_distance_m: float = plane_distance_param()
+    fallback_camera_height_m: float = fallback_height_param()
     min_point_height_m: float = param(
         0.05, "points lower than this above the floor are not binned (the floor)", -5.0, 5.0
     )
@@ -66,9 +73,7 @@ class PpmParams(Params):
     max_height_m: float = param(2.1, "tallest person box", 0.0, 5.0)
     min_thickness_m: float = param(0.0, "thinnest person box (front to back)", 0.0, 5.0)
     max_thickness_m: float = param(1.0, "thickest person box", 0.0, 5.0)
-    hold_floor: bool = param(
-        False, "carry the floor over a recording's frames; off: a fit per frame, as the paper"
-    )
+    hold_floor: bool = hold_floor_param()
     split_heads: bool = param(
         False, "split each group at its heads (Munaro et al. 2012); off: the paper's groups"
     )

@@ -9,7 +9,12 @@ import numpy as np
 import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
-from peoplepose.detectors.floor import FloorHoldingDetector
+from peoplepose.detectors.floor import (
+    FloorHoldingDetector,
+    fallback_height_param,
+    hold_floor_param,
+    plane_distance_param,
+)
 from peoplepose.detectors.ground import FloorSettings
 from peoplepose.detectors.heads import HeadSplit, floor_coordinates
 from peoplepose.detectors.humans import HumanBox, dims_text, human_box
@@ -32,7 +37,7 @@ class TabletopParams(Params):
     max_depth_m: float = param(
         5.0, "farthest depth kept (clamp; just short of the walls)", 0.0, 20.0
     )
-    plane_distance_m: float = param(0.05, "RANSAC inlier distance of the ground plane", 0.005, 0.5)
+    plane_distance_m: float = plane_distance_param()
     floor_margin_m: float = param(
         0.05, "pixels closer than this to the floor are dropped", 0.0, 1.0
     )
@@ -40,7 +45,7 @@ class TabletopParams(Params):
         0.5, "the ground plane is fitted below this image row", 0, 0.95
     )
     ground_step_px: int = param(8, "pixel step of the points the ground plane is fitted on", 1, 32)
-    fallback_camera_height_m: float = param(1.0, "floor below the camera when none is seen", 0, 5)
+    fallback_camera_height_m: float = fallback_height_param()
     canny_low: float = param(30.0, "depth-Canny lower threshold (8-bit scaled depth)", 0, 1000)
     canny_high: float = param(90.0, "depth-Canny upper threshold", 0.0, 1000.0)
     min_blob_px: int = param(3000, "smallest blob at 640x480, scaled with the resolution", 1)
@@ -58,9 +63,7 @@ class TabletopParams(Params):
     max_height_m: float = param(2.2, "human-size check: highest top above the floor", 0.0, 5.0)
     min_thickness_m: float = param(0.0, "human-size check: thinnest box (front to back)", 0, 5)
     max_thickness_m: float = param(1.0, "human-size check: thickest box", 0.0, 5.0)
-    hold_floor: bool = param(
-        False, "carry the floor over a recording's frames; off: a fit per frame, as the paper"
-    )
+    hold_floor: bool = hold_floor_param()
     split_heads: bool = param(
         False, "split each blob at its heads (Munaro et al. 2012); off: the paper's blobs"
     )
