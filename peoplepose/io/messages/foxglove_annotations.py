@@ -27,47 +27,56 @@ TIME = ".google.protobuf.Timestamp"
 POINTS_TYPES = ("UNKNOWN", "POINTS", "LINE_LOOP", "LINE_STRIP", "LINE_LIST")
 
 _F = descriptor_pb2.FieldDescriptorProto
+COLOR, POINT2 = ".foxglove.Color", ".foxglove.Point2"
+KEY_VALUE = ".foxglove.KeyValuePair"
+_Field = tuple[str, int, int, bool, str]
+
+
+def _annotation(*fields: tuple[str, int, bool, str]) -> tuple[_Field, ...]:
+    """An annotation's fields (name, type, repeated, message or enum type name), numbered in
+    order after its ``timestamp`` (1) and followed by its ``metadata``."""
+    rows = [("timestamp", _F.TYPE_MESSAGE, False, TIME), *fields]
+    rows.append(("metadata", _F.TYPE_MESSAGE, True, KEY_VALUE))
+    return tuple(
+        (name, n, kind, many, type_name) for n, (name, kind, many, type_name) in enumerate(rows, 1)
+    )
+
+
 # message -> its fields: (name, number, type, repeated, message or enum type name)
-_MESSAGES: dict[str, tuple[tuple[str, int, int, bool, str], ...]] = {
+_MESSAGES: dict[str, tuple[_Field, ...]] = {
     "Color": tuple((c, n, _F.TYPE_DOUBLE, False, "") for n, c in enumerate("rgba", 1)),
     "KeyValuePair": tuple(
         (k, n, _F.TYPE_STRING, False, "") for n, k in enumerate(("key", "value"), 1)
     ),
     "Point2": (("x", 1, _F.TYPE_DOUBLE, False, ""), ("y", 2, _F.TYPE_DOUBLE, False, "")),
-    "CircleAnnotation": (
-        ("timestamp", 1, _F.TYPE_MESSAGE, False, TIME),
-        ("position", 2, _F.TYPE_MESSAGE, False, ".foxglove.Point2"),
-        ("diameter", 3, _F.TYPE_DOUBLE, False, ""),
-        ("thickness", 4, _F.TYPE_DOUBLE, False, ""),
-        ("fill_color", 5, _F.TYPE_MESSAGE, False, ".foxglove.Color"),
-        ("outline_color", 6, _F.TYPE_MESSAGE, False, ".foxglove.Color"),
-        ("metadata", 7, _F.TYPE_MESSAGE, True, ".foxglove.KeyValuePair"),
+    "CircleAnnotation": _annotation(
+        ("position", _F.TYPE_MESSAGE, False, POINT2),
+        ("diameter", _F.TYPE_DOUBLE, False, ""),
+        ("thickness", _F.TYPE_DOUBLE, False, ""),
+        ("fill_color", _F.TYPE_MESSAGE, False, COLOR),
+        ("outline_color", _F.TYPE_MESSAGE, False, COLOR),
     ),
-    "PointsAnnotation": (
-        ("timestamp", 1, _F.TYPE_MESSAGE, False, TIME),
-        ("type", 2, _F.TYPE_ENUM, False, ".foxglove.PointsAnnotation.Type"),
-        ("points", 3, _F.TYPE_MESSAGE, True, ".foxglove.Point2"),
-        ("outline_color", 4, _F.TYPE_MESSAGE, False, ".foxglove.Color"),
-        ("outline_colors", 5, _F.TYPE_MESSAGE, True, ".foxglove.Color"),
-        ("fill_color", 6, _F.TYPE_MESSAGE, False, ".foxglove.Color"),
-        ("thickness", 7, _F.TYPE_DOUBLE, False, ""),
-        ("metadata", 8, _F.TYPE_MESSAGE, True, ".foxglove.KeyValuePair"),
+    "PointsAnnotation": _annotation(
+        ("type", _F.TYPE_ENUM, False, ".foxglove.PointsAnnotation.Type"),
+        ("points", _F.TYPE_MESSAGE, True, POINT2),
+        ("outline_color", _F.TYPE_MESSAGE, False, COLOR),
+        ("outline_colors", _F.TYPE_MESSAGE, True, COLOR),
+        ("fill_color", _F.TYPE_MESSAGE, False, COLOR),
+        ("thickness", _F.TYPE_DOUBLE, False, ""),
     ),
-    "TextAnnotation": (
-        ("timestamp", 1, _F.TYPE_MESSAGE, False, TIME),
-        ("position", 2, _F.TYPE_MESSAGE, False, ".foxglove.Point2"),
-        ("text", 3, _F.TYPE_STRING, False, ""),
-        ("font_size", 4, _F.TYPE_DOUBLE, False, ""),
-        ("text_color", 5, _F.TYPE_MESSAGE, False, ".foxglove.Color"),
-        ("background_color", 6, _F.TYPE_MESSAGE, False, ".foxglove.Color"),
-        ("metadata", 7, _F.TYPE_MESSAGE, True, ".foxglove.KeyValuePair"),
+    "TextAnnotation": _annotation(
+        ("position", _F.TYPE_MESSAGE, False, POINT2),
+        ("text", _F.TYPE_STRING, False, ""),
+        ("font_size", _F.TYPE_DOUBLE, False, ""),
+        ("text_color", _F.TYPE_MESSAGE, False, COLOR),
+        ("background_color", _F.TYPE_MESSAGE, False, COLOR),
     ),
     "ImageAnnotations": (
         ("timestamp", 5, _F.TYPE_MESSAGE, False, TIME),
         ("circles", 1, _F.TYPE_MESSAGE, True, ".foxglove.CircleAnnotation"),
         ("points", 2, _F.TYPE_MESSAGE, True, ".foxglove.PointsAnnotation"),
         ("texts", 3, _F.TYPE_MESSAGE, True, ".foxglove.TextAnnotation"),
-        ("metadata", 4, _F.TYPE_MESSAGE, True, ".foxglove.KeyValuePair"),
+        ("metadata", 4, _F.TYPE_MESSAGE, True, KEY_VALUE),
     ),
 }
 
