@@ -10,7 +10,14 @@ import numpy as np
 import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
-from peoplepose.detectors.floor import NONE, Floor, FloorTracker
+from peoplepose.detectors.floor import (
+    NONE,
+    Floor,
+    FloorHoldingDetector,
+    fallback_height_param,
+    hold_floor_param,
+    plane_distance_param,
+)
 from peoplepose.detectors.ground import FloorSettings
 from peoplepose.detectors.heads import HeadSplit
 from peoplepose.detectors.humans import dims_text, human_box
@@ -40,8 +47,8 @@ class PpmParams(Params):
     min_bin_points: float = param(50.0, "points a bin needs at step 1 (divided by step^2)", 0.0)
     dilate_px: int = param(1, "dilation radius of the occupied bins (bins)", 0, 20)
     projection: str = param("ground", "plane the points are projected on", choices=("ground", "xz"))
-    plane_distance_m: float = param(0.05, "RANSAC inlier distance of the ground plane", 0.005, 0.5)
-    fallback_camera_height_m: float = param(1.0, "floor below the camera when none is seen", 0, 5)
+    plane_distance_m: float = plane_distance_param()
+    fallback_camera_height_m: float = fallback_height_param()
     min_point_height_m: float = param(
         0.05, "points lower than this above the floor are not binned (the floor)", -5.0, 5.0
     )
@@ -66,15 +73,13 @@ class PpmParams(Params):
     max_height_m: float = param(2.1, "tallest person box", 0.0, 5.0)
     min_thickness_m: float = param(0.0, "thinnest person box (front to back)", 0.0, 5.0)
     max_thickness_m: float = param(1.0, "thickest person box", 0.0, 5.0)
-    hold_floor: bool = param(
-        False, "carry the floor over a recording's frames; off: a fit per frame, as the paper"
-    )
+    hold_floor: bool = hold_floor_param()
     split_heads: bool = param(
         False, "split each group at its heads (Munaro et al. 2012); off: the paper's groups"
     )
 
 
-class PpmDetector:
+class PpmDetector(FloorHoldingDetector):
     """Points on the floor in a polar grid; dense cells grouped; human-sized groups kept."""
 
     name = "ppm"
@@ -82,29 +87,23 @@ class PpmDetector:
 
     def __init__(self, params: PpmParams | None = None) -> None:
         self.params = params or PpmParams()
-        self.floors = FloorTracker(
-            FloorSettings(self.params.plane_distance_m), self.params.hold_floor
+        p = self.params
+        super().__init__(
+            FloorSettings(p.plane_distance_m), p.hold_floor, p.fallback_camera_height_m
         )
 
-    def reset(self) -> None:
-        """Start a new recording: forget the carried floor."""
-        self.floors.reset()
-
-    def _floor(self, frame: Frame) -> Floor:
+    def frame_floor(self, frame: Frame) -> Floor:
+        """The floor the points are projected on; none (the camera's x-z plane) for ``xz``."""
         if self.params.projection != "ground":
             return Floor(None, NONE)
-        return self.floors.floor(frame)
-
-    def floor(self, frame: Frame) -> geo.GroundPlane:
-        """The plane the points are projected on: the ground plane, or the camera's x-z plane."""
-        return self._floor(frame).or_camera_axes(self.params.fallback_camera_height_m)
+        return super().frame_floor(frame)
 
     def detect(self, frame: Frame) -> PeoplePoseList:
         """The human-sized groups of dense polar cells."""
         if missing_stream(frame, self.requires):
             return unavailable(self.name, frame)
         p = self.params
-        floor = self._floor(frame)
+        floor = self.frame_floor(frame)
         out = PeoplePoseList(
             self.name, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id, floor=floor.source
         )
