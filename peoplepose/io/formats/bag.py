@@ -30,6 +30,7 @@ BROKEN_BAG = (
     RuntimeError,  # lz4.frame's "LZ4F_decompress failed" on a corrupt chunk
     KeyError,  # rosbags.rosbag1 looking up a message's connection id
     AssertionError,  # rosbags.rosbag1 asserting a message's index time is its header's
+    ValueError,  # rosbags.rosbag1 taking an unknown opcode for its RecordType enum
     MemoryError,  # rosbags' ROS 2 mcap storage reading what a lying length claims,
     OverflowError,  # or a length past the index size
 )

@@ -26,10 +26,14 @@ class Rosbag1Source(BagSource):
             self._reader.open()
         except BROKEN_BAG as err:
             raise broken(path, err) from err
+        try:
+            self._channel_of = type_channels(self._reader.connections, self._channel)
+        except BROKEN_BAG as err:  # a type name not of the form pkg/Type fails an assert
+            self._reader.close()
+            raise broken(path, err) from err
         self._conns = {}
         for conn in self._reader.connections:
             self._conns.setdefault(conn.topic, []).append(conn)
-        self._channel_of = type_channels(self._reader.connections, self._channel)
         self.stored_channels = list(self._channel_of.values())
         self.channels = by_topic(self.stored_channels)
 
