@@ -132,16 +132,9 @@ def domain_weight(source: str, pose: PeoplePose, domain: FrameDomain, p: FusionP
 def silence_weight(
     source: str, box: tuple[int, int, int, int], z: float, domain: FrameDomain, p: FusionParams
 ) -> float:
-    """How much ``source``'s silence on a person at depth ``z`` with body ``box`` counts, 0..1.
-
-    Beyond ``tabletop_near_m`` tabletop's blobs are not cut cleanly from what stands near
-    them, so its silence there counts by ``far_weight``, as its detections do.
-    """
+    """How much ``source``'s silence on a person at depth ``z`` with body ``box`` counts, 0..1."""
     if source in ("tabletop", "ppm"):
-        weight = domain.floor_weight(p) if domain.floor_found else 0.0
-        if source == "tabletop" and z > domain.tabletop_near_m(p):
-            weight *= p.far_weight
-        return weight
+        return domain.floor_weight(p) if domain.floor_found else 0.0
     if source == "hog":
         return 1.0 if domain.whole_body(box, p) else 0.0
     if source == "face":

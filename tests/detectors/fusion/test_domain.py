@@ -4,15 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from peoplepose.detectors import make_detector
 from peoplepose.detectors.fusion import FusionDetector
-from peoplepose.detectors.fusion.domain import FrameDomain, depth_view, human_blob, silence_weight
+from peoplepose.detectors.fusion.domain import FrameDomain, depth_view, human_blob
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.frame import CameraModel, Frame
-from peoplepose.metrics.counts import score_frame
 from peoplepose.metrics.truth import frame_truth
 from peoplepose.people import PeoplePose
-from peoplepose.synth import render_frames, synth_frame
+from peoplepose.synth import render_frames
 
 P = FusionParams()
 
@@ -66,25 +64,3 @@ def test_fusion_keeps_the_close_people_of_the_partial_preset_at_30_fps() -> None
         total += len(truth.positions)
     assert total == 20
     assert found >= 16  # 4 of 20 with the image-edge rule and no side-on width
-
-
-def test_tabletop_silence_counts_by_far_weight_beyond_its_near_range() -> None:
-    domain = _domain()
-    box = (100, 100, 50, 150)
-    assert silence_weight("tabletop", box, P.tabletop_near_m - 0.5, domain, P) == 1.0
-    assert silence_weight("tabletop", box, P.tabletop_near_m + 1.0, domain, P) == P.far_weight
-    assert silence_weight("ppm", box, P.tabletop_near_m + 1.0, domain, P) == 1.0
-
-
-def test_fusion_reports_far_people_in_an_office_that_only_ppm_cuts_from_the_desks() -> None:
-    frame = synth_frame("office", seed=2, index=0)  # camera 0.83 m high, people 4.3-5.7 m away
-    truth = frame_truth(frame)
-    assert truth is not None
-    ppm = make_detector("ppm").detect(frame).positions()
-    tabletop = make_detector("tabletop").detect(frame).positions()
-    fused = FusionDetector().detect(frame).positions()
-    far = [p for p in truth.positions if p[2] > P.tabletop_near_m]
-    assert score_frame(np.array(far), tabletop, 0.5).tp == 0
-    seen_by_ppm = score_frame(np.array(far), ppm, 0.5).tp
-    assert seen_by_ppm >= 2
-    assert score_frame(np.array(far), fused, 0.5).tp == seen_by_ppm
