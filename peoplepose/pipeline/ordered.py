@@ -99,10 +99,7 @@ class OrderedWriter:
         start = stored.index.message_start_time
         heap = self._heap
         while heap and (heap[0].log_time_ns, heap[0].kind) < (start, PEOPLE):
-            item = heapq.heappop(heap)
-            self.writer.write(
-                item.channel, item.log_time_ns, item.data, item.publish_time_ns, item.sequence
-            )
+            self._write(heapq.heappop(heap))
         self.writer.copy_chunk(stored)
 
     def add_input(self, message: RawMessage) -> None:
@@ -142,7 +139,9 @@ class OrderedWriter:
         """Write every queued message logged at or before ``log_time_ns`` (None: all)."""
         heap = self._heap
         while heap and (log_time_ns is None or heap[0].log_time_ns <= log_time_ns):
-            item = heapq.heappop(heap)
-            self.writer.write(
-                item.channel, item.log_time_ns, item.data, item.publish_time_ns, item.sequence
-            )
+            self._write(heapq.heappop(heap))
+
+    def _write(self, item: _Item) -> None:
+        self.writer.write(
+            item.channel, item.log_time_ns, item.data, item.publish_time_ns, item.sequence
+        )
