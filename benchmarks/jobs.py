@@ -22,7 +22,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 from mcap.reader import make_reader
 
@@ -38,8 +38,8 @@ from peoplepose.synth import write_recording
 MANY = 8
 CHEAP_REPEAT = 9
 MANY_FRAMES = 60
-SIZE = {"width": 320, "height": 240}
-LONG_SIZE = {"width": 160, "height": 120}
+SIZE: dict[str, Any] = {"width": 320, "height": 240}
+LONG_SIZE: dict[str, Any] = {"width": 160, "height": 120}
 MEMORY_SCRIPT = """
 import json, resource, sys
 from pathlib import Path

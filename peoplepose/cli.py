@@ -114,7 +114,7 @@ def cmd_synth(args: argparse.Namespace) -> int:
         print("ERROR: synth needs OUT.mcap (or --list)", file=sys.stderr)
         return 2
     out = write_recording(
-        args.out, scene=args.scene, frames=args.frames, seed=args.seed, fps=args.fps
+        args.out, scene=args.scene, frames=args.frames, seed=args.seed, fps=args.fps, tf=args.tf
     )
     print(f"wrote {out}")
     return 0
@@ -235,6 +235,9 @@ def build_parser() -> argparse.ArgumentParser:
     synth.add_argument("--frames", type=int, default=60)
     synth.add_argument("--seed", type=int, default=0)
     synth.add_argument("--fps", type=float, default=30.0)
+    synth.add_argument(
+        "--tf", action="store_true", help="add the camera's pose to base_footprint on /tf_static"
+    )
     synth.add_argument("--list", action="store_true", help="list the scene presets and families")
     synth.set_defaults(handler=cmd_synth)
 

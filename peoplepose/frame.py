@@ -58,6 +58,18 @@ class CameraModel:
         return np.stack([pts[:, 0] * self.fx / z + self.cx, pts[:, 1] * self.fy / z + self.cy], 1)
 
 
+@dataclass(frozen=True)
+class FloorPlane:
+    """The floor in the depth camera's optical frame (REP 103: x right, y down, z forward),
+    from the recording's tf: unit ``normal`` pointing up, ``offset_m`` so that
+    ``normal . p + offset_m`` is a point's height above the floor in metres (the camera's
+    height at p = 0); ``base_frame`` is the tf frame whose z = 0 plane it is."""
+
+    normal: tuple[float, float, float]
+    offset_m: float
+    base_frame: str
+
+
 @dataclass
 class Frame:
     """Synchronised RGB-D data at one instant.
@@ -66,7 +78,9 @@ class Frame:
     is no reading, ``labels`` an HxW user multimask (0 = nobody, k = person k). Any stream
     missing at this instant is None. ``ground_truth`` holds exact people positions when the
     recording carries them (synthetic recordings). ``log_time_ns`` is when the depth message
-    was logged (None for frames not read from a recording). Arrays read from a recording
+    was logged (None for frames not read from a recording). ``tf_floor`` is the floor the
+    recording's tf gives at this instant (its transforms chained from ``frame_id`` to a base
+    frame, see ``peoplepose.io.transforms``), None where it has none. Arrays read from a recording
     may be read-only views of the message data; copy one before changing it. Raises
     ValueError when an array's size differs from the camera model's, or rgb is not HxWx3
     uint8, or depth not float32.
@@ -81,6 +95,7 @@ class Frame:
     index: int = 0
     ground_truth: PeoplePoseList | None = None
     log_time_ns: int | None = None
+    tf_floor: FloorPlane | None = None
     cache: dict[str, object] = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:

@@ -70,8 +70,9 @@ class PeoplePoseList:
 
     ``available`` is False when the method could not run on the frame (a stream it
     needs was missing): scoring then counts the frame as "not run", not as "nobody".
-    ``floor`` says how the method got the frame's floor (``fitted``, ``carried`` from
-    earlier frames, ``none``), None for a method that uses no floor.
+    ``floor`` says how the method got the frame's floor (``tf``: from the recording's
+    transforms, ``fitted``, ``carried`` from earlier frames, ``none``), None for a method
+    that uses no floor.
     """
 
     method: str

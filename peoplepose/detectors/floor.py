@@ -1,12 +1,13 @@
-"""The floor a detector holds over one recording: fitted, carried from earlier frames, or none.
+"""The floor a detector holds over one recording: from tf, fitted, carried, or none.
 
 A camera rarely moves against the floor quickly, so a good fit is carried from frame to
 frame while it still fits: enough of the points it explained are still on it and no floor
 shows up below it. When it stops fitting (the camera moved, tilted, or the fit was a desk
 top all along) the floor is fitted again; when no fit is found but nothing contradicts the
 carried floor (people or furniture hide it, the depth has holes), the carried one stays.
-The floor each frame got says how it was obtained: ``fitted``, ``carried`` or ``none``
-(a pose from the recording's ``tf`` is not used yet).
+Where the recording's tf gives the camera's pose (``Frame.tf_floor``) and the tracker is told
+to use it, that floor is the frame's, whatever was carried. The floor each frame got says how
+it was obtained: ``tf``, ``fitted``, ``carried`` or ``none``.
 """
 
 from __future__ import annotations
@@ -25,8 +26,9 @@ from peoplepose.detectors.ground import (
     lower_points,
 )
 from peoplepose.detectors.params import param
-from peoplepose.frame import Frame
+from peoplepose.frame import FloorPlane, Frame
 
+TF = "tf"
 FITTED = "fitted"
 CARRIED = "carried"
 NONE = "none"
@@ -36,7 +38,7 @@ KEEP_FRAC = 0.5  # a carried floor still explaining half the points it did fits 
 
 @dataclass(frozen=True)
 class Floor:
-    """A frame's floor and how it was obtained (``fitted``, ``carried`` or ``none``)."""
+    """A frame's floor and how it was obtained (``tf``, ``fitted``, ``carried`` or ``none``)."""
 
     plane: GroundPlane | None
     source: str
@@ -49,9 +51,12 @@ class Floor:
 class FloorTracker:
     """The floor over the frames of one recording (in order); ``reset()`` starts a new one."""
 
-    def __init__(self, settings: FloorSettings | None = None, hold: bool = True) -> None:
+    def __init__(
+        self, settings: FloorSettings | None = None, hold: bool = True, from_tf: bool = False
+    ) -> None:
         self.settings = settings or FloorSettings()
         self.hold = hold
+        self.from_tf = from_tf
         self._plane: GroundPlane | None = None
 
     def reset(self) -> None:
@@ -59,9 +64,14 @@ class FloorTracker:
         self._plane = None
 
     def floor(self, frame: Frame) -> Floor:
-        """This frame's floor: the one already settled for it with these settings (by another
-        detector holding a floor on the same frame), the carried one while it fits, else a new
-        fit; without ``hold``, the frame's own fit (outputs then never depend on earlier frames)."""
+        """This frame's floor: with ``from_tf``, the frame's floor from tf where it has one; else
+        the one already settled for it with these settings (by another detector holding a floor
+        on the same frame), the carried one while it fits, else a new fit; without ``hold``, the
+        frame's own fit (outputs then never depend on earlier frames)."""
+        if self.from_tf and frame.tf_floor is not None:
+            floor = Floor(self._tf_plane(frame, frame.tf_floor), TF)
+            self._plane = floor.plane
+            return floor
         if not self.hold:
             plane = ground_plane(frame, self.settings)
             return Floor(plane, NONE if plane is None else FITTED)
@@ -85,6 +95,14 @@ class FloorTracker:
         if carried is not None and fits is None:
             return Floor(carried, CARRIED)
         return Floor(None, NONE)
+
+    def _tf_plane(self, frame: Frame, tf: FloorPlane) -> GroundPlane:
+        """The floor from tf, with the share of the lower image on it as its inliers."""
+        s = self.settings
+        plane = GroundPlane(tf.normal, tf.offset_m, 0, 0.0)
+        pts, total = lower_points(frame, s.lower_frac, s.step)
+        inliers = int(np.count_nonzero(np.abs(plane.heights(pts)) < s.distance_m))
+        return GroundPlane(tf.normal, tf.offset_m, inliers, inliers / max(total, 1))
 
     def _fits(self, frame: Frame, plane: GroundPlane) -> bool | None:
         """True when ``plane`` still fits the frame, False when the frame contradicts it (a
@@ -110,6 +128,15 @@ def fallback_height_param() -> Any:
     return param(1.0, "floor below the camera when none is seen", 0, 5)
 
 
+def floor_from_tf_param(default: bool = False) -> Any:
+    """The ``floor_from_tf`` parameter of a floor-holding detector (off, as the papers)."""
+    return param(
+        default,
+        "take the floor from the recording's tf (the camera's pose chained to base_footprint,"
+        " odom, map or base_link) where it has one; off: the floor is fitted, as the paper",
+    )
+
+
 def hold_floor_param() -> Any:
     """The ``hold_floor`` parameter of a floor-holding detector (off, as the papers)."""
     return param(
@@ -122,9 +149,13 @@ class FloorHoldingDetector:
     declare it with the ``*_param()`` fields above)."""
 
     def __init__(
-        self, settings: FloorSettings, hold: bool, fallback_camera_height_m: float
+        self,
+        settings: FloorSettings,
+        hold: bool,
+        fallback_camera_height_m: float,
+        from_tf: bool = False,
     ) -> None:
-        self.floors = FloorTracker(settings, hold)
+        self.floors = FloorTracker(settings, hold, from_tf)
         self.fallback_camera_height_m = fallback_camera_height_m
 
     def reset(self) -> None:
@@ -132,9 +163,9 @@ class FloorHoldingDetector:
         self.floors.reset()
 
     def frame_floor(self, frame: Frame) -> Floor:
-        """This frame's floor (fitted, carried or none) and how it was obtained."""
+        """This frame's floor (from tf, fitted, carried or none) and how it was obtained."""
         return self.floors.floor(frame)
 
     def floor(self, frame: Frame) -> GroundPlane:
-        """The frame's ground plane (fitted or carried), or the camera-axes fallback."""
+        """The frame's ground plane (from tf, fitted or carried), or the camera-axes fallback."""
         return self.frame_floor(frame).or_camera_axes(self.fallback_camera_height_m)

@@ -15,6 +15,7 @@ from peoplepose.detectors.floor import (
     Floor,
     FloorHoldingDetector,
     fallback_height_param,
+    floor_from_tf_param,
     hold_floor_param,
     plane_distance_param,
 )
@@ -74,6 +75,7 @@ class PpmParams(Params):
     min_thickness_m: float = param(0.0, "thinnest person box (front to back)", 0.0, 5.0)
     max_thickness_m: float = param(1.0, "thickest person box", 0.0, 5.0)
     hold_floor: bool = hold_floor_param()
+    floor_from_tf: bool = floor_from_tf_param()
     split_heads: bool = param(
         False, "split each group at its heads (Munaro et al. 2012); off: the paper's groups"
     )
@@ -89,7 +91,10 @@ class PpmDetector(FloorHoldingDetector):
         self.params = params or PpmParams()
         p = self.params
         super().__init__(
-            FloorSettings(p.plane_distance_m), p.hold_floor, p.fallback_camera_height_m
+            FloorSettings(p.plane_distance_m),
+            p.hold_floor,
+            p.fallback_camera_height_m,
+            p.floor_from_tf,
         )
 
     def frame_floor(self, frame: Frame) -> Floor:

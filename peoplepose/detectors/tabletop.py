@@ -12,6 +12,7 @@ from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.floor import (
     FloorHoldingDetector,
     fallback_height_param,
+    floor_from_tf_param,
     hold_floor_param,
     plane_distance_param,
 )
@@ -64,6 +65,7 @@ class TabletopParams(Params):
     min_thickness_m: float = param(0.0, "human-size check: thinnest box (front to back)", 0, 5)
     max_thickness_m: float = param(1.0, "human-size check: thickest box", 0.0, 5.0)
     hold_floor: bool = hold_floor_param()
+    floor_from_tf: bool = floor_from_tf_param()
     split_heads: bool = param(
         False, "split each blob at its heads (Munaro et al. 2012); off: the paper's blobs"
     )
@@ -79,7 +81,7 @@ class TabletopDetector(FloorHoldingDetector):
         self.params = params or TabletopParams()
         p = self.params
         settings = FloorSettings(p.plane_distance_m, p.ground_lower_frac, p.ground_step_px)
-        super().__init__(settings, p.hold_floor, p.fallback_camera_height_m)
+        super().__init__(settings, p.hold_floor, p.fallback_camera_height_m, p.floor_from_tf)
 
     def detect(self, frame: Frame) -> PeoplePoseList:
         """The blobs of the frame inside the depth clamp that stand on the floor."""

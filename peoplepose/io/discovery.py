@@ -9,6 +9,7 @@ from pathlib import Path
 from peoplepose.errors import StreamError
 from peoplepose.io.images import COLOUR_ENCODINGS, DEPTH_ENCODINGS, LABEL_ENCODINGS
 from peoplepose.io.messages import foxglove
+from peoplepose.io.messages.tf import TF_TYPES
 
 IMAGE = "sensor_msgs/msg/Image"
 COMPRESSED = "sensor_msgs/msg/CompressedImage"
@@ -16,6 +17,8 @@ CAMERA_INFO = "sensor_msgs/msg/CameraInfo"
 PEOPLE = "people_msgs/msg/PeoplePoseList"
 GROUND_TRUTH_TOPIC = "/people/ground_truth"
 ROLES = ("depth", "rgb", "labels", "info", "ground_truth")
+TF_TOPICS = {"tf": "/tf", "tf_static": "/tf_static"}
+"""The transform roles and their topics (REP 105 names the two; a namespaced tree is not read)."""
 LABEL_WORDS = ("user", "label", "mask")
 ROS_KIND = {
     foxglove.RAW_IMAGE: IMAGE,
@@ -85,6 +88,16 @@ def _common_prefix(a: str, b: str) -> str:
             break
         parts.append(x)
     return "/".join(parts)
+
+
+def tf_roles(streams: Mapping[str, tuple[str, int]]) -> dict[str, str]:
+    """Role ("tf", "tf_static") -> topic, for the transform topics of ``streams`` (topic ->
+    (msgtype, count)) that hold messages of a transform type."""
+    return {
+        role: topic
+        for role, topic in TF_TOPICS.items()
+        if topic in streams and streams[topic][0] in TF_TYPES and streams[topic][1] > 0
+    }
 
 
 def choose_roles(

@@ -11,8 +11,16 @@ import numpy as np
 
 from peoplepose.errors import DecodeError, StreamError
 from peoplepose.frame import CameraModel, Frame
+from peoplepose.io.camera_pose import CameraPose
 from peoplepose.io.decoding import DESERIALISE_ERRORS, Decoders, unpack
-from peoplepose.io.discovery import COMPRESSED, IMAGE, StreamInfo, choose_roles, ros_kind
+from peoplepose.io.discovery import (
+    COMPRESSED,
+    IMAGE,
+    StreamInfo,
+    choose_roles,
+    ros_kind,
+    tf_roles,
+)
 from peoplepose.io.formats import FileRecords, Source, open_source
 from peoplepose.io.formats.source import StoredBatch
 from peoplepose.io.images import decode_image
@@ -20,7 +28,14 @@ from peoplepose.io.messages import foxglove
 from peoplepose.io.messages.definitions import Encoding
 from peoplepose.io.messages.people import parse_pose_list, pose_list_from_msg
 from peoplepose.io.stored import Channel, Payload, RawMessage
-from peoplepose.io.sync import SYNC_MARGIN_NS, Candidate, Pairing, pairings, read_window
+from peoplepose.io.sync import (
+    SYNC_MARGIN_NS,
+    TF_ROLE,
+    Candidate,
+    Pairing,
+    pairings,
+    read_window,
+)
 from peoplepose.people import PeoplePoseList
 
 __all__ = ["RawMessage", "Recording", "StreamInfo", "open_recording"]
@@ -48,7 +63,13 @@ class Recording:
         image_encodings = self._first_encodings(channels, peek)
         table = {t: (c.msgtype, image_encodings[t], len(c.times)) for t, c in channels.items()}
         chosen = choose_roles(self.path, table, overrides)
-        role_of = {topic: role for role, topic in chosen.items()}
+        ros = (Encoding.CDR.value, Encoding.ROS1.value)
+        tf_topics = tf_roles(
+            {t: (c.msgtype, len(c.times)) for t, c in channels.items() if c.message_encoding in ros}
+        )
+        self._pose = CameraPose(source, tf_topics) if tf_topics else None
+        self._tf_topic = tf_topics.get(TF_ROLE)
+        role_of = {topic: role for role, topic in (chosen | tf_topics).items()}
         self.streams = [
             StreamInfo(
                 topic=t,
@@ -166,6 +187,8 @@ class Recording:
         self._depth_topic()
         window = read_window(start_ns, end_ns, self.tolerance_ns + SYNC_MARGIN_NS)
         topics = None if every_topic else [s.topic for s in self.roles.values()]
+        if topics is not None and self._tf_topic is not None:
+            topics.append(self._tf_topic)
         return self._source.batches(topics, window, (start_ns, end_ns))
 
     def frames(
@@ -188,6 +211,8 @@ class Recording:
             times = self._source.channels[depth_topic].times
             index = int(np.searchsorted(times, start_ns, side="left"))
         role_of = {s.topic: role for role, s in self.roles.items()}
+        if self._tf_topic is not None:
+            role_of[self._tf_topic] = TF_ROLE
         found = pairings(
             stored, role_of, (start_ns, end_ns), self.tolerance_ns, index, self._candidate
         )
@@ -195,6 +220,8 @@ class Recording:
 
     def _candidate(self, topic: str, log_time: int, data: Payload) -> Candidate:
         payload = unpack(data, self.path, topic)
+        if topic == self._tf_topic and self._pose is not None:
+            return Candidate(log_time, log_time, payload, self._pose.transforms(topic, payload))
         return Candidate(self._decoders.stamp(topic, payload, log_time), log_time, payload)
 
     def _finish(self, pairing: Pairing) -> Frame:
@@ -220,16 +247,21 @@ class Recording:
         camera = self._camera(pairing, depth.shape)
         truth_data = pairing.message("ground_truth")
         truth = None if truth_data is None else self._ground_truth(truth_data)
+        frame_id = str(message.header.frame_id)
+        tf_floor = None
+        if self._pose is not None:
+            tf_floor = self._pose.floor(frame_id, pairing.depth.stamp, pairing.tf)
         return Frame(
             rgb=arrays.get("rgb"),
             depth=depth,
             camera=camera,
             labels=arrays.get("labels"),
             stamp_ns=pairing.depth.stamp,
-            frame_id=str(message.header.frame_id),
+            frame_id=frame_id,
             index=pairing.index,
             ground_truth=truth,
             log_time_ns=pairing.depth.log_time,
+            tf_floor=tf_floor,
         )
 
     def _ground_truth(self, data: Payload) -> PeoplePoseList:

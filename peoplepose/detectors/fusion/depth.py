@@ -37,6 +37,7 @@ def subsampled(frame: Frame, step: int) -> Frame:
         stamp_ns=frame.stamp_ns,
         frame_id=frame.frame_id,
         index=frame.index,
+        tf_floor=frame.tf_floor,
     )
 
 

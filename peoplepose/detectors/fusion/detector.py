@@ -113,7 +113,7 @@ class FusionDetector:
         self.tracker = Tracker(
             TrackerConfig(gate_m=p.track_gate_m, confirm_hits=p.confirm_hits, timeout_s=p.timeout_s)
         )
-        self.floors = FloorTracker()
+        self.floors = FloorTracker(from_tf=p.floor_from_tf)
         self._last_stamp: int | None = None
         self._frames = 0
 
@@ -130,10 +130,16 @@ class FusionDetector:
                 min_bin_points=scaled,
                 split_heads=p.split_heads,
                 hold_floor=True,
+                floor_from_tf=p.floor_from_tf,
             )
             return load_source(name, ppm)
         if name == "tabletop":
-            table = replace(base.params, split_heads=p.split_heads, hold_floor=True)
+            table = replace(
+                base.params,
+                split_heads=p.split_heads,
+                hold_floor=True,
+                floor_from_tf=p.floor_from_tf,
+            )
             return load_source(name, table)
         if name == "hog":
             full = replace(

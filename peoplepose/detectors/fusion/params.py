@@ -74,6 +74,11 @@ class FusionParams(Params):
         True, "tabletop and ppm split their blobs at the heads (people who touch)"
     )
     depth_step_px: int = param(2, "tabletop and ppm run on every n-th depth pixel", 1, 8)
+    floor_from_tf: bool = param(
+        True,
+        "the floor from the recording's tf (the camera's pose chained to base_footprint, odom,"
+        " map or base_link) where it has one, for fusion and its tabletop and ppm; off: fitted",
+    )
     full_hog_resize: float = param(0.5, "image resize of the whole-frame hog pass", 0.1, 2.0)
     full_hog_scale: float = param(1.15, "HOG pyramid step of the whole-frame hog pass", 1.01, 2)
     full_hog_exact: bool = param(

@@ -146,11 +146,12 @@ def methods_of(rows: Sequence[Row]) -> list[str]:
     return sorted({r["method"] for r in rows if r["frames_run"] > 0}, key=method_key)
 
 
-FLOOR_KINDS = ("fitted", "carried", "none")
+FLOOR_KINDS = ("tf", "fitted", "carried", "none")
 
 
 def floor_section(frames: pa.Table, methods: list[str]) -> list[str]:
-    """Per detector that uses a floor, how many frames got it fitted, carried or not at all."""
+    """Per detector that uses a floor, how many frames got it from tf, fitted, carried or not
+    at all."""
     if "floor" not in frames.column_names:
         return []
     counts: dict[str, dict[str, int]] = {}

@@ -78,8 +78,8 @@ def frame_row(
     ``people`` None (or not available) means the method could not run: its counts are null and
     the frame is no negative. ``score`` None means the frame has no truth. ``error`` is the
     message of a detector exception on this frame. ``n_truth`` defaults to TP + FN. ``floor``
-    is how the method got the frame's floor (``people.floor``: fitted, carried, none; null: no
-    floor used).
+    is how the method got the frame's floor (``people.floor``: tf, fitted, carried, none;
+    null: no floor used).
     """
     available = error is None and people is not None and people.available
     scored = score if available else None
