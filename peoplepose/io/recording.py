@@ -11,7 +11,6 @@ import numpy as np
 
 from peoplepose.errors import DecodeError, StreamError
 from peoplepose.frame import CameraModel, Frame
-from peoplepose.io.camera_pose import CameraPose
 from peoplepose.io.decoding import DESERIALISE_ERRORS, Decoders, unpack
 from peoplepose.io.discovery import (
     COMPRESSED,
@@ -36,6 +35,7 @@ from peoplepose.io.sync import (
     pairings,
     read_window,
 )
+from peoplepose.io.tf_floors import TfFloors
 from peoplepose.people import PeoplePoseList
 
 __all__ = ["RawMessage", "Recording", "StreamInfo", "open_recording"]
@@ -67,7 +67,7 @@ class Recording:
         tf_topics = tf_roles(
             {t: (c.msgtype, len(c.times)) for t, c in channels.items() if c.message_encoding in ros}
         )
-        self._pose = CameraPose(source, tf_topics) if tf_topics else None
+        self._pose = TfFloors(source, tf_topics) if tf_topics else None
         self._tf_topic = tf_topics.get(TF_ROLE)
         role_of = {topic: role for role, topic in (chosen | tf_topics).items()}
         self.streams = [

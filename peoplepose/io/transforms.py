@@ -101,6 +101,37 @@ def at_stamp(samples: Sequence[Transform], stamps: Sequence[int], stamp_ns: int)
     return None
 
 
+class Parents:
+    """Each frame's parent and pose in it at one stamp: from the dynamic transforms where they
+    give one there, else the static ones; a frame's samples are read only when asked for."""
+
+    def __init__(
+        self, static: dict[str, tuple[str, Pose]], stamp_ns: int, dynamic: Iterable[Transform]
+    ) -> None:
+        self.static = static
+        self.stamp_ns = stamp_ns
+        self.samples: dict[str, list[Transform]] = {}
+        for t in dynamic:
+            self.samples.setdefault(t.child, []).append(t)
+        self._found: dict[str, tuple[str, Pose] | None] = {}
+
+    def get(self, child: str) -> tuple[str, Pose] | None:
+        """``child``'s parent and its pose there, None for a root or an unknown frame."""
+        if child not in self._found:
+            self._found[child] = self._dynamic(child) or self.static.get(child)
+        return self._found[child]
+
+    def _dynamic(self, child: str) -> tuple[str, Pose] | None:
+        samples = self.samples.get(child)
+        if not samples:
+            return None
+        samples.sort(key=lambda t: t.stamp_ns)
+        parent = samples[-1].parent  # a frame moved to another parent: its latest counts
+        samples = [t for t in samples if t.parent == parent]
+        pose = at_stamp(samples, [t.stamp_ns for t in samples], self.stamp_ns)
+        return None if pose is None else (parent, pose)
+
+
 class TransformTree:
     """A recording's static transforms, and the floor they and a frame's dynamic ones give."""
 
@@ -109,28 +140,12 @@ class TransformTree:
         for t in static:  # a later static transform of a frame replaces an earlier one
             self.static[t.child] = (t.parent, pose_of(t))
 
-    def parents(self, stamp_ns: int, dynamic: Iterable[Transform]) -> dict[str, tuple[str, Pose]]:
-        """Each frame's parent and pose in it at ``stamp_ns``: the dynamic transforms where
-        they give one there, else the static ones."""
-        by_child: dict[str, list[Transform]] = {}
-        for t in dynamic:
-            by_child.setdefault(t.child, []).append(t)
-        found = dict(self.static)
-        for child, samples in by_child.items():
-            samples.sort(key=lambda t: t.stamp_ns)
-            parent = samples[-1].parent  # a frame moved to another parent: its latest counts
-            samples = [t for t in samples if t.parent == parent]
-            pose = at_stamp(samples, [t.stamp_ns for t in samples], stamp_ns)
-            if pose is not None:
-                found[child] = (parent, pose)
-        return found
-
     def floor(
         self, camera_frame: str, stamp_ns: int, dynamic: Iterable[Transform] = ()
     ) -> FloorPlane | None:
         """The floor in ``camera_frame`` at ``stamp_ns``: the z = 0 plane of the first of
         ``BASE_FRAMES`` its chain reaches; None when it reaches none."""
-        parents = self.parents(stamp_ns, dynamic)
+        parents = Parents(self.static, stamp_ns, dynamic)
         camera = _chain(frame_name(camera_frame), parents)
         for base in BASE_FRAMES:
             chain = _chain(base, parents)
@@ -145,13 +160,13 @@ class TransformTree:
         return None
 
 
-def _chain(frame: str, parents: dict[str, tuple[str, Pose]]) -> dict[str, Pose]:
+def _chain(frame: str, parents: Parents) -> dict[str, Pose]:
     """The frame's pose in itself and in each of its ancestors, nearest first (a loop in the
     tree ends the chain)."""
     pose: Pose = (np.eye(3), np.zeros(3))
     found = {frame: pose}
-    while frame in parents:
-        parent, (r, t) = parents[frame]
+    while (link := parents.get(frame)) is not None:
+        parent, (r, t) = link
         if parent in found:
             break
         pose = (r @ pose[0], r @ pose[1] + t)

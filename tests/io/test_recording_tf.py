@@ -134,7 +134,7 @@ def test_a_chain_that_reaches_no_base_frame_falls_back_to_fitting(
         "mount", tfmaker.OPTICAL, synth[0].stamp_ns, (0.0, 0.0, 1.0), quaternion(LINK_TO_OPTICAL)
     )
     path = tfmaker.write(tmp_path / "rec.bag", "ros1", synth, [mount])
-    with caplog.at_level(logging.WARNING, logger="peoplepose.io.camera_pose"):
+    with caplog.at_level(logging.WARNING, logger="peoplepose.io.tf_floors"):
         frames = _frames(path)
     assert [f.tf_floor for f in frames] == [None, None]
     told = [r.getMessage() for r in caplog.records if "no chain" in r.getMessage()]

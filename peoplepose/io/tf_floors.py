@@ -24,7 +24,7 @@ from peoplepose.io.transforms import BASE_FRAMES, TransformTree
 log = logging.getLogger(__name__)
 
 
-class CameraPose:
+class TfFloors:
     """The transforms of one recording (``topics``: role "tf" / "tf_static" -> topic)."""
 
     def __init__(self, source: Source, topics: dict[str, str]) -> None:
