@@ -128,10 +128,10 @@ def fallback_height_param() -> Any:
     return param(1.0, "floor below the camera when none is seen", 0, 5)
 
 
-def floor_from_tf_param(default: bool = False) -> Any:
+def floor_from_tf_param() -> Any:
     """The ``floor_from_tf`` parameter of a floor-holding detector (off, as the papers)."""
     return param(
-        default,
+        False,
         "take the floor from the recording's tf (the camera's pose chained to base_footprint,"
         " odom, map or base_link) where it has one; off: the floor is fitted, as the paper",
     )
