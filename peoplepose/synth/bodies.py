@@ -6,6 +6,7 @@ frame has x lateral, y the way it faces, z up, and its origin on the floor under
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -190,3 +191,16 @@ def chair(
     ]
     rot = rotation_z(yaw)
     return [(p.transformed(rot, np.array([x, y, 0.0])), surface) for p in parts]
+
+
+def chairs_under(
+    people: Sequence[PersonSpec], rng: np.random.Generator
+) -> list[tuple[Mesh, Surface]]:
+    """A chair under each sitting person, its seat at most 0.45 m high, its colour drawn."""
+    pieces: list[tuple[Mesh, Surface]] = []
+    for spec in people:
+        if spec.activity is Activity.SIT:
+            x, y, yaw, _ = spec.place(0.0)
+            seat = min(0.45, 0.26 * spec.height)
+            pieces += chair(x, y, yaw, seat, tuple(rng.uniform(0.2, 0.6, 3)))
+    return pieces

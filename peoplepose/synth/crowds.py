@@ -22,46 +22,48 @@ BODY_RADIUS_M = 0.35  # floor-plan footprint of a person (half a stride, half th
 SWAY_SAMPLES = 9  # instants of a standing person's sway checked against the wall
 
 
-def dressed_person(
-    rng: np.random.Generator,
-    pid: int,
-    height: float,
-    girth_range: tuple[float, float],
-    speed_range_mps: tuple[float, float],
-    activity: Activity,
-    a: tuple[float, float],
-    b: tuple[float, float] | None = None,
-) -> PersonSpec:
-    """A person of ``height`` with drawn build, clothes, walking speed and start, doing
-    ``activity`` at ``a`` (to ``b``); the draws come in one fixed order, so a seed gives one
-    person."""
-    return PersonSpec(
-        pid=pid,
-        height=height,
-        girth=float(rng.uniform(*girth_range)),
-        skin=SKIN_TONES[int(rng.integers(len(SKIN_TONES)))],
-        hair=HAIR_COLOURS[int(rng.integers(len(HAIR_COLOURS)))],
-        shirt=SHIRTS[int(rng.integers(len(SHIRTS)))],
-        trousers=TROUSERS[int(rng.integers(len(TROUSERS)))],
-        striped=bool(rng.random() < 0.3),
-        activity=activity,
-        a=a,
-        b=a if b is None else b,
-        speed=float(rng.uniform(*speed_range_mps)),
-        start=float(rng.uniform(0.0, 5.0)),
-    )
+@dataclass(frozen=True)
+class Population:
+    """Whom a scene draws: statures (with a share of children), body builds, walking speeds."""
+
+    height_m: tuple[float, float]
+    girth: tuple[float, float]
+    speed_mps: tuple[float, float]
+    child_share: float = 0.0
+    child_height_m: tuple[float, float] = (1.1, 1.45)
+
+    def person(
+        self,
+        rng: np.random.Generator,
+        pid: int,
+        activity: Activity,
+        a: tuple[float, float],
+        b: tuple[float, float] | None = None,
+    ) -> PersonSpec:
+        """A person of drawn stature, build, clothes, walking speed and start, doing
+        ``activity`` at ``a`` (to ``b``); the draws come in one fixed order, so a seed gives one
+        person (a population without children draws no child coin)."""
+        child = self.child_share > 0 and rng.random() < self.child_share
+        height = float(rng.uniform(*(self.child_height_m if child else self.height_m)))
+        return PersonSpec(
+            pid=pid,
+            height=height,
+            girth=float(rng.uniform(*self.girth)),
+            skin=SKIN_TONES[int(rng.integers(len(SKIN_TONES)))],
+            hair=HAIR_COLOURS[int(rng.integers(len(HAIR_COLOURS)))],
+            shirt=SHIRTS[int(rng.integers(len(SHIRTS)))],
+            trousers=TROUSERS[int(rng.integers(len(TROUSERS)))],
+            striped=bool(rng.random() < 0.3),
+            activity=activity,
+            a=a,
+            b=a if b is None else b,
+            speed=float(rng.uniform(*self.speed_mps)),
+            start=float(rng.uniform(0.0, 5.0)),
+        )
 
 
-def adult(
-    rng: np.random.Generator,
-    pid: int,
-    activity: Activity,
-    a: tuple[float, float],
-    b: tuple[float, float] | None = None,
-) -> PersonSpec:
-    """An adult of drawn height, build and clothes doing ``activity`` at ``a`` (to ``b``)."""
-    height = float(rng.uniform(*ADULT_HEIGHT_M))
-    return dressed_person(rng, pid, height, GIRTH, WALK_SPEED_MPS, activity, a, b)
+ADULTS = Population(ADULT_HEIGHT_M, GIRTH, WALK_SPEED_MPS)
+"""Adults of drawn height, build and clothes: the people of the scene families."""
 
 
 def half_width_m(spec: PersonSpec) -> float:
@@ -82,7 +84,7 @@ def side_by_side(
 ) -> list[PersonSpec]:
     """``count`` people walking abreast along ``heading_rad`` (0 = away from the camera, +y),
     ``GROUP_GAP_M`` apart arm to arm, back and forth over ``length_m`` in step."""
-    people = [adult(rng, first_pid + k, Activity.WALK, (0.0, 0.0)) for k in range(count)]
+    people = [ADULTS.person(rng, first_pid + k, Activity.WALK, (0.0, 0.0)) for k in range(count)]
     halves = [half_width_m(p) for p in people]
     gaps = rng.uniform(*GROUP_GAP_M, size=count - 1)
     offsets = np.concatenate([[0.0], np.cumsum(np.add(halves[:-1], halves[1:]) + gaps)])
@@ -120,7 +122,7 @@ def _back_y(spec: PersonSpec) -> float:
 def against_wall(rng: np.random.Generator, pid: int, x: float, wall_y: float) -> PersonSpec:
     """A person standing with their back ``WALL_GAP_M`` in front of the wall at ``wall_y``."""
     gap = float(rng.uniform(*WALL_GAP_M))
-    spec = adult(rng, pid, Activity.STAND, (x, wall_y - 0.3))
+    spec = ADULTS.person(rng, pid, Activity.STAND, (x, wall_y - 0.3))
     for _ in range(3):
         y = spec.a[1] + (wall_y - gap - _back_y(spec))
         spec = replace(spec, a=(x, y), b=(x, y))

@@ -17,7 +17,7 @@ from zlib import crc32
 import numpy as np
 
 from peoplepose.errors import ParameterError
-from peoplepose.synth.bodies import Activity, PersonSpec, chair
+from peoplepose.synth.bodies import PersonSpec, chairs_under
 from peoplepose.synth.crowds import FloorPlan
 from peoplepose.synth.furniture import Pieces
 from peoplepose.synth.layout import CameraPose, Layout
@@ -50,11 +50,7 @@ class Family:
         rng = np.random.default_rng([seed, crc32(self.name.encode())])
         camera, sensor = draw_camera(rng), draw_sensor(rng)
         pieces, people = self.build(rng, FloorPlan(), camera)
-        for spec in people:
-            if spec.activity is Activity.SIT:
-                x, y, yaw, _ = spec.place(0.0)
-                seat = min(0.45, 0.26 * spec.height)
-                pieces += chair(x, y, yaw, seat, tuple(rng.uniform(0.2, 0.6, 3)))
+        pieces += chairs_under(people, rng)
         return Layout(Soup.of(pieces), tuple(people), camera, sensor.focal_px, visible_truth=True)
 
 

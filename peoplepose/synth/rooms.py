@@ -14,7 +14,7 @@ from dataclasses import replace
 import numpy as np
 
 from peoplepose.synth.bodies import Activity, PersonSpec, chair
-from peoplepose.synth.crowds import FloorPlan, adult, against_wall, side_by_side
+from peoplepose.synth.crowds import ADULTS, FloorPlan, against_wall, side_by_side
 from peoplepose.synth.furniture import (
     Pieces,
     coat_rack,
@@ -91,7 +91,7 @@ def _walker(
         else:
             x = _in_view(rng, y, 0.3)
             a, b = (x, y), (x + float(rng.uniform(-0.3, 0.3)), y + float(rng.uniform(1.0, 2.0)))
-        return adult(rng, 0, Activity.WALK, a, b) if plan.free(a, 0.35, b) else None
+        return ADULTS.person(rng, 0, Activity.WALK, a, b) if plan.free(a, 0.35, b) else None
 
     return _placed(plan, draw)
 
@@ -111,7 +111,7 @@ def _stander(
         if not plan.free(spot, 0.35):
             return None
         activity = Activity.AWAY if rng.random() < 0.3 else Activity.STAND
-        return adult(rng, 0, activity, spot)
+        return ADULTS.person(rng, 0, activity, spot)
 
     return _placed(plan, draw)
 
@@ -146,7 +146,7 @@ def build_office(
         pieces += office_desk(x, y, x + float(rng.uniform(-0.4, 0.4)))
         behind = (x + offset, y + 0.65)
         if rank < seated:
-            spec = adult(rng, 0, Activity.SIT, behind)
+            spec = ADULTS.person(rng, 0, Activity.SIT, behind)
             plan.take_person(spec)
             people.append(spec)
         elif rng.random() < 0.6:
@@ -159,7 +159,7 @@ def build_office(
             )
     if rng.random() < 0.5 and len(order) > seated:
         x, y = desks[int(order[-1])]
-        spec = adult(rng, 0, Activity.STAND, (x + float(rng.uniform(-0.4, 0.4)), y + 0.7))
+        spec = ADULTS.person(rng, 0, Activity.STAND, (x + float(rng.uniform(-0.4, 0.4)), y + 0.7))
         if plan.free(spec.a, 0.3):
             plan.take_person(spec)
             people.append(spec)
@@ -216,7 +216,7 @@ def build_home(
         people.append(_walker(rng, plan, (max(y0, 2.0), depth - 1.5)))
     if rng.random() < 0.3:
         y = float(rng.uniform(max(y0, 2.0), depth - 1.3))
-        spec = adult(rng, 0, Activity.SIT, (_in_view(rng, y), y))
+        spec = ADULTS.person(rng, 0, Activity.SIT, (_in_view(rng, y), y))
         if plan.free(spec.a, 0.35):
             plan.take_person(spec)
             people.append(spec)
@@ -236,7 +236,7 @@ def build_corridor(
         x = float(rng.uniform(-half + 0.4, half - 0.4))
         y = float(rng.uniform(1.8, 5.5))
         a, b = (x, y), (x + float(rng.uniform(-0.2, 0.2)), y + float(rng.uniform(1.0, 2.5)))
-        return adult(rng, 0, Activity.WALK, a, b) if plan.free(a, 0.35, b) else None
+        return ADULTS.person(rng, 0, Activity.WALK, a, b) if plan.free(a, 0.35, b) else None
 
     people = [_placed(plan, walker) for _ in range(int(rng.integers(1, 4)))]
     if rng.random() < 0.6:
@@ -244,7 +244,7 @@ def build_corridor(
         y = float(rng.uniform(2.0, 5.0))
         spot = (side * (half - 0.3), y)
         if plan.free(spot, 0.35):
-            spec = adult(rng, 0, Activity.STAND, spot)
+            spec = ADULTS.person(rng, 0, Activity.STAND, spot)
             plan.take_person(spec)
             people.append(spec)
     for _ in range(int(rng.integers(1, 3))):
@@ -272,7 +272,7 @@ def _crosser(rng: np.random.Generator, plan: FloorPlan, leftwards: bool) -> Pers
             a, b = b, a
         if not plan.free(a, 0.35, b):
             return None
-        walker = adult(rng, 0, Activity.WALK, a, b)
+        walker = ADULTS.person(rng, 0, Activity.WALK, a, b)
         length = float(np.hypot(b[0] - a[0], b[1] - a[1]))
         return replace(walker, start=float(rng.uniform(0.3, 0.7)) * length)
 
@@ -353,7 +353,7 @@ def build_border(
         if not (plan.free((x, y), 0.35) and abs(x) < width / 2 - 0.4):
             return None
         activity = Activity.STAND if rng.random() < 0.6 else Activity.AWAY
-        return adult(rng, 0, activity, (x, y))
+        return ADULTS.person(rng, 0, activity, (x, y))
 
     people = [_placed(plan, cut) for _ in range(int(rng.integers(1, 3)))]
     people.append(_stander(rng, plan, (2.2, 4.0)))

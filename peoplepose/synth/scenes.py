@@ -13,8 +13,8 @@ from zlib import crc32
 import numpy as np
 
 from peoplepose.errors import ParameterError
-from peoplepose.synth.bodies import Activity, PersonSpec, chair
-from peoplepose.synth.crowds import dressed_person
+from peoplepose.synth.bodies import Activity, PersonSpec, chair, chairs_under
+from peoplepose.synth.crowds import Population
 from peoplepose.synth.furniture import (
     Pieces,
     coat_rack,
@@ -46,16 +46,8 @@ class ScenePreset:
         return self.build(rng, CAMERAS[self.camera])
 
 
-def _person(
-    rng: np.random.Generator,
-    pid: int,
-    activity: Activity,
-    a: tuple[float, float],
-    b: tuple[float, float] | None = None,
-) -> PersonSpec:
-    child = rng.random() < 0.2
-    height = float(rng.uniform(1.1, 1.45) if child else rng.uniform(1.55, 2.0))
-    return dressed_person(rng, pid, height, (0.85, 1.2), (0.7, 1.3), activity, a, b)
+PRESET_PEOPLE = Population((1.55, 2.0), (0.85, 1.2), (0.7, 1.3), child_share=0.2)
+"""The presets' people: one in five a child of 1.1-1.45 m, the adults 1.55-2.0 m tall."""
 
 
 def _walker(
@@ -66,24 +58,18 @@ def _walker(
     if rng.random() < 0.35:
         x = float(rng.uniform(-0.3, 0.3) * reach)
         far = float(min(depth_range[1] + 1.0, 6.0))
-        return _person(rng, pid, Activity.WALK, (x, max(depth_range[0], 1.6)), (x * 0.5, far))
-    return _person(rng, pid, Activity.WALK, (-reach, y), (reach, y + float(rng.uniform(-0.8, 0.8))))
-
-
-def _people_soup(pieces: Pieces, rng: np.random.Generator, people: list[PersonSpec]) -> Pieces:
-    """Chairs under the sitting people."""
-    for spec in people:
-        if spec.activity is Activity.SIT:
-            x, y, yaw, _ = spec.place(0.0)
-            seat = min(0.45, 0.26 * spec.height)
-            pieces += chair(x, y, yaw, seat, tuple(rng.uniform(0.2, 0.6, 3)))
-    return pieces
+        return PRESET_PEOPLE.person(
+            rng, pid, Activity.WALK, (x, max(depth_range[0], 1.6)), (x * 0.5, far)
+        )
+    return PRESET_PEOPLE.person(
+        rng, pid, Activity.WALK, (-reach, y), (reach, y + float(rng.uniform(-0.8, 0.8)))
+    )
 
 
 def _layout(
     pieces: Pieces, people: list[PersonSpec], camera: CameraPose, rng: np.random.Generator
 ) -> Layout:
-    return Layout(Soup.of(_people_soup(pieces, rng, people)), tuple(people), camera)
+    return Layout(Soup.of(pieces + chairs_under(people, rng)), tuple(people), camera)
 
 
 def build_lab(rng: np.random.Generator, camera: CameraPose) -> Layout:
@@ -116,10 +102,10 @@ def build_living_room(rng: np.random.Generator, camera: CameraPose) -> Layout:
     """Clutter and human-sized distractors; someone sits, someone stands, someone walks."""
     pieces, width, _ = _living(rng)
     people = [
-        _person(
+        PRESET_PEOPLE.person(
             rng, 1, Activity.SIT, (float(rng.uniform(-1.2, -0.3)), float(rng.uniform(2.5, 3.5)))
         ),
-        _person(
+        PRESET_PEOPLE.person(
             rng, 2, Activity.STAND, (float(rng.uniform(0.4, 1.2)), float(rng.uniform(2.2, 3.8)))
         ),
     ]
@@ -134,7 +120,7 @@ def build_low_robot(rng: np.random.Generator, camera: CameraPose) -> Layout:
     pieces = room(rng, width, depth) + cupboard(width / 2 - 0.4, 3.5, 1.0, 1.95)
     people = [_walker(rng, 1, (1.8, 3.5), width / 2)]
     people += [
-        _person(
+        PRESET_PEOPLE.person(
             rng, 2, Activity.STAND, (float(rng.uniform(-1.0, 1.0)), float(rng.uniform(2.0, 4.0)))
         )
     ]
@@ -151,7 +137,7 @@ def build_crowd(rng: np.random.Generator, camera: CameraPose) -> Layout:
     n = int(rng.integers(4, 7))
     people = [_walker(rng, k + 1, (1.8 + 0.7 * k, 2.4 + 0.7 * k), width / 2) for k in range(n - 2)]
     people.append(
-        _person(
+        PRESET_PEOPLE.person(
             rng,
             n - 1,
             Activity.STAND,
@@ -159,7 +145,7 @@ def build_crowd(rng: np.random.Generator, camera: CameraPose) -> Layout:
         )
     )
     people.append(
-        _person(
+        PRESET_PEOPLE.person(
             rng, n, Activity.AWAY, (float(rng.uniform(-1.5, 1.5)), float(rng.uniform(2.5, 5.0)))
         )
     )
@@ -180,8 +166,12 @@ def build_partial(rng: np.random.Generator, camera: CameraPose) -> Layout:
     y1 = float(rng.uniform(0.9, 1.4))
     side = 1.0 if rng.random() < 0.5 else -1.0
     people = [
-        _person(rng, 1, Activity.STAND, (side * float(rng.uniform(0.45, 0.7)) * y1, y1)),
-        _person(rng, 2, Activity.WALK, (-1.2, 1.6), (1.2, float(rng.uniform(1.3, 1.9)))),
+        PRESET_PEOPLE.person(
+            rng, 1, Activity.STAND, (side * float(rng.uniform(0.45, 0.7)) * y1, y1)
+        ),
+        PRESET_PEOPLE.person(
+            rng, 2, Activity.WALK, (-1.2, 1.6), (1.2, float(rng.uniform(1.3, 1.9)))
+        ),
     ]
     return _layout(pieces, people, camera, rng)
 
