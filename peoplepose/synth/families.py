@@ -24,13 +24,13 @@ from peoplepose.synth.layout import CameraPose, Layout
 from peoplepose.synth.meshes import Soup
 from peoplepose.synth.rigs import draw_camera, draw_sensor
 from peoplepose.synth.rooms import (
-    build_border,
-    build_corridor,
-    build_groups,
-    build_hall,
-    build_home,
-    build_office,
-    build_wall,
+    BORDER,
+    CORRIDOR,
+    GROUPS,
+    HALL,
+    HOME,
+    OFFICE,
+    WALL,
 )
 from peoplepose.synth.scenes import SCENES, ScenePreset
 
@@ -61,32 +61,32 @@ FAMILIES: Mapping[str, Family] = MappingProxyType(
             Family(
                 "office",
                 "rows of desks and chairs; people seated behind desks, walking the aisles",
-                build_office,
+                OFFICE.build,
             ),
             Family(
                 "home",
                 "living room, a sofa or table close to the camera (large areas without depth)",
-                build_home,
+                HOME.build,
             ),
             Family(
                 "corridor",
                 "long narrow corridor, people walking along it, one by a side wall",
-                build_corridor,
+                CORRIDOR.build,
             ),
             Family(
-                "hall", "open hall, 2-6 people crossing and standing, distractors about", build_hall
+                "hall", "open hall, 2-6 people crossing and standing, distractors about", HALL.build
             ),
             Family(
                 "groups",
                 "3-6 people walking abreast away from or towards the camera, 0.05-0.3 m apart",
-                build_groups,
+                GROUPS.build,
             ),
             Family(
                 "wall",
                 "people standing a few cm in front of the back wall, 3-6.5 m away",
-                build_wall,
+                WALL.build,
             ),
-            Family("border", "people close to the camera, cut by the image border", build_border),
+            Family("border", "people close to the camera, cut by the image border", BORDER.build),
         )
     }
 )
