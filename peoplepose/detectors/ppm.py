@@ -20,8 +20,8 @@ from peoplepose.detectors.floor import (
 )
 from peoplepose.detectors.ground import FloorSettings
 from peoplepose.detectors.heads import HeadSplit
-from peoplepose.detectors.humans import dims_text, human_box
-from peoplepose.detectors.params import Params, param
+from peoplepose.detectors.humans import BodyBoxParams, body_limit, dims_text
+from peoplepose.detectors.params import param
 from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
@@ -35,7 +35,7 @@ DEPTH_SPREAD_PER_M2 = (0.125 + 2 * 0.063) / (525.0 * 0.075)
 
 
 @dataclass(frozen=True)
-class PpmParams(Params):
+class PpmParams(BodyBoxParams):
     """Parameters of the polar-perspective map (paper values as defaults)."""
 
     step_px: int = param(2, "reproject every n-th pixel in both directions", 1, 16)
@@ -67,12 +67,10 @@ class PpmParams(Params):
         0.0,
         5.0,
     )
-    min_width_m: float = param(0.3, "narrowest person box", 0.0, 5.0)
-    max_width_m: float = param(1.0, "widest person box", 0.0, 5.0)
-    min_height_m: float = param(1.2, "lowest person box (top above the floor)", 0.0, 5.0)
-    max_height_m: float = param(2.1, "tallest person box", 0.0, 5.0)
-    min_thickness_m: float = param(0.0, "thinnest person box (front to back)", 0.0, 5.0)
-    max_thickness_m: float = param(1.0, "thickest person box", 0.0, 5.0)
+    min_width_m: float = body_limit(0.3, "narrowest person box")
+    max_width_m: float = body_limit(1.0, "widest person box")
+    min_height_m: float = body_limit(1.2, "lowest person box (top above the floor)")
+    max_height_m: float = body_limit(2.1, "tallest person box")
     hold_floor: bool = hold_floor_param()
     split_heads: bool = param(
         False, "split each group at its heads (Munaro et al. 2012); off: the paper's groups"
@@ -210,7 +208,7 @@ class PpmDetector(FloorHoldingDetector):
         dims, top = trimmed_dims(local[:: max(1, len(members) // MAX_BOX_POINTS)])
         top += plane.offset
         height = top if plane.found else float(dims[1])
-        if not human_box(self.params).fits(float(dims[0]), height, float(dims[2])):
+        if not self.params.human_sized(float(dims[0]), height, float(dims[2])):
             return None
         mask = self._mask(frame, members, shape)
         attributes = {"height_m": fmt(height), "floor_found": str(plane.found).lower()}

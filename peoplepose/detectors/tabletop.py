@@ -17,8 +17,8 @@ from peoplepose.detectors.floor import (
 )
 from peoplepose.detectors.ground import FloorSettings
 from peoplepose.detectors.heads import HeadSplit, floor_coordinates
-from peoplepose.detectors.humans import HumanBox, dims_text, human_box
-from peoplepose.detectors.params import Params, param
+from peoplepose.detectors.humans import BodyBoxParams, dims_text
+from peoplepose.detectors.params import param
 from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
@@ -30,7 +30,7 @@ Mask = npt.NDArray[np.bool_]
 
 
 @dataclass(frozen=True)
-class TabletopParams(Params):
+class TabletopParams(BodyBoxParams):
     """Parameters of the tabletop detector (paper values as defaults)."""
 
     min_depth_m: float = param(0.5, "nearest depth kept (clamp)", lo=0.0, hi=20.0)
@@ -57,12 +57,6 @@ class TabletopParams(Params):
         0.02, "on_floor: a blob this close to the image bottom may have its feet out of view", 0, 1
     )
     human_size: bool = param(False, "also require the blob's 3-D box to have human dimensions")
-    min_width_m: float = param(0.2, "human-size check: narrowest box", 0.0, 5.0)
-    max_width_m: float = param(1.5, "human-size check: widest box", 0.0, 5.0)
-    min_height_m: float = param(1.0, "human-size check: lowest top above the floor", 0.0, 5.0)
-    max_height_m: float = param(2.2, "human-size check: highest top above the floor", 0.0, 5.0)
-    min_thickness_m: float = param(0.0, "human-size check: thinnest box (front to back)", 0, 5)
-    max_thickness_m: float = param(1.0, "human-size check: thickest box", 0.0, 5.0)
     hold_floor: bool = hold_floor_param()
     split_heads: bool = param(
         False, "split each blob at its heads (Munaro et al. 2012); off: the paper's blobs"
@@ -99,12 +93,11 @@ class TabletopDetector(FloorHoldingDetector):
         keep &= geo.depth_canny(frame, p.canny_low, p.canny_high) > 0
         scale = depth.size / REFERENCE_PIXELS
         labels, kept, stats = geo.components(keep, max(1, round(p.min_blob_px * scale)))
-        check = human_box(p)
         for label in kept:
             x, y, w, h = (int(v) for v in stats[label, :4])
             crop = labels[y : y + h, x : x + w] == label
             for part, box in self._parts(frame, crop, (x, y, w, h), plane):
-                pose = self._pose(frame, part, box, plane, check)
+                pose = self._pose(frame, part, box, plane)
                 if pose is not None:
                     out.poses.append(pose)
         return out
@@ -140,7 +133,7 @@ class TabletopDetector(FloorHoldingDetector):
             yield part, (x + x0, y + y0, part.shape[1], part.shape[0])
 
     def _pose(
-        self, frame: Frame, crop: Mask, box: Box, plane: geo.GroundPlane, check: HumanBox
+        self, frame: Frame, crop: Mask, box: Box, plane: geo.GroundPlane
     ) -> PeoplePose | None:
         """The person a blob (or part) stands for, or None when it fails the checks."""
         p = self.params
@@ -157,7 +150,7 @@ class TabletopDetector(FloorHoldingDetector):
         lowest = float(np.percentile(plane.heights(pts), 1.0))
         if p.on_floor and plane.found and not self._stands(lowest, y + h, frame.shape[0]):
             return None
-        human = check.fits(float(dims[0]), top, float(dims[2]))
+        human = p.human_sized(float(dims[0]), top, float(dims[2]))
         if p.human_size and not human:
             return None
         attributes = {"height_m": fmt(top), "lowest_m": fmt(lowest)}

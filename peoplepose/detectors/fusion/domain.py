@@ -9,7 +9,6 @@ import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion.params import FusionParams
-from peoplepose.detectors.humans import human_box
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose
 
@@ -108,7 +107,7 @@ def human_blob(pose: PeoplePose, domain: FrameDomain, p: FusionParams) -> bool:
         width = max(width, p.min_width_m)
     if domain.cut_top(box, p):
         height = max(height, p.min_height_m)
-    return human_box(p).fits(width, height, thickness)
+    return p.human_sized(width, height, thickness)
 
 
 def domain_weight(source: str, pose: PeoplePose, domain: FrameDomain, p: FusionParams) -> float:

@@ -4,14 +4,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from peoplepose.detectors.params import Params, param
+from peoplepose.detectors.humans import BodyBoxParams, body_limit
+from peoplepose.detectors.params import param
 from peoplepose.errors import ParameterError
 
 SOURCE_NAMES = ("tabletop", "ppm", "hog", "face", "multimask")
 
 
 @dataclass(frozen=True)
-class FusionParams(Params):
+class FusionParams(BodyBoxParams):
     """Parameters of the fusion detector (defaults estimated on the real uc3m frames)."""
 
     sources: str = param("tabletop,ppm,hog,face", "base detectors fused (comma-separated)")
@@ -40,12 +41,8 @@ class FusionParams(Params):
     low_camera_near_m: float = param(4.0, "tabletop_near_m of a camera below low_camera_m", 0, 20)
     far_weight: float = param(0.5, "weight of a tabletop blob beyond tabletop_near_m", 0, 1)
     shape_weight: float = param(0.5, "weight of a tabletop blob without a human box", 0, 1)
-    min_width_m: float = param(0.3, "narrowest human tabletop blob (shoulders)", 0, 5)
-    max_width_m: float = param(1.5, "widest human tabletop blob (arms out)", 0, 5)
-    min_height_m: float = param(1.0, "lowest human tabletop blob top above the floor", 0, 5)
-    max_height_m: float = param(2.2, "highest human tabletop blob top", 0, 5)
-    min_thickness_m: float = param(0.0, "thinnest human tabletop blob", 0, 5)
-    max_thickness_m: float = param(1.4, "thickest human tabletop blob (a stride, a lunge)", 0, 5)
+    min_width_m: float = body_limit(0.3, "narrowest human tabletop blob (shoulders)")
+    max_thickness_m: float = body_limit(1.4, "thickest human tabletop blob (a stride, a lunge)")
     floating_m: float = param(
         0.5, "a ppm cluster whose lowest points are this high does not stand on the floor", 0, 3
     )

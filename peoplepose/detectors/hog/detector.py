@@ -10,8 +10,8 @@ import numpy as np
 
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.hog.scan import Band, StandingPrior, level_scales, scan, standing_bands
-from peoplepose.detectors.humans import dims_text, human_box
-from peoplepose.detectors.params import Params, param
+from peoplepose.detectors.humans import BodyBoxParams, body_limit, dims_text
+from peoplepose.detectors.params import param
 from peoplepose.detectors.poses import (
     Box,
     BoxConfirmingDetector,
@@ -26,7 +26,7 @@ DEPTH_STEP = 4
 
 
 @dataclass(frozen=True)
-class HogParams(Params):
+class HogParams(BodyBoxParams):
     """Parameters of the HOG detector (paper values as defaults; resize chosen on real data)."""
 
     resize: float = param(
@@ -46,12 +46,9 @@ class HogParams(Params):
     )
     cluster_m: float = param(0.10, "Euclidean clustering distance of the box's points", 0.01, 1.0)
     human_size: bool = param(True, "require the biggest cluster to have human dimensions")
-    min_width_m: float = param(0.2, "human-size check: narrowest cluster", 0.0, 5.0)
-    max_width_m: float = param(1.5, "human-size check: widest cluster", 0.0, 5.0)
-    min_height_m: float = param(0.5, "human-size check: shortest cluster (vertical extent)", 0, 5)
-    max_height_m: float = param(2.3, "human-size check: tallest cluster", 0.0, 5.0)
-    min_thickness_m: float = param(0.0, "human-size check: thinnest cluster", 0.0, 5.0)
-    max_thickness_m: float = param(1.2, "human-size check: thickest cluster", 0.0, 5.0)
+    min_height_m: float = body_limit(0.5, "human-size check: shortest cluster (vertical extent)")
+    max_height_m: float = body_limit(2.3, "human-size check: tallest cluster")
+    max_thickness_m: float = body_limit(1.2, "human-size check: thickest cluster")
 
     def standing_prior(self) -> StandingPrior:
         """Who ``standing_rows`` looks for: heights and the slack of the rows."""
@@ -136,7 +133,7 @@ class HogDetector(BoxConfirmingDetector):
         biggest = idx[clusters == np.bincount(clusters).argmax()]
         cpts = pts[biggest]
         dims, top = geo.box_dims(cpts, floor)
-        if p.human_size and not human_box(p).fits(float(dims[0]), float(dims[1]), float(dims[2])):
+        if p.human_size and not p.human_sized(float(dims[0]), float(dims[1]), float(dims[2])):
             return None
         small = np.zeros(xs.shape, np.uint8)
         small.flat[biggest] = 1
