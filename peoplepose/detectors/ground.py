@@ -3,8 +3,11 @@
 The floor's normal makes the camera's pitch (and roll) with the camera's up axis, whatever
 the camera's height: a camera pitched down 45 deg sees it 45 deg off its up axis, and walls
 stand at 90 deg to it. Of the planes within ``max_tilt_deg`` of the camera's up, the one with
-most inliers is fitted first; a supported plane parallel to it and below it (a desk, a sofa
-seat or a table top is above the floor, never below) then takes its place.
+most inliers is fitted first, also among the points off the walls that dominate the lower
+image (a slab through a wall can outvote a floor seen in a strip). When a floor's worth of
+points lies below it, it is a desk, a seat or a table top (above the floor, never below): the
+lowest level parallel to it that enough points reach (legs, chairs and people stand on the
+floor) takes its place, refitted where it is a floor's worth, else at that level.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 from peoplepose.detectors.cache import cache_of
-from peoplepose.detectors.ransac import ransac_plane
+from peoplepose.detectors.ransac import PlaneFit, ransac_plane
 from peoplepose.frame import Frame
 
 log = logging.getLogger(__name__)
@@ -28,6 +31,8 @@ CAMERA_UP = np.array([0.0, -1.0, 0.0])
 MAX_PLANES = 3
 PARALLEL_DEG = 8.0  # a lower plane this close in direction is the same kind of surface
 BELOW_SIGMAS = 3.0  # points this many inlier distances below a plane are under it
+WALL_TIE = 0.9  # a fit on every point that explains this share of the best stays
+ANY_TILT_DEG = 180.0  # the walls-first search takes planes of any orientation
 
 
 @dataclass(frozen=True)
@@ -40,6 +45,7 @@ class FloorSettings:
     max_tilt_deg: float = 60.0  # pitches down to 45 deg plus roll; walls stand at 90 deg
     min_camera_height_m: float = 0.2  # a robot's lowest camera (the issue's 0.3 m, less slack)
     min_inlier_frac: float = 0.05  # of the lower image: a floor seen in part still counts
+    min_level_frac: float = 0.005  # of the lower image: the floor between desk legs and chairs
     iterations: int = 200  # RANSAC hypotheses (it stops early once 60 % are explained)
     seed: int = 0  # fixed: the same frame gives the same floor
     method: str = "numpy"  # or "open3d" (segment_plane, several times slower)
@@ -153,28 +159,88 @@ def ground_plane(frame: Frame, settings: FloorSettings | None = None) -> GroundP
 
 
 def _fit_numpy(pts: F64, total: int, s: FloorSettings, up: F64) -> GroundPlane | None:
-    fit = ransac_plane(
-        pts, s.distance_m, up, s.max_tilt_deg, s.min_camera_height_m, s.iterations, s.seed
-    )
-    fraction = 0.0 if fit is None else len(fit.inliers) / total
-    if fit is None or fraction < s.min_inlier_frac:
+    """The floor-oriented plane of most inliers; where steep planes dominate the points (see
+    :func:`_off_walls`), the one fitted on the points off them unless the one fitted on all
+    points explains nearly as many (``WALL_TIE`` of them) of those."""
+    fit = _ransac(pts, s, up, s.max_tilt_deg)
+    rest = _off_walls(pts, total, s, up)
+    support = 0 if fit is None else _support(rest, fit, s)
+    off = _ransac(rest, s, up, s.max_tilt_deg) if len(rest) < len(pts) else None
+    off_support = 0 if off is None else _support(rest, off, s)
+    if support < WALL_TIE * off_support:
+        fit, support = off, off_support
+    if fit is None or support < s.min_inlier_frac * total:
         return None
     normal = (float(fit.normal[0]), float(fit.normal[1]), float(fit.normal[2]))
-    return GroundPlane(normal, fit.offset, len(fit.inliers), fraction)
+    inliers = _support(pts, fit, s)
+    return GroundPlane(normal, fit.offset, inliers, inliers / total)
+
+
+def _off_walls(pts: F64, total: int, s: FloorSettings, up: F64) -> F64:
+    """The points once the steep planes that dominate them are set aside: of a plane at most
+    ``max_tilt_deg`` off a wall, a slab of the inlier distance cuts a band through the wall
+    that can outvote a floor seen only in a strip."""
+    min_cos = float(np.cos(np.radians(s.max_tilt_deg)))
+    for _ in range(MAX_PLANES):
+        if len(pts) < max(3, s.min_inlier_frac * total):
+            break
+        fit = _ransac(pts, s, up, ANY_TILT_DEG)
+        if fit is None or float(fit.normal @ up) >= min_cos:
+            break
+        pts = np.delete(pts, fit.inliers, axis=0)
+    return pts
+
+
+def _ransac(pts: F64, s: FloorSettings, up: F64, max_tilt_deg: float) -> PlaneFit | None:
+    """:func:`ransac_plane` with the settings' distance, camera height, hypotheses and seed."""
+    return ransac_plane(
+        pts, s.distance_m, up, max_tilt_deg, s.min_camera_height_m, s.iterations, s.seed
+    )
+
+
+def _support(pts: F64, fit: PlaneFit, s: FloorSettings) -> int:
+    """How many of ``pts`` are within the inlier distance of a fitted plane."""
+    return int(np.count_nonzero(np.abs(pts @ fit.normal + fit.offset) < s.distance_m))
 
 
 def _lowest(pts: F64, total: int, s: FloorSettings, plane: GroundPlane) -> GroundPlane:
-    """The lowest supported plane parallel to ``plane``: a floor below desks or seats."""
+    """The floor under ``plane`` when a floor's worth of points lies below it (``plane`` is then
+    a desk, a seat or a table top): the lowest level parallel to it that enough points reach.
+
+    Everything standing on a floor (legs of desks, chairs and people) reaches down to it, so
+    the floor is the lowest well-supported level of the points below ``plane`` even where the
+    desks hide most of it; that level's points are refitted as a plane parallel to ``plane``
+    when they are a floor's worth, else the level is taken with ``plane``'s normal."""
     for _ in range(MAX_PLANES - 1):
-        below = pts[plane.heights(pts) < -BELOW_SIGMAS * s.distance_m]
-        if len(below) < max(3, s.min_inlier_frac * total):
+        heights = plane.heights(pts)
+        below = heights < -BELOW_SIGMAS * s.distance_m
+        if np.count_nonzero(below) < max(3, s.min_inlier_frac * total):
             return plane
+        level = _lowest_level(heights[below], s.distance_m, s.min_level_frac * total)
+        if level is None:
+            return plane
+        near = pts[np.abs(heights - level) < BELOW_SIGMAS * s.distance_m]
         up = np.asarray(plane.normal, np.float64)
-        lower = _fit_numpy(below, total, _parallel(s), up)
+        lower = _fit_numpy(near, total, _parallel(s), up) if len(near) >= 3 else None
         if lower is None:
-            return plane
+            support = int(np.count_nonzero(np.abs(heights - level) < s.distance_m))
+            lower = GroundPlane(plane.normal, plane.offset - level, support, support / total)
         plane = lower
     return plane
+
+
+def _lowest_level(heights: F64, bin_m: float, min_points: float) -> float | None:
+    """The lowest height (of points below a plane, negative) that at least ``min_points``
+    of them share within two bins of ``bin_m``, or None."""
+    edges = np.arange(heights.min(), heights.max() + 2 * bin_m, bin_m)
+    counts, _ = np.histogram(heights, edges)
+    pairs = counts[:-1] + counts[1:] if len(counts) > 1 else counts
+    supported = np.flatnonzero(pairs >= max(3.0, min_points))
+    if not len(supported):
+        return None
+    k = int(supported[0])
+    in_level = heights[(heights >= edges[k]) & (heights < edges[min(k + 2, len(edges) - 1)])]
+    return float(np.median(in_level))
 
 
 def _parallel(s: FloorSettings) -> FloorSettings:

@@ -13,6 +13,9 @@ from peoplepose.detectors.ground import GroundPlane
 from peoplepose.frame import Frame
 from peoplepose.metrics.tables import frame_row
 from peoplepose.synth.bodies import Activity
+from peoplepose.synth.furniture import office_desk
+from peoplepose.synth.materials import Material
+from peoplepose.synth.meshes import Surface, box
 
 
 def _assert_floor(plane: GroundPlane | None, height_m: float, pitch_deg: float) -> None:
@@ -31,6 +34,40 @@ def test_the_floor_under_rows_of_desks_is_the_floor_not_the_desk_tops() -> None:
     people = [person(1, -1.0, 2.5, Activity.SIT), person(2, 1.0, 3.4, Activity.SIT)]
     frame = render(people, 2.3, -30.0, desk_rows(3, 1.6))[0]
     _assert_floor(geo.ground_plane(frame), 2.3, -30.0)
+
+
+def _office_rows(first_y: float, rows: int = 3) -> list:
+    """Rows of office desks (0.74 m, front panels), two a row, 1.5 m apart, from ``first_y``."""
+    return [
+        piece
+        for r in range(rows)
+        for x in (-0.75, 0.75)
+        for piece in office_desk(x, first_y + 1.5 * r, x)
+    ]
+
+
+@pytest.mark.parametrize(("height_m", "pitch_deg"), [(1.3, 0.0), (1.5, -10.0)])
+def test_the_floor_hidden_by_a_desk_in_front_is_found_below_the_desk_tops(
+    height_m: float, pitch_deg: float
+) -> None:
+    # the desk tops fill the lower image; the floor shows only between legs and panels
+    people = [person(1, -0.75, 1.6, Activity.SIT), person(2, 0.75, 3.1, Activity.SIT)]
+    frame = render(people, height_m, pitch_deg, _office_rows(1.0))[0]
+    plane = geo.ground_plane(frame)
+    _assert_floor(plane, height_m, pitch_deg)
+    assert plane is not None
+    heights = plane.height_image(frame)[240:]
+    with np.errstate(invalid="ignore"):  # the desk tops outnumber what is seen of the floor
+        assert np.sum(np.abs(heights - 0.74) < 0.03) > 2 * np.sum(np.abs(heights) < 0.03)
+    assert 0 < plane.inlier_fraction < 0.1
+
+
+def test_the_floor_seen_in_a_strip_below_a_wall_that_fills_the_lower_image() -> None:
+    # a plane at 60 deg to the wall cuts a band of it that outvotes the floor strip
+    wall = Surface(0, Material.WALL, (0.8, 0.8, 0.8))
+    extra = [(box((8.0, 0.1, 2.8), (0.0, 4.05, 1.4)), wall)]
+    frame = render([person(1, 0.5, 3.8)], 1.0, 8.0, extra)[0]
+    _assert_floor(geo.ground_plane(frame), 1.0, 8.0)
 
 
 def test_the_floor_of_a_living_room_with_40_percent_of_the_depth_missing() -> None:
