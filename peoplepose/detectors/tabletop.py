@@ -67,6 +67,18 @@ class TabletopParams(Params):
     split_heads: bool = param(
         False, "split each blob at its heads (Munaro et al. 2012); off: the paper's blobs"
     )
+    table_cut: bool = param(
+        False,
+        "drop the points below table_cut_m above the floor before forming blobs, so desks and"
+        " chair seats do not swallow seated people; blobs then stand on that level; off: paper",
+    )
+    table_cut_m: float = param(
+        0.8,
+        "table_cut: desk tops are 0.72-0.76 m high (EN 527 / ISO desk heights), a seated"
+        " person's shoulders 1.0-1.1 m and a standing one's hips about 0.9 m (anthropometry)",
+        0.0,
+        2.0,
+    )
 
 
 class TabletopDetector(FloorHoldingDetector):
@@ -96,6 +108,8 @@ class TabletopDetector(FloorHoldingDetector):
         with np.errstate(invalid="ignore"):
             keep = (depth >= p.min_depth_m) & (depth <= p.max_depth_m)
             keep &= np.abs(heights) > p.floor_margin_m
+            if self._cut(plane):
+                keep &= heights > p.table_cut_m
         keep &= geo.depth_canny(frame, p.canny_low, p.canny_high) > 0
         scale = depth.size / REFERENCE_PIXELS
         labels, kept, stats = geo.components(keep, max(1, round(p.min_blob_px * scale)))
@@ -155,20 +169,29 @@ class TabletopDetector(FloorHoldingDetector):
         pts = geo.pixels_to_points(frame, xs[::step] + x, ys[::step] + y)
         dims, top = geo.box_dims(pts, plane)
         lowest = float(np.percentile(plane.heights(pts), 1.0))
-        if p.on_floor and plane.found and not self._stands(lowest, y + h, frame.shape[0]):
+        base = p.table_cut_m if self._cut(plane) else 0.0
+        if p.on_floor and plane.found and not self._stands(lowest - base, y + h, frame.shape[0]):
             return None
         human = check.fits(float(dims[0]), top, float(dims[2]))
         if p.human_size and not human:
             return None
+        if base > 0.0:  # the cut kept the body above the desks: its middle is half its top
+            up = np.asarray(plane.normal, np.float64)
+            position = position + (top / 2 - float(plane.heights(position))) * up
         attributes = {"height_m": fmt(top), "lowest_m": fmt(lowest)}
         attributes |= {"floor_found": str(plane.found).lower()}
         attributes |= dims_text(dims)
         return pose_from_mask(frame, crop, position, 1.0 if human else 0.5, attributes, box)
 
+    def _cut(self, plane: geo.GroundPlane) -> bool:
+        """Whether the points below ``table_cut_m`` are dropped (asked for, and a floor seen)."""
+        return self.params.table_cut and plane.found
+
     def _stands(self, lowest: float, bottom: int, rows: int) -> bool:
         """True when a blob stands on the floor: its ``lowest`` point (height above the
-        floor) is within ``max_floor_gap_m`` of the plane, or above it when the blob's
-        ``bottom`` row reaches the bottom of the image (its feet may be out of view)."""
+        floor, or above the table cut) is within ``max_floor_gap_m`` of it, or above it when
+        the blob's ``bottom`` row reaches the bottom of the image (its feet may be out of
+        view)."""
         p = self.params
         if lowest < -p.max_floor_gap_m:
             return False
