@@ -24,6 +24,7 @@ from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
 
 REFERENCE_PIXELS = 640 * 480
+STATURE_M = 1.75  # an adult's mean stature (anthropometry): the cut keeps what is above it
 MAX_HEAD_POINTS = 4000  # the heads are found on at most this many of a blob's pixels
 Box = tuple[int, int, int, int]
 Mask = npt.NDArray[np.bool_]
@@ -112,6 +113,8 @@ class TabletopDetector(FloorHoldingDetector):
                 keep &= heights > p.table_cut_m
         keep &= geo.depth_canny(frame, p.canny_low, p.canny_high) > 0
         scale = depth.size / REFERENCE_PIXELS
+        if self._cut(plane):  # a blob keeps the body above the cut, not a whole body
+            scale *= max(0.0, 1.0 - p.table_cut_m / STATURE_M)
         labels, kept, stats = geo.components(keep, max(1, round(p.min_blob_px * scale)))
         check = human_box(p)
         for label in kept:
