@@ -31,6 +31,7 @@ CAMERA_UP = np.array([0.0, -1.0, 0.0])
 MAX_PLANES = 3
 PARALLEL_DEG = 8.0  # a lower plane this close in direction is the same kind of surface
 BELOW_SIGMAS = 3.0  # points this many inlier distances below a plane are under it
+MAJORITY = 0.5  # a floor explaining this share of the points leaves no wall room to outvote it
 WALL_TIE = 0.9  # a fit on every point that explains this share of the best stays
 ANY_TILT_DEG = 180.0  # the walls-first search takes planes of any orientation
 
@@ -159,17 +160,20 @@ def ground_plane(frame: Frame, settings: FloorSettings | None = None) -> GroundP
 
 
 def _fit_numpy(pts: F64, total: int, s: FloorSettings, up: F64) -> GroundPlane | None:
-    """The floor-oriented plane of most inliers; where steep planes dominate the points (see
-    :func:`_off_walls`), the one fitted on the points off them unless the one fitted on all
-    points explains nearly as many (``WALL_TIE`` of them) of those."""
+    """The floor-oriented plane of most inliers; where it leaves most points unexplained
+    (room for steep planes that dominate them, see :func:`_off_walls`), the one fitted on the
+    points off those planes unless the first explains nearly as many (``WALL_TIE``) of them."""
     fit = _ransac(pts, s, up, s.max_tilt_deg)
-    rest = _off_walls(pts, total, s, up)
-    support = 0 if fit is None else _support(rest, fit, s)
-    off = _ransac(rest, s, up, s.max_tilt_deg) if len(rest) < len(pts) else None
-    off_support = 0 if off is None else _support(rest, off, s)
-    if support < WALL_TIE * off_support:
-        fit, support = off, off_support
-    if fit is None or support < s.min_inlier_frac * total:
+    if fit is None or len(fit.inliers) < MAJORITY * len(pts):
+        rest = _off_walls(pts, total, s, up)
+        support = 0 if fit is None else _support(rest, fit, s)
+        off = _ransac(rest, s, up, s.max_tilt_deg) if len(rest) < len(pts) else None
+        off_support = 0 if off is None else _support(rest, off, s)
+        if support < WALL_TIE * off_support:
+            fit = off
+        elif fit is not None and support < s.min_inlier_frac * total:
+            return None
+    if fit is None or len(fit.inliers) < s.min_inlier_frac * total:
         return None
     normal = (float(fit.normal[0]), float(fit.normal[1]), float(fit.normal[2]))
     inliers = _support(pts, fit, s)
