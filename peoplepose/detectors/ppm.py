@@ -68,11 +68,24 @@ class PpmParams(Params):
         5.0,
     )
     min_width_m: float = param(0.3, "narrowest person box", 0.0, 5.0)
+    side_on_width_m: float = param(
+        0.0,
+        "narrowest box of a person seen side-on, kept when at least min_width_m thick (the"
+        " shoulders then run along the view): the chest's depth, 0.18-0.28 m (anthropometry),"
+        " less the sampled front surface's trim; 0: off, the paper's min_width_m only",
+        0.0,
+        5.0,
+    )
     max_width_m: float = param(1.0, "widest person box", 0.0, 5.0)
     min_height_m: float = param(1.2, "lowest person box (top above the floor)", 0.0, 5.0)
     max_height_m: float = param(2.1, "tallest person box", 0.0, 5.0)
     min_thickness_m: float = param(0.0, "thinnest person box (front to back)", 0.0, 5.0)
     max_thickness_m: float = param(1.0, "thickest person box", 0.0, 5.0)
+    border_width: bool = param(
+        False,
+        "a box reaching the image's left or right edge is a person cut by it: its width is"
+        " not checked against min_width_m (only part of the body is seen); off: the paper's",
+    )
     hold_floor: bool = hold_floor_param()
     split_heads: bool = param(
         False, "split each group at its heads (Munaro et al. 2012); off: the paper's groups"
@@ -210,7 +223,10 @@ class PpmDetector(FloorHoldingDetector):
         dims, top = trimmed_dims(local[:: max(1, len(members) // MAX_BOX_POINTS)])
         top += plane.offset
         height = top if plane.found else float(dims[1])
-        if not human_box(self.params).fits(float(dims[0]), height, float(dims[2])):
+        width = float(dims[0])
+        if self.params.border_width and at_side(members, shape):
+            width = max(width, self.params.min_width_m)
+        if not self._human_sized(width, height, float(dims[2])):
             return None
         mask = self._mask(frame, members, shape)
         attributes = {"height_m": fmt(height), "floor_found": str(plane.found).lower()}
@@ -218,6 +234,15 @@ class PpmDetector(FloorHoldingDetector):
         basis = np.stack(plane.axes())[[0, 2, 1]]  # rows: right, up, forward
         centroid = local.mean(axis=0) @ basis
         return pose_from_mask(frame, mask, centroid, 1.0, attributes)
+
+    def _human_sized(self, width: float, height: float, thickness: float) -> bool:
+        """True when a box is a person's, facing the camera or (``side_on_width_m``) side-on."""
+        p = self.params
+        box = human_box(p)
+        if box.fits(width, height, thickness):
+            return True
+        side_on = 0.0 < p.side_on_width_m <= width < p.min_width_m <= thickness
+        return side_on and box.fits(p.min_width_m, height, thickness)
 
     def _cells(
         self, z: npt.NDArray[np.float32], coeff: tuple[F32, F32, F32], offset: float
@@ -272,6 +297,12 @@ def axis_coefficients(frame: Frame, plane: geo.GroundPlane, step: int) -> tuple[
         for axis in (right, up, forward)
     ]
     return grids[0], grids[1], grids[2]
+
+
+def at_side(flat: npt.NDArray[np.intp], shape: tuple[int, int]) -> bool:
+    """True when flat pixels of a grid ``shape`` reach its first or last column."""
+    cols = flat % shape[1]
+    return bool(cols.min() == 0 or cols.max() == shape[1] - 1)
 
 
 def members_by_label(
