@@ -23,15 +23,14 @@ from peoplepose.detectors.heads import HeadSplit
 from peoplepose.detectors.humans import dims_text, human_box
 from peoplepose.detectors.params import Params, param
 from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
+from peoplepose.detectors.profile import HeadAndShoulders
+from peoplepose.detectors.walls import PolarGrid, without_walls
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
 
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
 MAX_BOX_POINTS = 3000
-# a PrimeSense sensor's (Kinect v1, Xtion) depth spread, z^2 x (disparity step 1/8 px + two
-# sigmas of its 0.063 px noise) / (focal 525 px x baseline 0.075 m): 0.16 m at 5 m
-DEPTH_SPREAD_PER_M2 = (0.125 + 2 * 0.063) / (525.0 * 0.075)
 
 
 @dataclass(frozen=True)
@@ -101,6 +100,9 @@ class PpmDetector(FloorHoldingDetector):
     def __init__(self, params: PpmParams | None = None) -> None:
         self.params = params or PpmParams()
         p = self.params
+        self.grid = PolarGrid(
+            p.range_bins, p.angle_bins, p.min_range_m, p.max_range_m, p.fov_deg, p.dilate_px
+        )
         super().__init__(
             FloorSettings(p.plane_distance_m), p.hold_floor, p.fallback_camera_height_m
         )
@@ -126,13 +128,17 @@ class PpmDetector(FloorHoldingDetector):
         pixels, cells, heights = self._cells(z, coeff, plane.offset)
         counts = np.bincount(cells, minlength=p.range_bins * p.angle_bins)
         occupied = counts > p.min_bin_points / p.step_px**2
+        walls = np.zeros_like(occupied)
         if p.cut_walls:
-            occupied = self._without_walls(occupied, cells[heights[pixels] >= p.wall_height_m])
-        labels, kept, _ = geo.components(self._dilated(occupied))
+            backdrop = (heights[pixels] >= p.wall_height_m) | (pixels < z.shape[1])
+            person = (p.max_width_m, p.max_thickness_m)
+            occupied, walls = without_walls(self.grid, occupied, cells[backdrop], person)
+        labels, kept, _ = geo.components(self.grid.dilated(occupied))
         if not kept:
             return out
         # reverse map: every sampled pixel takes the component of its (undilated) cell
         cell_label = np.where(occupied, labels.reshape(-1), 0)
+        cut = set(np.unique(cell_label[walls & occupied]).tolist())
         groups = members_by_label(pixels, cell_label[cells])
         flat_z = z.reshape(-1)
         flat_coeff = [c.reshape(-1) for c in coeff]
@@ -143,58 +149,10 @@ class PpmDetector(FloorHoldingDetector):
             zm = flat_z[members].astype(np.float64)
             local = np.stack([c[members] * zm for c in flat_coeff], 1)  # right, up, forward
             for part, part_local in self._parts(members, local, plane):
-                pose = self._pose(frame, part, part_local, plane, z.shape)
+                pose = self._pose(frame, part, part_local, plane, (z.shape, pixels), label in cut)
                 if pose is not None:
                     out.poses.append(pose)
         return out
-
-    def _dilated(self, occupied: npt.NDArray[np.bool_]) -> npt.NDArray[np.uint8]:
-        """The polar grid of occupied cells, dilated by ``dilate_px`` cells."""
-        p = self.params
-        grid = occupied.reshape(p.range_bins, p.angle_bins).view(np.uint8)
-        if p.dilate_px > 0:
-            size = 2 * p.dilate_px + 1
-            grid = np.asarray(cv2.dilate(grid, np.ones((size, size), np.uint8)), np.uint8)
-        return grid
-
-    def _without_walls(
-        self, occupied: npt.NDArray[np.bool_], tall: npt.NDArray[np.intp]
-    ) -> npt.NDArray[np.bool_]:
-        """The occupied cells without walls. A group holding cells taller than anyone
-        (``tall``: flat cells with points at or above ``wall_height_m``) is a wall, or
-        something standing against one: of its cells, only those with a tall cell behind them
-        in their angle column stay (a person hides the wall below their head and not above
-        it); the tall cells, the cells within the sensor's depth spread of them and the rest
-        of the wall (its top cut by the frame or hidden by something nearer) are dropped."""
-        p = self.params
-        high = np.zeros_like(occupied)
-        high[tall] = True
-        high &= occupied
-        if not high.any():
-            return occupied
-        labels = geo.components(self._dilated(occupied))[0].reshape(-1)
-        walls = np.isin(labels, np.unique(labels[high]))
-        rows = np.arange(p.range_bins)[:, None]
-        farthest = np.where(high.reshape(p.range_bins, p.angle_bins), rows, -1).max(axis=0)
-        in_front = (rows < farthest[None, :]).reshape(-1)
-        kept: npt.NDArray[np.bool_] = occupied & ~(
-            walls & (self._spread_in_range(high) | ~in_front)
-        )
-        return kept
-
-    def _spread_in_range(self, cells: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
-        """Flat cells within the sensor's depth spread (``DEPTH_SPREAD_PER_M2`` x range^2)
-        of the given flat cells along the range, in the same angle column."""
-        p = self.params
-        rows, cols = np.divmod(np.flatnonzero(cells), p.angle_bins)
-        bin_m = (p.max_range_m - p.min_range_m) / p.range_bins
-        reach = ((rows + 0.5) * bin_m + p.min_range_m) ** 2 * DEPTH_SPREAD_PER_M2 / bin_m
-        steps = np.ceil(reach).astype(np.intp)
-        marks = np.zeros((p.range_bins + 1, p.angle_bins), np.int32)
-        np.add.at(marks, (np.maximum(rows - steps, 0), cols), 1)
-        np.add.at(marks, (np.minimum(rows + steps + 1, p.range_bins), cols), -1)
-        spread: npt.NDArray[np.bool_] = (np.cumsum(marks, axis=0)[:-1] > 0).reshape(-1)
-        return spread
 
     def _parts(
         self, members: npt.NDArray[np.intp], local: F64, plane: geo.GroundPlane
@@ -215,18 +173,24 @@ class PpmDetector(FloorHoldingDetector):
         members: npt.NDArray[np.intp],
         local: F64,
         plane: geo.GroundPlane,
-        shape: tuple[int, int],
+        sampled: tuple[tuple[int, int], npt.NDArray[np.intp]],
+        cut: bool = False,
     ) -> PeoplePose | None:
-        """The person a group of sampled pixels stands for, or None when not human-sized."""
+        """The person a group of sampled pixels stands for, or None when not human-sized (or,
+        ``cut`` from a wall, without a head-and-shoulders profile); ``sampled``: the sampled
+        image's shape and its flat pixels inside the polar grid."""
+        shape, binned = sampled
         if len(members) < 3:
             return None
         dims, top = trimmed_dims(local[:: max(1, len(members) // MAX_BOX_POINTS)])
         top += plane.offset
         height = top if plane.found else float(dims[1])
         width = float(dims[0])
-        if self.params.border_width and at_side(members, shape):
+        if self.params.border_width and at_side(members, binned, shape[1]):
             width = max(width, self.params.min_width_m)
         if not self._human_sized(width, height, float(dims[2])):
+            return None
+        if cut and not HeadAndShoulders().fits(local):
             return None
         mask = self._mask(frame, members, shape)
         attributes = {"height_m": fmt(height), "floor_found": str(plane.found).lower()}
@@ -299,10 +263,13 @@ def axis_coefficients(frame: Frame, plane: geo.GroundPlane, step: int) -> tuple[
     return grids[0], grids[1], grids[2]
 
 
-def at_side(flat: npt.NDArray[np.intp], shape: tuple[int, int]) -> bool:
-    """True when flat pixels of a grid ``shape`` reach its first or last column."""
-    cols = flat % shape[1]
-    return bool(cols.min() == 0 or cols.max() == shape[1] - 1)
+def at_side(flat: npt.NDArray[np.intp], binned: npt.NDArray[np.intp], width: int) -> bool:
+    """True when flat pixels of an image ``width`` columns wide reach, within a column, the
+    first or last column of the ``binned`` pixels (those inside the polar grid: a PrimeSense
+    sensor has no readings in its leftmost ~8 columns, and the grid's field of view may be
+    narrower than the camera's)."""
+    cols, seen = flat % width, binned % width
+    return bool(cols.min() <= seen.min() + 1 or cols.max() >= seen.max() - 1)
 
 
 def members_by_label(

@@ -1,0 +1,58 @@
+"""A person's head-and-shoulders profile: a narrow head above wider shoulders.
+
+A strip cut from a wall or a cupboard is as wide at its top as below it; a person seen from
+the front or the back is not: the head (0.12-0.25 m wide) stands on shoulders 0.3-0.55 m
+wide. Widths are measured across the line of sight, on the floor, in two height bands below
+the top of the points: the head's widest part and the shoulders'.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+F64 = npt.NDArray[np.float64]
+MIN_BAND_POINTS = 6  # fewer points in a band than this say nothing about its width
+
+
+@dataclass(frozen=True)
+class HeadAndShoulders:
+    """The profile's bands and widths; every constant comes from the human body."""
+
+    head_band_m: tuple[float, float] = (0.06, 0.18)  # below the top: brow to mouth, the widest
+    shoulder_band_m: tuple[float, float] = (0.3, 0.45)  # acromion to upper arm (~0.82 stature)
+    head_width_m: tuple[float, float] = (0.06, 0.25)  # head breadth 0.14-0.17, as sampled
+    shoulder_width_m: tuple[float, float] = (0.3, 0.55)  # biacromial to bideltoid breadth
+    max_head_ratio: float = 0.7  # head breadth / biacromial breadth: 0.35-0.45, so well under
+    trim: float = 2.0  # percent of each band's points ignored at each side (stray points)
+
+    def widths(self, local: F64) -> tuple[float, float] | None:
+        """The (head, shoulder) widths of floor-frame points (N, 3: right, up, forward), None
+        when a band holds too few points."""
+        if len(local) < 2 * MIN_BAND_POINTS:
+            return None
+        centre = local[:, [0, 2]].mean(axis=0)
+        norm = float(np.hypot(centre[0], centre[1]))
+        across = np.array([1.0, 0.0]) if norm == 0 else np.array([centre[1], -centre[0]]) / norm
+        lateral = local[:, [0, 2]] @ across
+        top = float(np.percentile(local[:, 1], 100.0 - self.trim / 2))
+        out = []
+        for low, high in (self.head_band_m, self.shoulder_band_m):
+            band = lateral[(local[:, 1] <= top - low) & (local[:, 1] >= top - high)]
+            if len(band) < MIN_BAND_POINTS:
+                return None
+            lo, hi = np.percentile(band, [self.trim, 100.0 - self.trim])
+            out.append(float(hi - lo))
+        return out[0], out[1]
+
+    def fits(self, local: F64) -> bool:
+        """True when the points have a head of a head's width over shoulders of a person's."""
+        widths = self.widths(local)
+        if widths is None:
+            return False
+        head, shoulders = widths
+        (head_lo, head_hi), (sh_lo, sh_hi) = self.head_width_m, self.shoulder_width_m
+        narrower = head <= self.max_head_ratio * shoulders
+        return narrower and head_lo <= head <= head_hi and sh_lo <= shoulders <= sh_hi
