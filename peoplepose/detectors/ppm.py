@@ -85,6 +85,21 @@ class PpmParams(Params):
         "a box reaching the image's left or right edge is a person cut by it: its width is"
         " not checked against min_width_m (only part of the body is seen); off: the paper's",
     )
+    seated_pass: bool = param(
+        False,
+        "a second map of the points above desk_height_m finds people seated at desks (their"
+        " head over the desk top): groups topping seated_head_m-max_height_m with a"
+        " head-and-shoulders profile, not near a person of the first map; off: the paper's",
+    )
+    desk_height_m: float = param(
+        0.8, "with seated_pass, points below this are left out: desk tops 0.7-0.78 m", 0.0, 5.0
+    )
+    seated_head_m: float = param(
+        1.0,
+        "with seated_pass, the lowest top of a seated head (anthropometry 1.0-1.45 m)",
+        0.0,
+        5.0,
+    )
     hold_floor: bool = hold_floor_param()
     split_heads: bool = param(
         False, "split each group at its heads (Munaro et al. 2012); off: the paper's groups"
@@ -125,23 +140,43 @@ class PpmDetector(FloorHoldingDetector):
         plane = floor.or_camera_axes(p.fallback_camera_height_m)
         z = geo.depth_of(frame)[:: p.step_px, :: p.step_px]
         coeff = axis_coefficients(frame, plane, p.step_px)
-        pixels, cells, heights = self._cells(z, coeff, plane.offset)
+        out.poses += self._people(frame, z, coeff, plane, seated=False)
+        if p.seated_pass:
+            found = np.array([pose.position for pose in out.poses]).reshape(-1, 3)
+            for pose in self._people(frame, z, coeff, plane, seated=True):
+                gaps = np.linalg.norm(found - np.asarray(pose.position), axis=1)
+                if not np.any(gaps < p.max_width_m):  # not a part of someone found
+                    out.poses.append(pose)
+        return out
+
+    def _people(
+        self,
+        frame: Frame,
+        z: npt.NDArray[np.float32],
+        coeff: tuple[F32, F32, F32],
+        plane: geo.GroundPlane,
+        seated: bool,
+    ) -> list[PeoplePose]:
+        """The people of one polar map: of every point in the height band, or (``seated``) of
+        the points above desk height only, the groups with a seated person's head."""
+        p = self.params
+        low = p.desk_height_m if seated else p.min_point_height_m
+        pixels, cells, heights = self._cells(z, coeff, plane.offset, low)
         counts = np.bincount(cells, minlength=p.range_bins * p.angle_bins)
         occupied = counts > p.min_bin_points / p.step_px**2
         walls = np.zeros_like(occupied)
-        if p.cut_walls:
+        if p.cut_walls and not seated:
             backdrop = (heights[pixels] >= p.wall_height_m) | (pixels < z.shape[1])
             person = (p.max_width_m, p.max_thickness_m)
             occupied, walls = without_walls(self.grid, occupied, cells[backdrop], person)
         labels, kept, _ = geo.components(self.grid.dilated(occupied))
-        if not kept:
-            return out
         # reverse map: every sampled pixel takes the component of its (undilated) cell
         cell_label = np.where(occupied, labels.reshape(-1), 0)
         cut = set(np.unique(cell_label[walls & occupied]).tolist())
         groups = members_by_label(pixels, cell_label[cells])
         flat_z = z.reshape(-1)
         flat_coeff = [c.reshape(-1) for c in coeff]
+        people = []
         for label in kept:
             members = groups.get(label)
             if members is None or len(members) < 3:
@@ -149,10 +184,11 @@ class PpmDetector(FloorHoldingDetector):
             zm = flat_z[members].astype(np.float64)
             local = np.stack([c[members] * zm for c in flat_coeff], 1)  # right, up, forward
             for part, part_local in self._parts(members, local, plane):
-                pose = self._pose(frame, part, part_local, plane, (z.shape, pixels), label in cut)
+                check = "seated" if seated else ("cut" if label in cut else "box")
+                pose = self._pose(frame, part, part_local, plane, (z.shape, pixels), check)
                 if pose is not None:
-                    out.poses.append(pose)
-        return out
+                    people.append(pose)
+        return people
 
     def _parts(
         self, members: npt.NDArray[np.intp], local: F64, plane: geo.GroundPlane
@@ -174,7 +210,7 @@ class PpmDetector(FloorHoldingDetector):
         local: F64,
         plane: geo.GroundPlane,
         sampled: tuple[tuple[int, int], npt.NDArray[np.intp]],
-        cut: bool = False,
+        check: str = "box",
     ) -> PeoplePose | None:
         """The person a group of sampled pixels stands for, or None when not human-sized (or,
         ``cut`` from a wall, without a head-and-shoulders profile); ``sampled``: the sampled
@@ -188,9 +224,7 @@ class PpmDetector(FloorHoldingDetector):
         width = float(dims[0])
         if self.params.border_width and at_side(members, binned, shape[1]):
             width = max(width, self.params.min_width_m)
-        if not self._human_sized(width, height, float(dims[2])):
-            return None
-        if cut and not HeadAndShoulders().fits(local):
+        if not self._accepted(check, (width, height, float(dims[2])), local):
             return None
         mask = self._mask(frame, members, shape)
         attributes = {"height_m": fmt(height), "floor_found": str(plane.found).lower()}
@@ -198,6 +232,20 @@ class PpmDetector(FloorHoldingDetector):
         basis = np.stack(plane.axes())[[0, 2, 1]]  # rows: right, up, forward
         centroid = local.mean(axis=0) @ basis
         return pose_from_mask(frame, mask, centroid, 1.0, attributes)
+
+    def _accepted(self, check: str, box: tuple[float, float, float], local: F64) -> bool:
+        """True when a (width, height, thickness) box is a person's: human-sized (``box``),
+        human-sized with a head-and-shoulders profile (``cut`` from a wall), or a seated
+        person's head and shoulders over a desk (``seated``: topping seated_head_m at least)."""
+        p = self.params
+        width, height, thickness = box
+        if check == "seated":
+            seated = p.seated_head_m <= height <= p.max_height_m
+            seated &= width <= p.max_width_m and thickness <= p.max_thickness_m
+            return seated and HeadAndShoulders().fits(local)
+        if not self._human_sized(width, height, thickness):
+            return False
+        return check != "cut" or HeadAndShoulders().fits(local)
 
     def _human_sized(self, width: float, height: float, thickness: float) -> bool:
         """True when a box is a person's, facing the camera or (``side_on_width_m``) side-on."""
@@ -209,7 +257,7 @@ class PpmDetector(FloorHoldingDetector):
         return side_on and box.fits(p.min_width_m, height, thickness)
 
     def _cells(
-        self, z: npt.NDArray[np.float32], coeff: tuple[F32, F32, F32], offset: float
+        self, z: npt.NDArray[np.float32], coeff: tuple[F32, F32, F32], offset: float, low: float
     ) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], F32]:
         """Flat indices of the sampled pixels inside the polar grid and the height band above
         the floor (``offset``: camera height), their flat cells, and the height of every
@@ -225,7 +273,7 @@ class PpmDetector(FloorHoldingDetector):
         height = z * up
         height += np.float32(offset)
         inside = (ai >= 0) & (ai < p.angle_bins) & (ri >= 0) & (ri < p.range_bins)
-        inside &= (height >= p.min_point_height_m) & (height <= p.max_point_height_m)
+        inside &= (height >= low) & (height <= p.max_point_height_m)
         pixels = np.flatnonzero(inside)
         cells = ri.reshape(-1)[pixels].astype(np.intp) * p.angle_bins
         cells += ai.reshape(-1)[pixels].astype(np.intp)
