@@ -82,8 +82,9 @@ class PpmParams(Params):
     max_thickness_m: float = param(1.0, "thickest person box", 0.0, 5.0)
     border_width: bool = param(
         False,
-        "a box reaching the image's left or right edge is a person cut by it: its width is"
-        " not checked against min_width_m (only part of the body is seen); off: the paper's",
+        "a box reaching the image's left or right edge and at most min_width_m thick is a"
+        " person cut by it (a slice of a body, no deeper than a body is wide): its width is not"
+        " checked against min_width_m; off: the paper's",
     )
     seated_pass: bool = param(
         False,
@@ -222,7 +223,8 @@ class PpmDetector(FloorHoldingDetector):
         top += plane.offset
         height = top if plane.found else float(dims[1])
         width = float(dims[0])
-        if self.params.border_width and at_side(members, binned, shape[1]):
+        border = self.params.border_width and at_side(members, binned, shape[1])
+        if border and float(dims[2]) <= self.params.min_width_m:
             width = max(width, self.params.min_width_m)
         if not self._accepted(check, (width, height, float(dims[2])), local):
             return None

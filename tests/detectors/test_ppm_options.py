@@ -64,6 +64,12 @@ def test_a_person_cut_by_the_image_side_is_found_with_border_width() -> None:
     assert scores(frame, border_width=True) == (1, 0, 0)
 
 
+def test_a_cupboard_seen_edge_on_at_the_image_side_is_no_person_cut_by_it() -> None:
+    # its side runs 0.55 m along the view: deeper than a slice of a body (the demo's lab)
+    frame = render([], 1.0, 0.0, extra=cupboard(-2.55, 4.3, 0.6, 1.95))[0]
+    assert scores(frame, border_width=True) == (0, 0, 0)
+
+
 @pytest.mark.parametrize("camera_m", [1.0, 1.6])
 def test_a_short_person_seated_behind_a_desk_is_found_with_seated_pass(camera_m: float) -> None:
     seated = person(1, 0.0, 2.9, Activity.SIT, height=1.55)  # head top ~1.15 m
