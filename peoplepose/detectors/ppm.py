@@ -162,14 +162,16 @@ class PpmDetector(FloorHoldingDetector):
         the points above desk height only, the groups with a seated person's head."""
         p = self.params
         low = p.desk_height_m if seated else p.min_point_height_m
-        pixels, cells, heights = self._cells(z, coeff, plane.offset, low)
+        pixels, cells, heights = self._cells(z, coeff, plane.offset, (low, p.max_point_height_m))
         counts = np.bincount(cells, minlength=p.range_bins * p.angle_bins)
         occupied = counts > p.min_bin_points / p.step_px**2
         walls = np.zeros_like(occupied)
         if p.cut_walls and not seated:
             backdrop = (heights[pixels] >= p.wall_height_m) | (pixels < z.shape[1])
             person = (p.max_width_m, p.max_thickness_m)
-            occupied, walls = without_walls(self.grid, occupied, cells[backdrop], person)
+            # the ceiling over a person's head is behind them too
+            above = self._cells(z, coeff, plane.offset, (p.max_point_height_m, np.inf))[1]
+            occupied, walls = without_walls(self.grid, occupied, cells[backdrop], person, above)
         labels, kept, _ = geo.components(self.grid.dilated(occupied))
         # reverse map: every sampled pixel takes the component of its (undilated) cell
         cell_label = np.where(occupied, labels.reshape(-1), 0)
@@ -259,10 +261,14 @@ class PpmDetector(FloorHoldingDetector):
         return side_on and box.fits(p.min_width_m, height, thickness)
 
     def _cells(
-        self, z: npt.NDArray[np.float32], coeff: tuple[F32, F32, F32], offset: float, low: float
+        self,
+        z: npt.NDArray[np.float32],
+        coeff: tuple[F32, F32, F32],
+        offset: float,
+        band: tuple[float, float],
     ) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], F32]:
-        """Flat indices of the sampled pixels inside the polar grid and the height band above
-        the floor (``offset``: camera height), their flat cells, and the height of every
+        """Flat indices of the sampled pixels inside the polar grid and the height ``band``
+        above the floor (``offset``: camera height), their flat cells, and the height of every
         sampled pixel (flat)."""
         p = self.params
         side, up, ahead = coeff
@@ -275,7 +281,7 @@ class PpmDetector(FloorHoldingDetector):
         height = z * up
         height += np.float32(offset)
         inside = (ai >= 0) & (ai < p.angle_bins) & (ri >= 0) & (ri < p.range_bins)
-        inside &= (height >= low) & (height <= p.max_point_height_m)
+        inside &= (height >= band[0]) & (height <= band[1])
         pixels = np.flatnonzero(inside)
         cells = ri.reshape(-1)[pixels].astype(np.intp) * p.angle_bins
         cells += ai.reshape(-1)[pixels].astype(np.intp)

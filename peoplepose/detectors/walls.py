@@ -3,9 +3,9 @@
 A person hides the wall behind them below their head and not above it. So, in a group of
 occupied cells too big for one person, the cells with points higher than anyone (or seen at
 the image's top edge: a surface that goes on above the view) are a backdrop; of the group's
-cells only those in front of a backdrop cell in their angle column, farther from it than the
-sensor's depth spread, stay. What stays of a cut group is a person only with a person's shape
-(``profile.HeadAndShoulders``), which the detector checks.
+cells only those in front of a backdrop cell (or of the ceiling) in their angle column,
+farther from it than the sensor's depth spread, stay. What stays of a cut group is a person
+only with a person's shape (``profile.HeadAndShoulders``), which the detector checks.
 """
 
 from __future__ import annotations
@@ -73,13 +73,18 @@ class PolarGrid:
 
 
 def without_walls(
-    grid: PolarGrid, occupied: Cells, backdrop: npt.NDArray[np.intp], person_m: tuple[float, float]
+    grid: PolarGrid,
+    occupied: Cells,
+    backdrop: npt.NDArray[np.intp],
+    person_m: tuple[float, float],
+    above: npt.NDArray[np.intp],
 ) -> tuple[Cells, Cells]:
     """The occupied flat cells without walls, and the cells of the groups cut. ``backdrop``:
     flat cells seen where no person can be (above anyone, or at the image's top edge);
-    ``person_m``: the widest and thickest person box. Only groups bigger than a person are
-    cut: of their cells, those with a backdrop cell behind them in their angle column stay;
-    the backdrop cells, the cells within the depth spread of them and the rest of the wall
+    ``person_m``: the widest and thickest person box; ``above``: flat cells of points over
+    the binned band (the ceiling). Only groups bigger than a person are cut: of their cells,
+    those with a backdrop cell, or the ceiling, behind them in their angle column stay; the
+    backdrop cells, the cells within the depth spread of them and the rest of the wall
     (nothing of it seen above a person) are dropped."""
     high = np.zeros_like(occupied)
     high[backdrop] = True
@@ -93,7 +98,9 @@ def without_walls(
     walls = big[flat] & np.isin(flat, np.unique(flat[high])) & occupied
     high &= walls
     rows = np.arange(grid.range_bins)[:, None]
-    farthest = np.where(high.reshape(grid.range_bins, grid.angle_bins), rows, -1).max(axis=0)
+    behind = high.copy()
+    behind[above] = True
+    farthest = np.where(behind.reshape(grid.range_bins, grid.angle_bins), rows, -1).max(axis=0)
     in_front = (rows < farthest[None, :]).reshape(-1)
     kept: Cells = occupied & ~(walls & (grid.spread_in_range(high) | ~in_front))
     return kept, walls

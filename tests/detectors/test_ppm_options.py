@@ -15,6 +15,7 @@ from peoplepose.detectors import describe_detectors, make_detector
 from peoplepose.frame import Frame
 from peoplepose.metrics.counts import score_frame
 from peoplepose.metrics.truth import frame_truth
+from peoplepose.synth import synth_frame
 from peoplepose.synth.bodies import Activity
 from peoplepose.synth.furniture import cupboard, table
 
@@ -39,6 +40,15 @@ def test_a_person_against_a_wall_whose_top_is_out_of_view_is_cut_from_it(
     frame = render([replace(against(1, x, gap_m), height=1.6)], 1.0, -8.0, room_m=(6.0, WALL_Y))
     assert scores(frame[0]) == (0, 0, 1)
     assert scores(frame[0], cut_walls=True) == (1, 0, 0)
+
+
+def test_a_person_by_a_corridor_wall_with_the_ceiling_behind_them_is_cut_from_it() -> None:
+    # the corridor's end is beyond the sensor's range and the side wall behind the near
+    # person is hidden by them: over their head only the ceiling is seen (corridor seed 13,
+    # neither a tuning nor a validation seed)
+    frame = synth_frame("corridor", 13, 0)
+    assert scores(frame) == (1, 0, 1)
+    assert scores(frame, cut_walls=True) == (2, 0, 0)
 
 
 def test_cupboards_against_a_wall_are_not_cut_into_people() -> None:
