@@ -56,8 +56,9 @@ class PpmParams(Params):
     )
     cut_walls: bool = param(
         False,
-        "cut groups reaching wall_height_m down to what stands in front of them, so a person"
-        " against a wall is not merged with it; off: the paper's groups",
+        "cut groups bigger than a person that reach wall_height_m or the image's top row down"
+        " to what stands in front of that (or of the ceiling), kept with a head-and-shoulders"
+        " profile, so a person against a wall is not merged with it; off: the paper's groups",
     )
     wall_height_m: float = param(
         2.2,
