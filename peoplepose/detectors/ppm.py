@@ -142,10 +142,11 @@ class PpmDetector(FloorHoldingDetector):
         plane = floor.or_camera_axes(p.fallback_camera_height_m)
         z = geo.depth_of(frame)[:: p.step_px, :: p.step_px]
         coeff = axis_coefficients(frame, plane, p.step_px)
-        out.poses += self._people(frame, z, coeff, plane, seated=False)
+        binned = self._cells(z, coeff, plane.offset)
+        out.poses += self._people(frame, (z, coeff), plane, binned, seated=False)
         if p.seated_pass:
             found = np.array([pose.position for pose in out.poses]).reshape(-1, 3)
-            for pose in self._people(frame, z, coeff, plane, seated=True):
+            for pose in self._people(frame, (z, coeff), plane, binned, seated=True):
                 gaps = np.linalg.norm(found - np.asarray(pose.position), axis=1)
                 if not np.any(gaps < p.max_width_m):  # not a part of someone found
                     out.poses.append(pose)
@@ -154,24 +155,28 @@ class PpmDetector(FloorHoldingDetector):
     def _people(
         self,
         frame: Frame,
-        z: npt.NDArray[np.float32],
-        coeff: tuple[F32, F32, F32],
+        sampled: tuple[npt.NDArray[np.float32], tuple[F32, F32, F32]],
         plane: geo.GroundPlane,
+        binned: tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], F32],
         seated: bool,
     ) -> list[PeoplePose]:
-        """The people of one polar map: of every point in the height band, or (``seated``) of
-        the points above desk height only, the groups with a seated person's head."""
+        """The people of one polar map (``sampled``: depth and axis coefficients; ``binned``:
+        the pixels in the grid, their cells and heights): of every point in the height band,
+        or (``seated``) of the points above desk height only, the groups with a seated
+        person's head."""
         p = self.params
+        z, coeff = sampled
         low = p.desk_height_m if seated else p.min_point_height_m
-        pixels, cells, heights = self._cells(z, coeff, plane.offset, (low, p.max_point_height_m))
+        in_band = (binned[2] >= low) & (binned[2] <= p.max_point_height_m)
+        pixels, cells, heights = binned[0][in_band], binned[1][in_band], binned[2][in_band]
         counts = np.bincount(cells, minlength=p.range_bins * p.angle_bins)
         occupied = counts > p.min_bin_points / p.step_px**2
         walls = np.zeros_like(occupied)
         if p.cut_walls and not seated:
-            backdrop = (heights[pixels] >= p.wall_height_m) | (pixels < z.shape[1])
+            backdrop = (heights >= p.wall_height_m) | (pixels < z.shape[1])
             person = (p.max_width_m, p.max_thickness_m)
             # the ceiling over a person's head is behind them too
-            above = self._cells(z, coeff, plane.offset, (p.max_point_height_m, np.inf))[1]
+            above = binned[1][binned[2] > p.max_point_height_m]
             occupied, walls = without_walls(self.grid, occupied, cells[backdrop], person, above)
         labels, kept, _ = geo.components(self.grid.dilated(occupied))
         # reverse map: every sampled pixel takes the component of its (undilated) cell
@@ -266,11 +271,9 @@ class PpmDetector(FloorHoldingDetector):
         z: npt.NDArray[np.float32],
         coeff: tuple[F32, F32, F32],
         offset: float,
-        band: tuple[float, float],
     ) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], F32]:
-        """Flat indices of the sampled pixels inside the polar grid and the height ``band``
-        above the floor (``offset``: camera height), their flat cells, and the height of every
-        sampled pixel (flat)."""
+        """Flat indices of the sampled pixels inside the polar grid, their flat cells, and
+        their heights above the floor (``offset``: camera height)."""
         p = self.params
         side, up, ahead = coeff
         half = np.float32(np.radians(p.fov_deg) / 2)
@@ -282,11 +285,11 @@ class PpmDetector(FloorHoldingDetector):
         height = z * up
         height += np.float32(offset)
         inside = (ai >= 0) & (ai < p.angle_bins) & (ri >= 0) & (ri < p.range_bins)
-        inside &= (height >= band[0]) & (height <= band[1])
+        inside &= np.isfinite(height)
         pixels = np.flatnonzero(inside)
         cells = ri.reshape(-1)[pixels].astype(np.intp) * p.angle_bins
         cells += ai.reshape(-1)[pixels].astype(np.intp)
-        return pixels, cells, height.reshape(-1)
+        return pixels, cells, height.reshape(-1)[pixels]
 
     def _mask(
         self, frame: Frame, flat: npt.NDArray[np.intp], small_shape: tuple[int, int]
