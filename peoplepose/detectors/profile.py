@@ -2,8 +2,9 @@
 
 A strip cut from a wall or a cupboard is as wide at its top as below it; a person seen from
 the front or the back is not: the head (0.12-0.25 m wide) stands on shoulders 0.3-0.55 m
-wide. Widths are measured across the line of sight, on the floor, in two height bands below
-the top of the points: the head's widest part and the shoulders'.
+wide (up to 0.65 m across the upper arms hanging at a tall man's sides). Widths are measured
+across the line of sight, on the floor, in two height bands below the top of the points: the
+head's widest part and the shoulders'.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ class HeadAndShoulders:
     head_band_m: tuple[float, float] = (0.06, 0.18)  # below the top: brow to mouth, the widest
     shoulder_band_m: tuple[float, float] = (0.3, 0.45)  # acromion to upper arm (~0.82 stature)
     head_width_m: tuple[float, float] = (0.06, 0.25)  # head breadth 0.14-0.17, as sampled
-    shoulder_width_m: tuple[float, float] = (0.3, 0.55)  # biacromial to bideltoid breadth
+    shoulder_width_m: tuple[float, float] = (0.3, 0.65)  # biacromial to across the arms
     max_head_ratio: float = 0.7  # head breadth / biacromial breadth: 0.35-0.45, so well under
     trim: float = 2.0  # percent of each band's points ignored at each side (stray points)
 

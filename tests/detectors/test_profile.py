@@ -39,6 +39,14 @@ def test_a_person_has_the_profile_and_its_widths() -> None:
     assert HeadAndShoulders().fits(front(PERSON))
 
 
+def test_a_tall_man_with_his_arms_at_his_sides_has_it() -> None:
+    # 1.94 m: 0.6 m across the upper arms (the wall family's tall people, cut from the wall)
+    tall = [(0.0, 1.6, 0.6), (1.6, 1.7, 0.13), (1.7, 1.94, 0.17)]
+    widths = HeadAndShoulders().widths(front(tall))
+    assert widths is not None and widths[1] > 0.55
+    assert HeadAndShoulders().fits(front(tall))
+
+
 def test_a_person_off_the_optical_axis_keeps_it() -> None:
     # widths are across the line of sight: the same body 2 m to the right, turned to face
     # the camera, still has a narrow head over wide shoulders
