@@ -24,15 +24,14 @@ from peoplepose.detectors.heads import HeadSplit
 from peoplepose.detectors.humans import BodyBoxParams, body_limit, dims_text
 from peoplepose.detectors.params import param
 from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
+from peoplepose.detectors.profile import HeadAndShoulders
+from peoplepose.detectors.walls import PolarGrid, without_walls
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
 
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
 MAX_BOX_POINTS = 3000
-# a PrimeSense sensor's (Kinect v1, Xtion) depth spread, z^2 x (disparity step 1/8 px + two
-# sigmas of its 0.063 px noise) / (focal 525 px x baseline 0.075 m): 0.16 m at 5 m
-DEPTH_SPREAD_PER_M2 = (0.125 + 2 * 0.063) / (525.0 * 0.075)
 
 
 @dataclass(frozen=True)
@@ -58,8 +57,9 @@ class PpmParams(BodyBoxParams):
     )
     cut_walls: bool = param(
         False,
-        "cut groups reaching wall_height_m down to what stands in front of them, so a person"
-        " against a wall is not merged with it; off: the paper's groups",
+        "cut groups bigger than a person that reach wall_height_m or the image's top row down"
+        " to what stands in front of that (or of the ceiling), kept with a head-and-shoulders"
+        " profile, so a person against a wall is not merged with it; off: the paper's groups",
     )
     wall_height_m: float = param(
         2.2,
@@ -69,9 +69,38 @@ class PpmParams(BodyBoxParams):
         5.0,
     )
     min_width_m: float = body_limit(0.3, "narrowest person box")
+    side_on_width_m: float = param(
+        0.0,
+        "narrowest box of a person seen side-on, kept when at least min_width_m thick (the"
+        " shoulders then run along the view): the chest's depth, 0.18-0.28 m (anthropometry),"
+        " less the sampled front surface's trim; 0: off, the paper's min_width_m only",
+        0.0,
+        5.0,
+    )
     max_width_m: float = body_limit(1.0, "widest person box")
     min_height_m: float = body_limit(1.2, "lowest person box (top above the floor)")
     max_height_m: float = body_limit(2.1, "tallest person box")
+    border_width: bool = param(
+        False,
+        "a box reaching the image's left or right edge and at most min_width_m thick is a"
+        " person cut by it (a slice of a body, no deeper than a body is wide): its width is not"
+        " checked against min_width_m; off: the paper's",
+    )
+    seated_pass: bool = param(
+        False,
+        "a second map of the points above desk_height_m finds people seated at desks (their"
+        " head over the desk top): groups topping seated_head_m-max_height_m with a"
+        " head-and-shoulders profile, not near a person of the first map; off: the paper's",
+    )
+    desk_height_m: float = param(
+        0.8, "with seated_pass, points below this are left out: desk tops 0.7-0.78 m", 0.0, 5.0
+    )
+    seated_head_m: float = param(
+        1.0,
+        "with seated_pass, the lowest top of a seated head (anthropometry 1.0-1.45 m)",
+        0.0,
+        5.0,
+    )
     hold_floor: bool = hold_floor_param()
     floor_from_tf: bool = floor_from_tf_param()
     split_heads: bool = param(
@@ -88,6 +117,9 @@ class PpmDetector(FloorHoldingDetector):
     def __init__(self, params: PpmParams | None = None) -> None:
         self.params = params or PpmParams()
         p = self.params
+        self.grid = PolarGrid(
+            p.range_bins, p.angle_bins, p.min_range_m, p.max_range_m, p.fov_deg, p.dilate_px
+        )
         super().__init__(
             FloorSettings(p.plane_distance_m),
             p.hold_floor,
@@ -113,19 +145,50 @@ class PpmDetector(FloorHoldingDetector):
         plane = floor.or_camera_axes(p.fallback_camera_height_m)
         z = geo.depth_of(frame)[:: p.step_px, :: p.step_px]
         coeff = axis_coefficients(frame, plane, p.step_px)
-        pixels, cells, heights = self._cells(z, coeff, plane.offset)
+        binned = self._cells(z, coeff, plane.offset)
+        out.poses += self._people(frame, (z, coeff), plane, binned, seated=False)
+        if p.seated_pass:
+            found = np.array([pose.position for pose in out.poses]).reshape(-1, 3)
+            for pose in self._people(frame, (z, coeff), plane, binned, seated=True):
+                gaps = np.linalg.norm(found - np.asarray(pose.position), axis=1)
+                if not np.any(gaps < p.max_width_m):  # not a part of someone found
+                    out.poses.append(pose)
+        return out
+
+    def _people(
+        self,
+        frame: Frame,
+        sampled: tuple[npt.NDArray[np.float32], tuple[F32, F32, F32]],
+        plane: geo.GroundPlane,
+        binned: tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], F32],
+        seated: bool,
+    ) -> list[PeoplePose]:
+        """The people of one polar map (``sampled``: depth and axis coefficients; ``binned``:
+        the pixels in the grid, their cells and heights): of every point in the height band,
+        or (``seated``) of the points above desk height only, the groups with a seated
+        person's head."""
+        p = self.params
+        z, coeff = sampled
+        low = p.desk_height_m if seated else p.min_point_height_m
+        in_band = (binned[2] >= low) & (binned[2] <= p.max_point_height_m)
+        pixels, cells, heights = binned[0][in_band], binned[1][in_band], binned[2][in_band]
         counts = np.bincount(cells, minlength=p.range_bins * p.angle_bins)
         occupied = counts > p.min_bin_points / p.step_px**2
-        if p.cut_walls:
-            occupied = self._without_walls(occupied, cells[heights[pixels] >= p.wall_height_m])
-        labels, kept, _ = geo.components(self._dilated(occupied))
-        if not kept:
-            return out
+        walls = np.zeros_like(occupied)
+        if p.cut_walls and not seated:
+            backdrop = (heights >= p.wall_height_m) | (pixels < z.shape[1])
+            person = (p.max_width_m, p.max_thickness_m)
+            # the ceiling over a person's head is behind them too
+            above = binned[1][binned[2] > p.max_point_height_m]
+            occupied, walls = without_walls(self.grid, occupied, cells[backdrop], person, above)
+        labels, kept, _ = geo.components(self.grid.dilated(occupied))
         # reverse map: every sampled pixel takes the component of its (undilated) cell
         cell_label = np.where(occupied, labels.reshape(-1), 0)
+        cut = set(np.unique(cell_label[walls & occupied]).tolist())
         groups = members_by_label(pixels, cell_label[cells])
         flat_z = z.reshape(-1)
         flat_coeff = [c.reshape(-1) for c in coeff]
+        people = []
         for label in kept:
             members = groups.get(label)
             if members is None or len(members) < 3:
@@ -133,58 +196,11 @@ class PpmDetector(FloorHoldingDetector):
             zm = flat_z[members].astype(np.float64)
             local = np.stack([c[members] * zm for c in flat_coeff], 1)  # right, up, forward
             for part, part_local in self._parts(members, local, plane):
-                pose = self._pose(frame, part, part_local, plane, z.shape)
+                check = "seated" if seated else ("cut" if label in cut else "box")
+                pose = self._pose(frame, part, part_local, plane, (z.shape, pixels), check)
                 if pose is not None:
-                    out.poses.append(pose)
-        return out
-
-    def _dilated(self, occupied: npt.NDArray[np.bool_]) -> npt.NDArray[np.uint8]:
-        """The polar grid of occupied cells, dilated by ``dilate_px`` cells."""
-        p = self.params
-        grid = occupied.reshape(p.range_bins, p.angle_bins).view(np.uint8)
-        if p.dilate_px > 0:
-            size = 2 * p.dilate_px + 1
-            grid = np.asarray(cv2.dilate(grid, np.ones((size, size), np.uint8)), np.uint8)
-        return grid
-
-    def _without_walls(
-        self, occupied: npt.NDArray[np.bool_], tall: npt.NDArray[np.intp]
-    ) -> npt.NDArray[np.bool_]:
-        """The occupied cells without walls. A group holding cells taller than anyone
-        (``tall``: flat cells with points at or above ``wall_height_m``) is a wall, or
-        something standing against one: of its cells, only those with a tall cell behind them
-        in their angle column stay (a person hides the wall below their head and not above
-        it); the tall cells, the cells within the sensor's depth spread of them and the rest
-        of the wall (its top cut by the frame or hidden by something nearer) are dropped."""
-        p = self.params
-        high = np.zeros_like(occupied)
-        high[tall] = True
-        high &= occupied
-        if not high.any():
-            return occupied
-        labels = geo.components(self._dilated(occupied))[0].reshape(-1)
-        walls = np.isin(labels, np.unique(labels[high]))
-        rows = np.arange(p.range_bins)[:, None]
-        farthest = np.where(high.reshape(p.range_bins, p.angle_bins), rows, -1).max(axis=0)
-        in_front = (rows < farthest[None, :]).reshape(-1)
-        kept: npt.NDArray[np.bool_] = occupied & ~(
-            walls & (self._spread_in_range(high) | ~in_front)
-        )
-        return kept
-
-    def _spread_in_range(self, cells: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
-        """Flat cells within the sensor's depth spread (``DEPTH_SPREAD_PER_M2`` x range^2)
-        of the given flat cells along the range, in the same angle column."""
-        p = self.params
-        rows, cols = np.divmod(np.flatnonzero(cells), p.angle_bins)
-        bin_m = (p.max_range_m - p.min_range_m) / p.range_bins
-        reach = ((rows + 0.5) * bin_m + p.min_range_m) ** 2 * DEPTH_SPREAD_PER_M2 / bin_m
-        steps = np.ceil(reach).astype(np.intp)
-        marks = np.zeros((p.range_bins + 1, p.angle_bins), np.int32)
-        np.add.at(marks, (np.maximum(rows - steps, 0), cols), 1)
-        np.add.at(marks, (np.minimum(rows + steps + 1, p.range_bins), cols), -1)
-        spread: npt.NDArray[np.bool_] = (np.cumsum(marks, axis=0)[:-1] > 0).reshape(-1)
-        return spread
+                    people.append(pose)
+        return people
 
     def _parts(
         self, members: npt.NDArray[np.intp], local: F64, plane: geo.GroundPlane
@@ -205,15 +221,23 @@ class PpmDetector(FloorHoldingDetector):
         members: npt.NDArray[np.intp],
         local: F64,
         plane: geo.GroundPlane,
-        shape: tuple[int, int],
+        sampled: tuple[tuple[int, int], npt.NDArray[np.intp]],
+        check: str = "box",
     ) -> PeoplePose | None:
-        """The person a group of sampled pixels stands for, or None when not human-sized."""
+        """The person a group of sampled pixels stands for, or None when not human-sized (or,
+        ``cut`` from a wall, without a head-and-shoulders profile); ``sampled``: the sampled
+        image's shape and its flat pixels inside the polar grid."""
+        shape, binned = sampled
         if len(members) < 3:
             return None
         dims, top = trimmed_dims(local[:: max(1, len(members) // MAX_BOX_POINTS)])
         top += plane.offset
         height = top if plane.found else float(dims[1])
-        if not self.params.human_sized(float(dims[0]), height, float(dims[2])):
+        width = float(dims[0])
+        border = self.params.border_width and at_side(members, binned, shape[1])
+        if border and float(dims[2]) <= self.params.min_width_m:
+            width = max(width, self.params.min_width_m)
+        if not self._accepted(check, (width, height, float(dims[2])), local):
             return None
         mask = self._mask(frame, members, shape)
         attributes = {"height_m": fmt(height), "floor_found": str(plane.found).lower()}
@@ -222,12 +246,36 @@ class PpmDetector(FloorHoldingDetector):
         centroid = local.mean(axis=0) @ basis
         return pose_from_mask(frame, mask, centroid, 1.0, attributes)
 
+    def _accepted(self, check: str, box: tuple[float, float, float], local: F64) -> bool:
+        """True when a (width, height, thickness) box is a person's: human-sized (``box``),
+        human-sized with a head-and-shoulders profile (``cut`` from a wall), or a seated
+        person's head and shoulders over a desk (``seated``: topping seated_head_m at least)."""
+        p = self.params
+        width, height, thickness = box
+        if check == "seated":
+            seated = p.seated_head_m <= height <= p.max_height_m
+            seated &= width <= p.max_width_m and thickness <= p.max_thickness_m
+            return seated and HeadAndShoulders().fits(local)
+        if not self._human_sized(width, height, thickness):
+            return False
+        return check != "cut" or HeadAndShoulders().fits(local)
+
+    def _human_sized(self, width: float, height: float, thickness: float) -> bool:
+        """True when a box is a person's, facing the camera or (``side_on_width_m``) side-on."""
+        p = self.params
+        if p.human_sized(width, height, thickness):
+            return True
+        side_on = 0.0 < p.side_on_width_m <= width < p.min_width_m <= thickness
+        return side_on and p.human_sized(p.min_width_m, height, thickness)
+
     def _cells(
-        self, z: npt.NDArray[np.float32], coeff: tuple[F32, F32, F32], offset: float
+        self,
+        z: npt.NDArray[np.float32],
+        coeff: tuple[F32, F32, F32],
+        offset: float,
     ) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], F32]:
-        """Flat indices of the sampled pixels inside the polar grid and the height band above
-        the floor (``offset``: camera height), their flat cells, and the height of every
-        sampled pixel (flat)."""
+        """Flat indices of the sampled pixels inside the polar grid, their flat cells, and
+        their heights above the floor (``offset``: camera height)."""
         p = self.params
         side, up, ahead = coeff
         half = np.float32(np.radians(p.fov_deg) / 2)
@@ -239,11 +287,11 @@ class PpmDetector(FloorHoldingDetector):
         height = z * up
         height += np.float32(offset)
         inside = (ai >= 0) & (ai < p.angle_bins) & (ri >= 0) & (ri < p.range_bins)
-        inside &= (height >= p.min_point_height_m) & (height <= p.max_point_height_m)
+        inside &= np.isfinite(height)
         pixels = np.flatnonzero(inside)
         cells = ri.reshape(-1)[pixels].astype(np.intp) * p.angle_bins
         cells += ai.reshape(-1)[pixels].astype(np.intp)
-        return pixels, cells, height.reshape(-1)
+        return pixels, cells, height.reshape(-1)[pixels]
 
     def _mask(
         self, frame: Frame, flat: npt.NDArray[np.intp], small_shape: tuple[int, int]
@@ -275,6 +323,15 @@ def axis_coefficients(frame: Frame, plane: geo.GroundPlane, step: int) -> tuple[
         for axis in (right, up, forward)
     ]
     return grids[0], grids[1], grids[2]
+
+
+def at_side(flat: npt.NDArray[np.intp], binned: npt.NDArray[np.intp], width: int) -> bool:
+    """True when flat pixels of an image ``width`` columns wide reach, within a column, the
+    first or last column of the ``binned`` pixels (those inside the polar grid: a PrimeSense
+    sensor has no readings in its leftmost ~8 columns, and the grid's field of view may be
+    narrower than the camera's)."""
+    cols, seen = flat % width, binned % width
+    return bool(cols.min() <= seen.min() + 1 or cols.max() >= seen.max() - 1)
 
 
 def members_by_label(
