@@ -36,6 +36,7 @@ from peoplepose.detectors.fusion.domain import (
 from peoplepose.detectors.fusion.groups import Group, Hit, group_hits
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.rgb import face_in_box, hog_in_box
+from peoplepose.detectors.fusion.shape import FLAT, PERSON, BodyLimits, outline
 from peoplepose.detectors.fusion.tracked import coasted_pose, depth_supports, group_pose
 from peoplepose.detectors.fusion.tracking import Tracker, TrackerConfig
 from peoplepose.detectors.hog import HogDetector
@@ -116,6 +117,10 @@ class FusionDetector:
         self.floors = FloorTracker()
         self._last_stamp: int | None = None
         self._frames = 0
+        p = self.params
+        self.limits = BodyLimits(
+            p.head_min_m, p.head_max_m, p.min_height_m, p.max_height_m, p.shoulder_ratio
+        )
 
     def _source(self, name: str) -> BaseDetector:
         """A base detector with the parameters fusion runs it with."""
@@ -190,7 +195,11 @@ class FusionDetector:
                     name, frame, ambiguous, domain, self._full_frame(name)
                 )
         groups = group_hits([hits[n] for n in self.sources if n in hits], p.group_gate_m)
-        out = self._track(frame, groups, [self._confidence(g, looked, domain) for g in groups])
+        confidences = [
+            self._confidence(g, looked, domain, self._shape(frame, g, domain, floor.plane))
+            for g in groups
+        ]
+        out = self._track(frame, groups, confidences)
         out.floor = floor.source
         self._frames += 1
         return out
@@ -317,14 +326,35 @@ class FusionDetector:
                 hits.append(Hit(name, pose, p.reliability(name) * found * weight, position))
         return hits, boxes
 
-    def _confidence(self, group: Group, looked: dict[str, list[Box]], domain: FrameDomain) -> float:
-        """Noisy-OR support, lowered by in-domain sources that looked and saw nothing."""
+    def _shape(
+        self, frame: Frame, group: Group, domain: FrameDomain, plane: geo.GroundPlane | None
+    ) -> str:
+        """The group's body shape from its depth blobs' outlines (shape.py's verdict); a blob
+        cut by the top of the depth in view has its head out of view: its top tells nothing."""
         p = self.params
-        confidence = group.support()
+        if not p.body_outline or plane is None:
+            return ""
+        outlines = [
+            outline(hit.pose, frame, plane)
+            for hit in group.hits
+            if hit.source in DEPTH_SOURCES and not domain.cut_top(hit.pose.bbox, p)
+        ]
+        return self.limits.verdict([o for o in outlines if o is not None])
+
+    def _confidence(
+        self, group: Group, looked: dict[str, list[Box]], domain: FrameDomain, shape: str = ""
+    ) -> float:
+        """Noisy-OR support, lowered by in-domain sources that looked and saw nothing. With a
+        person's outline (``shape``) tabletop's silence does not count (its blob there was
+        merged with what stands near, or cut apart: not empty); a group without a head
+        (``FLAT``) counts by ``flat_top_weight``."""
+        p = self.params
+        person = shape == PERSON
+        confidence = group.support() * (p.flat_top_weight if shape == FLAT else 1.0)
         box = group.best().pose.bbox
         z = float(group.position()[2])
         for name in self.sources:
-            if name in group.sources or p.veto(name) == 0:
+            if name in group.sources or p.veto(name) == 0 or (person and name == "tabletop"):
                 continue
             if name in RGB_SOURCES and not any(_contains(b, box) for b in looked.get(name, [])):
                 continue

@@ -46,6 +46,24 @@ class FusionParams(Params):
     max_height_m: float = param(2.2, "highest human tabletop blob top", 0, 5)
     min_thickness_m: float = param(0.0, "thinnest human tabletop blob", 0, 5)
     max_thickness_m: float = param(1.4, "thickest human tabletop blob (a stride, a lunge)", 0, 5)
+    body_outline: bool = param(
+        True, "weigh groups by their depth blobs' outline: a head above shoulders (shape.py)"
+    )
+    head_min_m: float = param(
+        0.1, "narrowest head across the line of sight (breadth 0.13-0.16 m, less a sample)", 0, 1
+    )
+    head_max_m: float = param(
+        0.22, "widest head across the line of sight (length 0.18-0.21 m, seen side-on)", 0, 1
+    )
+    shoulder_ratio: float = param(
+        0.9, "shoulders at least this x the head wide (side-on: chest 0.2-0.28 m deep)", 0, 5
+    )
+    flat_top_weight: float = param(
+        0.5,
+        "weight of a depth hit whose top is wider than a head and than the rest (shape.py)",
+        0,
+        1,
+    )
     floating_m: float = param(
         0.5, "a ppm cluster whose lowest points are this high does not stand on the floor", 0, 3
     )

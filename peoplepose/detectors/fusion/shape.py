@@ -1,0 +1,129 @@
+"""A depth blob's body shape from its 3-D points: a head above wider shoulders, at a person's
+height above the floor.
+
+The points are seen in floor coordinates; widths run across the line of sight (what the
+camera sees of a body: the shoulders of a person facing it, the chest's depth side-on).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.ground import GroundPlane
+from peoplepose.detectors.heads import floor_coordinates
+from peoplepose.frame import Frame
+from peoplepose.people import PeoplePose
+
+F64 = npt.NDArray[np.float64]
+PERSON = "person"  # a head above shoulders at a person's height
+FLAT = "flat"  # a top wider than a head and than what is below it: no head
+MAX_POINTS = 3000  # points sampled from a mask: widths to a centimetre need no more
+MIN_SLICE_POINTS = 12  # a slice with fewer points has no width to measure
+LAYER_M = 0.025  # the head slice is measured in layers this thick (a sixth of a head's height)
+MIN_LAYER_POINTS = 5  # a layer with fewer points has no width to measure
+
+
+@dataclass(frozen=True)
+class Outline:
+    """A blob's outline: the top's height above the floor and the widths across the line of
+    sight of its head slice and its shoulder slice (NaN when a slice holds too few points)."""
+
+    top_m: float
+    head_m: float
+    shoulders_m: float
+    points: int
+
+
+def _width(lateral: F64) -> float:
+    """The extent of points across the line of sight (2nd to 98th percentile), NaN for few."""
+    if len(lateral) < MIN_SLICE_POINTS:
+        return float("nan")
+    lo, hi = np.percentile(lateral, [2.0, 98.0])
+    return float(hi - lo)
+
+
+def _layered_width(lateral: F64, below: F64, top: float, bottom: float) -> float:
+    """The median width of the ``LAYER_M`` layers between ``top`` and ``bottom`` metres
+    under the blob's top: a head is that wide through its height, where a pole with a coat
+    hanging on it is wide only where the coat starts."""
+    widths = []
+    for start in np.arange(top, bottom - 1e-9, LAYER_M):
+        layer = lateral[(below >= start) & (below < start + LAYER_M)]
+        if len(layer) >= MIN_LAYER_POINTS:
+            widths.append(float(np.ptp(layer)))
+    return float(np.median(widths)) if len(widths) >= 2 else float("nan")
+
+
+def outline(
+    pose: PeoplePose,
+    frame: Frame,
+    plane: GroundPlane,
+    head_m: tuple[float, float] = (0.05, 0.15),
+    shoulders_m: tuple[float, float] = (0.25, 0.45),
+) -> Outline | None:
+    """The outline of a detection's mask points, None when its mask has no depth.
+
+    ``head_m``: the slice (metres below the top) that holds the head at its widest;
+    ``shoulders_m``: the slice that holds the shoulders.
+    """
+    if pose.user is None or pose.mask_pixels == 0:
+        return None
+    ys, xs = np.nonzero(pose.user)
+    step = max(1, len(ys) // MAX_POINTS)
+    points = geo.pixels_to_points(frame, xs[::step] + pose.offset_x, ys[::step] + pose.offset_y)
+    points = points[np.isfinite(points).all(axis=1)]
+    if len(points) < MIN_SLICE_POINTS:
+        return None
+    xy, heights = floor_coordinates(points, plane)
+    ray = xy.mean(axis=0)
+    norm = float(np.hypot(*ray))
+    across = np.array([-ray[1], ray[0]]) / norm if norm > 0 else np.array([1.0, 0.0])
+    lateral = xy @ across
+    top = float(np.percentile(heights, 99.0))
+    below = top - heights
+    head = _layered_width(lateral, below, *head_m)
+    lo, hi = shoulders_m
+    shoulders = _width(lateral[(below >= lo) & (below <= hi)])
+    return Outline(top, head, shoulders, len(points))
+
+
+@dataclass(frozen=True)
+class BodyLimits:
+    """What a person's outline looks like (metres; every bound from the human body)."""
+
+    head_min_m: float
+    head_max_m: float
+    top_min_m: float
+    top_max_m: float
+    shoulder_ratio: float
+
+    def person(self, shape: Outline) -> bool:
+        """True when ``shape`` is a head above shoulders at a person's height: the head as
+        wide as a head is from the front or the side, the shoulders no narrower than
+        ``shoulder_ratio`` of it, the top at a seated or standing person's height."""
+        if not self.top_min_m <= shape.top_m <= self.top_max_m:
+            return False
+        if not self.head_min_m <= shape.head_m <= self.head_max_m:  # False for NaN too
+            return False
+        return bool(shape.shoulders_m >= self.shoulder_ratio * shape.head_m)
+
+    def flat(self, shape: Outline) -> bool:
+        """True when ``shape`` has no head: its top slice is wider than any head and about as
+        wide as the slice below it, within ``shoulder_ratio`` (the top of a cupboard, a wall,
+        a bush), where a person's head is narrower than the shoulders and two heads side by
+        side are narrower than their two pairs of shoulders."""
+        return bool(
+            shape.head_m > self.head_max_m
+            and shape.head_m >= self.shoulder_ratio * shape.shoulders_m
+        )
+
+    def verdict(self, shapes: list[Outline]) -> str:
+        """``PERSON`` when one of a group's outlines is a person's, ``FLAT`` when all (one or
+        more) have no head, else ``""`` (nothing to tell)."""
+        if any(self.person(s) for s in shapes):
+            return PERSON
+        return FLAT if shapes and all(self.flat(s) for s in shapes) else ""

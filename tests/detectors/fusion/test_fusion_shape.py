@@ -1,0 +1,120 @@
+"""fusion's body outline: a head above shoulders at a person's height, from a blob's 3-D points.
+
+People standing and seated have one; the issue's human-sized distractors (a coat rack, a
+plant, a cupboard, a small robot), rendered by the synth package, do not.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from family_scenes import person, render
+
+from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.fusion import FusionDetector
+from peoplepose.detectors.fusion.params import FusionParams
+from peoplepose.detectors.fusion.shape import BodyLimits, Outline, outline
+from peoplepose.detectors.heads import floor_coordinates
+from peoplepose.detectors.poses import pose_from_mask
+from peoplepose.frame import Frame
+from peoplepose.people import PeoplePose
+from peoplepose.synth import render_frames
+from peoplepose.synth.bodies import Activity
+from peoplepose.synth.furniture import Pieces, coat_rack, cupboard, plant, robot
+
+SPOT = (0.3, 3.5)  # floor x (right), y (away), metres: where the person or the object stands
+CAMERA_M = 1.3
+
+
+def _limits() -> BodyLimits:
+    p = FusionParams()
+    return BodyLimits(p.head_min_m, p.head_max_m, p.min_height_m, p.max_height_m, p.shoulder_ratio)
+
+
+def _blob(frame: Frame, reach_m: float = 0.6) -> tuple[PeoplePose, Outline | None]:
+    """The pixels whose points stand within ``reach_m`` of SPOT above the floor, as a
+    detection, and their outline."""
+    plane = geo.ground_plane(frame)
+    assert plane is not None
+    points = frame.points().reshape(-1, 3)
+    valid = np.isfinite(points).all(axis=1)
+    xy, heights = floor_coordinates(np.where(valid[:, None], points, 0.0), plane)
+    # the floor frame's origin is under the camera: SPOT is (right, forward) of it
+    near = valid & (np.hypot(xy[:, 0] - SPOT[0], xy[:, 1] - SPOT[1]) <= reach_m)
+    mask = (near & (heights > 0.05)).reshape(frame.shape)
+    pose = pose_from_mask(frame, mask, (SPOT[0], 0.0, SPOT[1]), 1.0)
+    return pose, outline(pose, frame, plane)
+
+
+def _scene(extra: Pieces | None = None, activity: Activity | None = None) -> Frame:
+    people = [] if activity is None else [person(1, SPOT[0], SPOT[1], activity, 1.72)]
+    return render(people, CAMERA_M, -10.0, extra)[0]
+
+
+@pytest.mark.parametrize("activity", [Activity.STAND, Activity.AWAY, Activity.SIT])
+def test_a_person_has_a_persons_outline(activity: Activity) -> None:
+    _, shape = _blob(_scene(activity=activity))
+    assert shape is not None
+    assert 0.1 <= shape.head_m <= 0.22, shape
+    assert _limits().person(shape), shape
+
+
+@pytest.mark.parametrize(
+    "extra",
+    [
+        pytest.param(coat_rack(*SPOT, np.random.default_rng(0)), id="coat rack"),
+        pytest.param(plant(*SPOT, 1.7), id="plant"),
+        pytest.param(cupboard(*SPOT, 0.7, 1.8), id="cupboard"),
+        pytest.param(robot(*SPOT, 1.3), id="robot"),
+    ],
+)
+def test_a_human_sized_object_has_no_persons_outline(extra: Pieces) -> None:
+    pose, shape = _blob(_scene(extra))
+    assert pose.mask_pixels > 500  # the object is in view and its points are in the blob
+    assert shape is not None
+    assert not _limits().person(shape), shape
+
+
+def test_limits_reject_a_top_out_of_human_height_and_an_unmeasured_head() -> None:
+    limits = _limits()
+    head = Outline(top_m=1.7, head_m=0.15, shoulders_m=0.4, points=2000)
+    assert limits.person(head)
+    assert not limits.person(Outline(0.8, 0.15, 0.4, 2000))  # a desk-high top
+    assert not limits.person(Outline(1.7, float("nan"), 0.4, 2000))  # no head slice
+    assert not limits.person(Outline(1.7, 0.15, 0.1, 2000))  # shoulders narrower than a head
+
+
+def _found(frames: list[Frame], params: FusionParams, where: np.ndarray) -> int:
+    """The frames (in order, one recording) on which fusion reports someone near ``where``."""
+    fusion = FusionDetector(params)
+    count = 0
+    for frame in frames:
+        frame.cache.clear()
+        positions = fusion.detect(frame).positions().reshape(-1, 3)
+        count += len(positions) > 0 and bool(np.linalg.norm(positions - where, axis=1).min() < 0.5)
+    return count
+
+
+# office family, seed 2: a person seated 4.4 m away and one walking 5.6-5.9 m away, cut from
+# the desks by ppm alone; tabletop's blobs there hold the desks too, so its silence vetoed them
+SEATED = np.array([2.18, -0.51, 4.43])
+WALKER = np.array([-0.35, -0.42, 5.72])
+
+
+def test_a_person_only_ppm_cuts_from_the_desks_is_kept_by_their_outline() -> None:
+    frames = [f.to_frame() for f in render_frames("office", 3, 2, 10.0)]
+    assert _found(frames, FusionParams(), SEATED) == 3
+    assert _found(frames, FusionParams(), WALKER) == 3
+    assert _found(frames, FusionParams(body_outline=False), SEATED) == 0
+    assert _found(frames, FusionParams(body_outline=False), WALKER) == 0
+
+
+# the demo's living_room (seed 1): a potted plant 4.7 m away that tabletop and ppm both report;
+# its top (the crown of leaves) is wider than a head and than the leaves below it
+PLANT = np.array([-2.49, -0.64, 4.69])
+
+
+def test_a_plant_both_depth_detectors_report_has_no_head_and_is_dropped() -> None:
+    frames = [f.to_frame() for f in render_frames("living_room", 3, 1, 30.0)]
+    assert _found(frames, FusionParams(body_outline=False), PLANT) == 3
+    assert _found(frames, FusionParams(), PLANT) == 0
