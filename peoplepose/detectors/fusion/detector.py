@@ -329,17 +329,17 @@ class FusionDetector:
     def _shape(
         self, frame: Frame, group: Group, domain: FrameDomain, plane: geo.GroundPlane | None
     ) -> str:
-        """The group's body shape from its depth blobs' outlines (shape.py's verdict); a blob
-        cut by the top of the depth in view has its head out of view: its top tells nothing."""
+        """The group's body shape from its depth blobs' outlines (shape.py's verdict); the top
+        of a blob cut by the top of the depth in view is the cut: it can show a head (cut at
+        the brow), but a flat top there is the cut's, not the blob's."""
         p = self.params
         if not p.body_outline or plane is None:
             return ""
-        outlines = [
-            outline(hit.pose, frame, plane)
-            for hit in group.hits
-            if hit.source in DEPTH_SOURCES and not domain.cut_top(hit.pose.bbox, p)
-        ]
-        return self.limits.verdict([o for o in outlines if o is not None])
+        depth = [h for h in group.hits if h.source in DEPTH_SOURCES]
+        outlines = [(outline(h.pose, frame, plane), domain.cut_top(h.pose.bbox, p)) for h in depth]
+        return self.limits.verdict(
+            [o for o, _ in outlines if o], [o for o, c in outlines if o and not c]
+        )
 
     def _confidence(
         self, group: Group, looked: dict[str, list[Box]], domain: FrameDomain, shape: str = ""

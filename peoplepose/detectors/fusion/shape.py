@@ -121,9 +121,9 @@ class BodyLimits:
             and shape.head_m >= self.shoulder_ratio * shape.shoulders_m
         )
 
-    def verdict(self, shapes: list[Outline]) -> str:
-        """``PERSON`` when one of a group's outlines is a person's, ``FLAT`` when all (one or
-        more) have no head, else ``""`` (nothing to tell)."""
+    def verdict(self, shapes: list[Outline], whole: list[Outline]) -> str:
+        """``PERSON`` when one of a group's outlines is a person's, ``FLAT`` when all its
+        ``whole`` ones (those not cut at the top; one or more) have no head, else ``""``."""
         if any(self.person(s) for s in shapes):
             return PERSON
-        return FLAT if shapes and all(self.flat(s) for s in shapes) else ""
+        return FLAT if whole and all(self.flat(s) for s in whole) else ""
