@@ -34,9 +34,10 @@ from peoplepose.detectors.fusion.domain import (
     silence_weight,
 )
 from peoplepose.detectors.fusion.groups import Group, Hit, group_hits
+from peoplepose.detectors.fusion.outlines import as_person, group_shape
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.rgb import face_in_box, hog_in_box
-from peoplepose.detectors.fusion.shape import FLAT, PERSON, BodyLimits, outline
+from peoplepose.detectors.fusion.shape import FLAT, PERSON
 from peoplepose.detectors.fusion.tracked import coasted_pose, depth_supports, group_pose
 from peoplepose.detectors.fusion.tracking import Tracker, TrackerConfig
 from peoplepose.detectors.hog import HogDetector
@@ -117,10 +118,6 @@ class FusionDetector:
         self.floors = FloorTracker()
         self._last_stamp: int | None = None
         self._frames = 0
-        p = self.params
-        self.limits = BodyLimits(
-            p.head_min_m, p.head_max_m, p.min_height_m, p.max_height_m, p.shoulder_ratio
-        )
 
     def _source(self, name: str) -> BaseDetector:
         """A base detector with the parameters fusion runs it with."""
@@ -195,9 +192,12 @@ class FusionDetector:
                     name, frame, ambiguous, domain, self._full_frame(name)
                 )
         groups = group_hits([hits[n] for n in self.sources if n in hits], p.group_gate_m)
+        shapes = [group_shape(frame, g, domain, floor.plane, p) for g in groups]
+        for group, shape in zip(groups, shapes, strict=True):
+            if shape == PERSON:  # a tabletop blob with a person's outline is human-sized
+                group.hits = [as_person(h, domain, p) for h in group.hits]
         confidences = [
-            self._confidence(g, looked, domain, self._shape(frame, g, domain, floor.plane))
-            for g in groups
+            self._confidence(g, looked, domain, s) for g, s in zip(groups, shapes, strict=True)
         ]
         out = self._track(frame, groups, confidences)
         out.floor = floor.source
@@ -325,21 +325,6 @@ class FusionDetector:
                 pose = PeoplePose(position=tuple(position), confidence=found)
                 hits.append(Hit(name, pose, p.reliability(name) * found * weight, position))
         return hits, boxes
-
-    def _shape(
-        self, frame: Frame, group: Group, domain: FrameDomain, plane: geo.GroundPlane | None
-    ) -> str:
-        """The group's body shape from its depth blobs' outlines (shape.py's verdict); the top
-        of a blob cut by the top of the depth in view is the cut: it can show a head (cut at
-        the brow), but a flat top there is the cut's, not the blob's."""
-        p = self.params
-        if not p.body_outline or plane is None:
-            return ""
-        depth = [h for h in group.hits if h.source in DEPTH_SOURCES]
-        outlines = [(outline(h.pose, frame, plane), domain.cut_top(h.pose.bbox, p)) for h in depth]
-        return self.limits.verdict(
-            [o for o, _ in outlines if o], [o for o, c in outlines if o and not c]
-        )
 
     def _confidence(
         self, group: Group, looked: dict[str, list[Box]], domain: FrameDomain, shape: str = ""

@@ -111,14 +111,17 @@ def human_blob(pose: PeoplePose, domain: FrameDomain, p: FusionParams) -> bool:
     return human_box(p).fits(width, height, thickness)
 
 
-def domain_weight(source: str, pose: PeoplePose, domain: FrameDomain, p: FusionParams) -> float:
-    """How much ``source`` is in its domain for this detection, 0..1."""
+def domain_weight(
+    source: str, pose: PeoplePose, domain: FrameDomain, p: FusionParams, person: bool = False
+) -> float:
+    """How much ``source`` is in its domain for this detection, 0..1; ``person``: the blob
+    has a person's outline (shape.py), a finer check than its box's size."""
     z = pose.position[2]
     if source == "tabletop":
         if z > domain.clamp_m - p.clamp_margin_m:
             return 0.0
         near = 1.0 if z <= domain.tabletop_near_m(p) else p.far_weight
-        shape = 1.0 if human_blob(pose, domain, p) else p.shape_weight
+        shape = 1.0 if person or human_blob(pose, domain, p) else p.shape_weight
         return domain.floor_weight(p) * near * shape
     if source == "ppm":
         return domain.floor_weight(p)

@@ -53,7 +53,7 @@ class FusionParams(Params):
         0.1, "narrowest head across the line of sight (breadth 0.13-0.16 m, less a sample)", 0, 1
     )
     head_max_m: float = param(
-        0.22, "widest head across the line of sight (length 0.18-0.21 m, seen side-on)", 0, 1
+        0.2, "widest head across the line of sight (length 0.17-0.2 m, seen side-on)", 0, 1
     )
     shoulder_ratio: float = param(
         0.9, "shoulders at least this x the head wide (side-on: chest 0.2-0.28 m deep)", 0, 5

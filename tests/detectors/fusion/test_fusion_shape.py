@@ -12,6 +12,7 @@ from family_scenes import person, render
 
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion import FusionDetector
+from peoplepose.detectors.fusion.outlines import body_limits
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.shape import BodyLimits, Outline, outline
 from peoplepose.detectors.heads import floor_coordinates
@@ -27,8 +28,7 @@ CAMERA_M = 1.3
 
 
 def _limits() -> BodyLimits:
-    p = FusionParams()
-    return BodyLimits(p.head_min_m, p.head_max_m, p.min_height_m, p.max_height_m, p.shoulder_ratio)
+    return body_limits(FusionParams())
 
 
 def _blob(frame: Frame, reach_m: float = 0.6) -> tuple[PeoplePose, Outline | None]:
@@ -55,7 +55,7 @@ def _scene(extra: Pieces | None = None, activity: Activity | None = None) -> Fra
 def test_a_person_has_a_persons_outline(activity: Activity) -> None:
     _, shape = _blob(_scene(activity=activity))
     assert shape is not None
-    assert 0.1 <= shape.head_m <= 0.22, shape
+    assert 0.1 <= shape.head_m <= 0.2, shape
     assert _limits().person(shape), shape
 
 

@@ -1,0 +1,43 @@
+"""A fusion group's body shape, from the outlines of its depth blobs (``shape.py``)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.fusion.domain import FrameDomain, domain_weight
+from peoplepose.detectors.fusion.groups import Group, Hit
+from peoplepose.detectors.fusion.params import FusionParams
+from peoplepose.detectors.fusion.shape import BodyLimits, outline
+from peoplepose.frame import Frame
+
+DEPTH_SOURCES = ("tabletop", "ppm")
+
+
+def body_limits(p: FusionParams) -> BodyLimits:
+    """The outline of a person by fusion's parameters (a top as high as a human blob's)."""
+    return BodyLimits(p.head_min_m, p.head_max_m, p.min_height_m, p.max_height_m, p.shoulder_ratio)
+
+
+def group_shape(
+    frame: Frame, group: Group, domain: FrameDomain, plane: geo.GroundPlane | None, p: FusionParams
+) -> str:
+    """The group's body shape from its depth blobs' outlines (``BodyLimits.verdict``); the
+    top of a blob cut by the top of the depth in view is the cut: it can show a head (cut at
+    the brow), but a flat top there is the cut's, not the blob's."""
+    if not p.body_outline or plane is None:
+        return ""
+    depth = [h for h in group.hits if h.source in DEPTH_SOURCES]
+    outlines = [(outline(h.pose, frame, plane), domain.cut_top(h.pose.bbox, p)) for h in depth]
+    return body_limits(p).verdict(
+        [o for o, _ in outlines if o], [o for o, cut in outlines if o and not cut]
+    )
+
+
+def as_person(hit: Hit, domain: FrameDomain, p: FusionParams) -> Hit:
+    """A tabletop hit weighed as a human-sized blob (its group has a person's outline, a finer
+    check than the blob's box); other hits as they are."""
+    if hit.source != "tabletop":
+        return hit
+    weight = p.rel_tabletop * domain_weight("tabletop", hit.pose, domain, p, person=True)
+    return replace(hit, weight=weight)
