@@ -22,13 +22,13 @@ def body_limits(p: FusionParams) -> BodyLimits:
 def group_shape(
     frame: Frame, group: Group, domain: FrameDomain, plane: geo.GroundPlane | None, p: FusionParams
 ) -> str:
-    """The group's body shape from its depth blobs' outlines (``BodyLimits.verdict``); the
-    top of a blob cut by the top of the depth in view is the cut: it can show a head (cut at
-    the brow), but a flat top there is the cut's, not the blob's."""
+    """The group's body shape from its depth blobs' outlines (``BodyLimits.verdict``). A blob
+    cut by the top or a side of the depth in view can still show a head (cut at the brow),
+    but its flat top may be the cut's: a cut can take the head out of view."""
     if not p.body_outline or plane is None:
         return ""
     depth = [h for h in group.hits if h.source in DEPTH_SOURCES]
-    outlines = [(outline(h.pose, frame, plane), domain.cut_top(h.pose.bbox, p)) for h in depth]
+    outlines = [(outline(h.pose, frame, plane), _cut(h, domain, p)) for h in depth]
     return body_limits(p).verdict(
         [o for o, _ in outlines if o], [o for o, cut in outlines if o and not cut]
     )
@@ -41,3 +41,9 @@ def as_person(hit: Hit, domain: FrameDomain, p: FusionParams) -> Hit:
         return hit
     weight = p.rel_tabletop * domain_weight("tabletop", hit.pose, domain, p, person=True)
     return replace(hit, weight=weight)
+
+
+def _cut(hit: Hit, domain: FrameDomain, p: FusionParams) -> bool:
+    """True when the hit's box reaches the top or a side of the depth in view."""
+    box = hit.pose.bbox
+    return domain.cut_top(box, p) or domain.cut_side(box, p)

@@ -59,8 +59,8 @@ class FusionParams(Params):
         0.9, "shoulders at least this x the head wide (side-on: chest 0.2-0.28 m deep)", 0, 5
     )
     flat_top_weight: float = param(
-        0.5,
-        "weight of a depth hit whose top is wider than a head and than the rest (shape.py)",
+        1.0,
+        "weight of a group whose tops are wider than a head (1: off; dark hair has no depth)",
         0,
         1,
     )

@@ -74,15 +74,17 @@ def outline(
         return None
     ys, xs = np.nonzero(pose.user)
     step = max(1, len(ys) // MAX_POINTS)
-    points = geo.pixels_to_points(frame, xs[::step] + pose.offset_x, ys[::step] + pose.offset_y)
-    points = points[np.isfinite(points).all(axis=1)]
-    if len(points) < MIN_SLICE_POINTS:
+    columns = xs[::step] + pose.offset_x
+    points = geo.pixels_to_points(frame, columns, ys[::step] + pose.offset_y)
+    valid = np.isfinite(points).all(axis=1)
+    if valid.sum() < MIN_SLICE_POINTS:
         return None
-    xy, heights = floor_coordinates(points, plane)
-    ray = xy.mean(axis=0)
-    norm = float(np.hypot(*ray))
-    across = np.array([-ray[1], ray[0]]) / norm if norm > 0 else np.array([1.0, 0.0])
-    lateral = xy @ across
+    points, columns = points[valid], columns[valid]
+    _, heights = floor_coordinates(points, plane)
+    # across the line of sight at the blob's depth: the pixels' columns, not each point's own
+    # x, which the mixed depths at a silhouette's edge (flying pixels) push outwards
+    cam = frame.camera
+    lateral = (columns - cam.cx) / cam.fx * float(np.median(points[:, 2]))
     top = float(np.percentile(heights, 99.0))
     below = top - heights
     head = _layered_width(lateral, below, *head_m)

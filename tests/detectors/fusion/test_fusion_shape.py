@@ -109,12 +109,10 @@ def test_a_person_only_ppm_cuts_from_the_desks_is_kept_by_their_outline() -> Non
     assert _found(frames, FusionParams(body_outline=False), WALKER) == 0
 
 
-# the demo's living_room (seed 1): a potted plant 4.7 m away that tabletop and ppm both report;
-# its top (the crown of leaves) is wider than a head and than the leaves below it
-PLANT = np.array([-2.49, -0.64, 4.69])
-
-
-def test_a_plant_both_depth_detectors_report_has_no_head_and_is_dropped() -> None:
-    frames = [f.to_frame() for f in render_frames("living_room", 3, 1, 30.0)]
-    assert _found(frames, FusionParams(body_outline=False), PLANT) == 3
-    assert _found(frames, FusionParams(), PLANT) == 0
+def test_the_flat_top_option_drops_a_cupboard_both_depth_detectors_report() -> None:
+    frame = _scene(cupboard(*SPOT, 0.7, 1.8))
+    where = np.array([0.3, -0.23, 3.24])  # the cupboard's front, as tabletop and ppm see it
+    _, shape = _blob(frame)
+    assert shape is not None and _limits().flat(shape)
+    assert _found([frame], FusionParams(), where) == 1  # off by default: real dark hair
+    assert _found([frame], FusionParams(flat_top_weight=0.5), where) == 0
