@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from peoplepose.detectors import geometry as geo
-from peoplepose.detectors.fusion.domain import FrameDomain, domain_weight
+from peoplepose.detectors.fusion.domain import FrameDomain, domain_weight, human_blob
 from peoplepose.detectors.fusion.groups import Group, Hit
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.shape import BodyLimits, outline
@@ -25,7 +25,7 @@ def group_shape(
     """The group's body shape from its depth blobs' outlines (``BodyLimits.verdict``). A blob
     cut by the top or a side of the depth in view can still show a head (cut at the brow),
     but its flat top may be the cut's: a cut can take the head out of view."""
-    if not p.body_outline or plane is None:
+    if not p.body_outline or plane is None or not _telling(group, domain, p):
         return ""
     depth = [h for h in group.hits if h.source in DEPTH_SOURCES]
     outlines = [(outline(h.pose, frame, plane), _cut(h, domain, p)) for h in depth]
@@ -47,3 +47,15 @@ def _cut(hit: Hit, domain: FrameDomain, p: FusionParams) -> bool:
     """True when the hit's box reaches the top or a side of the depth in view."""
     box = hit.pose.bbox
     return domain.cut_top(box, p) or domain.cut_side(box, p)
+
+
+def _telling(group: Group, domain: FrameDomain, p: FusionParams) -> bool:
+    """True when the group's shape can change its confidence (the outline is not measured
+    otherwise): flat tops weigh, or tabletop missed it, or its tabletop blob is not
+    human-sized by its box."""
+    if p.flat_top_weight < 1:
+        return True
+    blobs = [h for h in group.hits if h.source == "tabletop"]
+    if not blobs:
+        return p.veto_tabletop > 0 and "tabletop" in p.source_list()
+    return not all(human_blob(h.pose, domain, p) for h in blobs)

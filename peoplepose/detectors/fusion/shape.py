@@ -84,7 +84,7 @@ def outline(
     # across the line of sight at the blob's depth: the pixels' columns, not each point's own
     # x, which the mixed depths at a silhouette's edge (flying pixels) push outwards
     cam = frame.camera
-    lateral = (columns - cam.cx) / cam.fx * float(np.median(points[:, 2]))
+    lateral = ((columns - cam.cx) / cam.fx * float(np.median(points[:, 2]))).astype(np.float64)
     top = float(np.percentile(heights, 99.0))
     below = top - heights
     head = _layered_width(lateral, below, *head_m)
