@@ -34,8 +34,10 @@ from peoplepose.detectors.fusion.domain import (
     silence_weight,
 )
 from peoplepose.detectors.fusion.groups import Group, Hit, group_hits
+from peoplepose.detectors.fusion.outlines import as_person, group_shape
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.rgb import face_in_box, hog_in_box
+from peoplepose.detectors.fusion.shape import FLAT, PERSON
 from peoplepose.detectors.fusion.tracked import coasted_pose, depth_supports, group_pose
 from peoplepose.detectors.fusion.tracking import Tracker, TrackerConfig
 from peoplepose.detectors.hog import HogDetector
@@ -196,7 +198,14 @@ class FusionDetector:
                     name, frame, ambiguous, domain, self._full_frame(name)
                 )
         groups = group_hits([hits[n] for n in self.sources if n in hits], p.group_gate_m)
-        out = self._track(frame, groups, [self._confidence(g, looked, domain) for g in groups])
+        shapes = [group_shape(frame, g, domain, floor.plane, p) for g in groups]
+        for group, shape in zip(groups, shapes, strict=True):
+            if shape == PERSON:  # a tabletop blob with a person's outline is human-sized
+                group.hits = [as_person(h, domain, p) for h in group.hits]
+        confidences = [
+            self._confidence(g, looked, domain, s) for g, s in zip(groups, shapes, strict=True)
+        ]
+        out = self._track(frame, groups, confidences)
         out.floor = floor.source
         self._frames += 1
         return out
@@ -323,14 +332,20 @@ class FusionDetector:
                 hits.append(Hit(name, pose, p.reliability(name) * found * weight, position))
         return hits, boxes
 
-    def _confidence(self, group: Group, looked: dict[str, list[Box]], domain: FrameDomain) -> float:
-        """Noisy-OR support, lowered by in-domain sources that looked and saw nothing."""
+    def _confidence(
+        self, group: Group, looked: dict[str, list[Box]], domain: FrameDomain, shape: str = ""
+    ) -> float:
+        """Noisy-OR support, lowered by in-domain sources that looked and saw nothing. With a
+        person's outline (``shape``) tabletop's silence does not count (its blob there was
+        merged with what stands near, or cut apart: not empty); a group without a head
+        (``FLAT``) counts by ``flat_top_weight``."""
         p = self.params
-        confidence = group.support()
+        person = shape == PERSON
+        confidence = group.support() * (p.flat_top_weight if shape == FLAT else 1.0)
         box = group.best().pose.bbox
         z = float(group.position()[2])
         for name in self.sources:
-            if name in group.sources or p.veto(name) == 0:
+            if name in group.sources or p.veto(name) == 0 or (person and name == "tabletop"):
                 continue
             if name in RGB_SOURCES and not any(_contains(b, box) for b in looked.get(name, [])):
                 continue

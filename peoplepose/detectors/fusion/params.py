@@ -43,6 +43,24 @@ class FusionParams(BodyBoxParams):
     shape_weight: float = param(0.5, "weight of a tabletop blob without a human box", 0, 1)
     min_width_m: float = body_limit(0.3, "narrowest human tabletop blob (shoulders)")
     max_thickness_m: float = body_limit(1.4, "thickest human tabletop blob (a stride, a lunge)")
+    body_outline: bool = param(
+        True, "weigh groups by their depth blobs' outline: a head above shoulders (shape.py)"
+    )
+    head_min_m: float = param(
+        0.1, "narrowest head across the line of sight (breadth 0.13-0.16 m, less a sample)", 0, 1
+    )
+    head_max_m: float = param(
+        0.2, "widest head across the line of sight (length 0.17-0.2 m, seen side-on)", 0, 1
+    )
+    shoulder_ratio: float = param(
+        0.9, "shoulders at least this x the head wide (side-on: chest 0.2-0.28 m deep)", 0, 5
+    )
+    flat_top_weight: float = param(
+        1.0,
+        "weight of a group whose tops are wider than a head (1: off; dark hair has no depth)",
+        0,
+        1,
+    )
     floating_m: float = param(
         0.5, "a ppm cluster whose lowest points are this high does not stand on the floor", 0, 3
     )

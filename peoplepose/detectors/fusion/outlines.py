@@ -1,0 +1,61 @@
+"""A fusion group's body shape, from the outlines of its depth blobs (``shape.py``)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.fusion.domain import FrameDomain, domain_weight, human_blob
+from peoplepose.detectors.fusion.groups import Group, Hit
+from peoplepose.detectors.fusion.params import FusionParams
+from peoplepose.detectors.fusion.shape import BodyLimits, outline
+from peoplepose.frame import Frame
+
+DEPTH_SOURCES = ("tabletop", "ppm")
+
+
+def body_limits(p: FusionParams) -> BodyLimits:
+    """The outline of a person by fusion's parameters (a top as high as a human blob's)."""
+    return BodyLimits(p.head_min_m, p.head_max_m, p.min_height_m, p.max_height_m, p.shoulder_ratio)
+
+
+def group_shape(
+    frame: Frame, group: Group, domain: FrameDomain, plane: geo.GroundPlane | None, p: FusionParams
+) -> str:
+    """The group's body shape from its depth blobs' outlines (``BodyLimits.verdict``). A blob
+    cut by the top or a side of the depth in view can still show a head (cut at the brow),
+    but its flat top may be the cut's: a cut can take the head out of view."""
+    if not p.body_outline or plane is None or not _telling(group, domain, p):
+        return ""
+    depth = [h for h in group.hits if h.source in DEPTH_SOURCES]
+    outlines = [(outline(h.pose, frame, plane), _cut(h, domain, p)) for h in depth]
+    return body_limits(p).verdict(
+        [o for o, _ in outlines if o], [o for o, cut in outlines if o and not cut]
+    )
+
+
+def as_person(hit: Hit, domain: FrameDomain, p: FusionParams) -> Hit:
+    """A tabletop hit weighed as a human-sized blob (its group has a person's outline, a finer
+    check than the blob's box); other hits as they are."""
+    if hit.source != "tabletop":
+        return hit
+    weight = p.rel_tabletop * domain_weight("tabletop", hit.pose, domain, p, person=True)
+    return replace(hit, weight=weight)
+
+
+def _cut(hit: Hit, domain: FrameDomain, p: FusionParams) -> bool:
+    """True when the hit's box reaches the top or a side of the depth in view."""
+    box = hit.pose.bbox
+    return domain.cut_top(box, p) or domain.cut_side(box, p)
+
+
+def _telling(group: Group, domain: FrameDomain, p: FusionParams) -> bool:
+    """True when the group's shape can change its confidence (the outline is not measured
+    otherwise): flat tops weigh, or tabletop missed it, or its tabletop blob is not
+    human-sized by its box."""
+    if p.flat_top_weight < 1:
+        return True
+    blobs = [h for h in group.hits if h.source == "tabletop"]
+    if not blobs:
+        return p.veto_tabletop > 0 and "tabletop" in p.source_list()
+    return not all(human_blob(h.pose, domain, p) for h in blobs)
