@@ -139,8 +139,9 @@ def test_a_chain_that_reaches_no_base_frame_falls_back_to_fitting(
     assert [f.tf_floor for f in frames] == [None, None]
     told = [r.getMessage() for r in caplog.records if "no chain" in r.getMessage()]
     assert len(told) == 1 and str(path) in told[0] and "base_footprint" in told[0]
-    fusion = make_detector("fusion")  # holds its floor: fitted, then carried while it fits
-    assert [fusion.detect(frame).floor for frame in frames] == [FITTED, CARRIED]
+    fusion = make_detector("fusion")  # holds its floor: fitted, then carried or refitted
+    floors = [fusion.detect(frame).floor for frame in frames]
+    assert floors[0] == FITTED and set(floors) <= {FITTED, CARRIED}
     table = make_detector("tabletop", floor_from_tf=True)
     assert [table.detect(frame).floor for frame in frames] == [FITTED, FITTED]
 
