@@ -32,6 +32,8 @@ from peoplepose.people import PeoplePose, PeoplePoseList
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
 MAX_BOX_POINTS = 3000
+# a side-on chest is 0.18-0.28 m deep (anthropometry); the sampled front surface trims a few cm
+SIDE_ON_WIDTH_M = 0.15
 
 
 @dataclass(frozen=True)

@@ -43,7 +43,7 @@ from peoplepose.detectors.fusion.tracking import Tracker, TrackerConfig
 from peoplepose.detectors.hog import HogDetector
 from peoplepose.detectors.multimask import MultimaskDetector
 from peoplepose.detectors.poses import missing_stream, unavailable
-from peoplepose.detectors.ppm import PpmDetector
+from peoplepose.detectors.ppm import SIDE_ON_WIDTH_M, PpmDetector
 from peoplepose.detectors.tabletop import TabletopDetector
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
@@ -123,26 +123,18 @@ class FusionDetector:
         """A base detector with the parameters fusion runs it with."""
         p = self.params
         base = load_source(name)
+        depth = {"split_heads": p.split_heads, "hold_floor": True, "floor_from_tf": p.floor_from_tf}
         if name == "ppm":  # the same pixels as on the full frame, and the same cell threshold
             step = max(1, base.params.step_px // p.depth_step_px)
             scaled = base.params.min_bin_points * (step / base.params.step_px) ** 2
-            ppm = replace(
-                base.params,
-                step_px=step,
-                min_bin_points=scaled,
-                split_heads=p.split_heads,
-                hold_floor=True,
-                floor_from_tf=p.floor_from_tf,
-            )
+            ppm = replace(base.params, step_px=step, min_bin_points=scaled, **depth)
+            if p.ppm_body_cuts:
+                ppm = replace(
+                    ppm, cut_walls=True, border_width=True, side_on_width_m=SIDE_ON_WIDTH_M
+                )
             return load_source(name, ppm)
         if name == "tabletop":
-            table = replace(
-                base.params,
-                split_heads=p.split_heads,
-                hold_floor=True,
-                floor_from_tf=p.floor_from_tf,
-            )
-            return load_source(name, table)
+            return load_source(name, replace(base.params, **depth))
         if name == "hog":
             full = replace(
                 base.params,

@@ -89,6 +89,11 @@ class FusionParams(BodyBoxParams):
         True, "tabletop and ppm split their blobs at the heads (people who touch)"
     )
     depth_step_px: int = param(2, "tabletop and ppm run on every n-th depth pixel", 1, 8)
+    ppm_body_cuts: bool = param(
+        True,
+        "its ppm cuts people from walls and keeps bodies seen side-on or cut by the image side"
+        " (ppm's cut_walls, border_width and side_on_width_m = a side-on chest's depth)",
+    )
     floor_from_tf: bool = param(
         True,
         "the floor from the recording's tf (the camera's pose chained to base_footprint, odom,"
