@@ -35,7 +35,7 @@ import numpy as np  # noqa: E402
 from peoplepose.detectors.floor import FloorTracker  # noqa: E402
 from peoplepose.detectors.ground import GroundPlane, ground_plane  # noqa: E402
 from peoplepose.synth import render_frames  # noqa: E402
-from peoplepose.synth.families import FAMILIES  # noqa: E402
+from peoplepose.synth.families import FAMILIES, seeds_in  # noqa: E402
 from peoplepose.synth.layout import CameraPose  # noqa: E402
 
 SPLITS = {"tune": "0-9", "val": "100-109"}
@@ -93,15 +93,6 @@ def recording_tallies(
             if result != "wrong":
                 setattr(tally, result, getattr(tally, result) + 1)
     return tallies
-
-
-def seeds_of(text: str) -> list[int]:
-    """Seeds from '0-9', '0,3,5' or a mix ('0-2,7')."""
-    seeds: list[int] = []
-    for part in text.split(","):
-        low, _, high = part.partition("-")
-        seeds += list(range(int(low), int(high or low) + 1))
-    return seeds
 
 
 def evaluate(
@@ -165,7 +156,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     seeds = args.seeds or SPLITS[args.split]
     rows = evaluate(
-        families, seeds_of(seeds), args.frames, args.jobs, args.height_cm / 100, args.angle_deg
+        families, seeds_in(seeds), args.frames, args.jobs, args.height_cm / 100, args.angle_deg
     )
     title = f"seeds {seeds}, {args.frames} frames each, within {args.height_cm:g} cm"
     print(floor_table(f"{title} / {args.angle_deg:g} deg", rows))

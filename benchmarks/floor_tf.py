@@ -41,6 +41,7 @@ from peoplepose.detectors.floor import FloorTracker  # noqa: E402
 from peoplepose.detectors.ground import GroundPlane  # noqa: E402
 from peoplepose.frame import Frame  # noqa: E402
 from peoplepose.io.recording import open_recording  # noqa: E402
+from peoplepose.synth.families import seeds_in  # noqa: E402
 
 DETECTORS = ("fusion", "ppm", "tabletop")
 FPS = 10.0
@@ -178,7 +179,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     from peoplepose.synth.families import FAMILIES
 
     families = args.families.split(",") if args.families else list(FAMILIES)
-    quality_run(families, _quality().seeds_of(args.seeds), args.frames)
+    quality_run(families, seeds_in(args.seeds), args.frames)
     return 0
 
 

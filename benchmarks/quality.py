@@ -48,7 +48,7 @@ from peoplepose.frame import Frame  # noqa: E402
 from peoplepose.metrics.counts import Totals, score_frame  # noqa: E402
 from peoplepose.metrics.truth import frame_truth  # noqa: E402
 from peoplepose.synth import render_frames  # noqa: E402
-from peoplepose.synth.families import FAMILIES  # noqa: E402
+from peoplepose.synth.families import FAMILIES, seeds_in  # noqa: E402
 from peoplepose.synth.truth import GROUP, GROUP_SLOT, STANDING_VISIBLE  # noqa: E402
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "uc3m"
@@ -201,15 +201,6 @@ def real_tallies(
     return score_frames(frames, names, stills=True, params=params)
 
 
-def seeds_of(text: str) -> list[int]:
-    """Seeds from '0-9', '0,3,5' or a mix ('0-2,7')."""
-    seeds: list[int] = []
-    for part in text.split(","):
-        low, _, high = part.partition("-")
-        seeds += list(range(int(low), int(high or low) + 1))
-    return seeds
-
-
 def evaluate(
     families: Sequence[str],
     seeds: Sequence[int],
@@ -315,7 +306,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     report: dict[str, Any] = {"gate_m": GATE_M, "frames": frames, "fps": FPS, "splits": {}}
     report["config"] = None if args.config is None else str(args.config)
     for split in splits:
-        chosen = seeds_of(seeds[split])
+        chosen = seeds_in(seeds[split])
         rows, unit_cpu = evaluate(families, chosen, frames, names, args.jobs, params)
         cpu_units += unit_cpu
         title = f"{split} seeds {seeds[split]}, {frames} frames each"

@@ -100,3 +100,12 @@ def scene_source(name: str) -> ScenePreset | Family:
         return FAMILIES[name]
     msg = f"scene must be one of {', '.join([*SCENES, *FAMILIES])}, but got {name!r}"
     raise ParameterError(msg)
+
+
+def seeds_in(text: str) -> list[int]:
+    """Seeds from '0-9', '0,3,5' or a mix ('0-2,7')."""
+    seeds: list[int] = []
+    for part in text.split(","):
+        low, _, high = part.partition("-")
+        seeds += list(range(int(low), int(high or low) + 1))
+    return seeds

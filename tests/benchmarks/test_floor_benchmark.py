@@ -2,29 +2,20 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
 from types import ModuleType
 
 import numpy as np
 import pytest
+from benchscripts import load_benchmark
 
 from peoplepose.detectors.ground import GroundPlane
 from peoplepose.synth.layout import CameraPose
-
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "floor.py"
 
 
 @pytest.fixture(scope="module")
 def floor() -> ModuleType:
     """The benchmark script, imported as a module."""
-    spec = importlib.util.spec_from_file_location("floor_benchmark", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("floor")
 
 
 def test_the_true_floor_of_a_pitched_camera_is_right_and_a_desk_top_is_high(

@@ -2,32 +2,25 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 from types import ModuleType
 
 import numpy as np
 import pytest
+from benchscripts import load_benchmark
 
 from peoplepose.frame import CameraModel, Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
 from peoplepose.synth import render_frames
+from peoplepose.synth.families import seeds_in
 from peoplepose.synth.truth import GROUP, GROUP_SLOT, STANDING_VISIBLE
-
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "quality.py"
 
 
 @pytest.fixture(scope="module")
 def quality() -> ModuleType:
     """The benchmark script, imported as a module."""
-    spec = importlib.util.spec_from_file_location("quality_benchmark", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("quality")
 
 
 def _group_frame(xs: list[float]) -> Frame:
@@ -76,8 +69,8 @@ def test_the_label_oracle_finds_every_person_of_a_rendered_group(quality: Module
 
 
 def test_seed_ranges_parse(quality: ModuleType) -> None:
-    assert quality.seeds_of("0-2,7") == [0, 1, 2, 7]
-    assert quality.seeds_of("100-102") == [100, 101, 102]
+    assert seeds_in("0-2,7") == [0, 1, 2, 7]
+    assert seeds_in("100-102") == [100, 101, 102]
 
 
 def test_the_command_prints_tables_and_writes_json(
