@@ -46,7 +46,9 @@ def test_a_camera_near_the_floor_trusts_tabletop_blobs_farther() -> None:
     level_frame = synth_frame("lab", 0, 0)
     low = FrameDomain.of(frames[0], 10.0, geo.ground_plane(frames[0]))
     level = FrameDomain.of(level_frame, 10.0, geo.ground_plane(level_frame))
-    p = FusionParams()
+    # ppm's border_width finds this walker cut by the image side whatever tabletop's range:
+    # without the body cuts the walker is tabletop's alone, which the near range decides
+    p = FusionParams(ppm_body_cuts=False)
     assert low.camera_m < p.low_camera_m < level.camera_m
     assert low.tabletop_near_m(p) == p.low_camera_near_m > level.tabletop_near_m(p)
 
@@ -61,4 +63,5 @@ def test_a_camera_near_the_floor_trusts_tabletop_blobs_farther() -> None:
         return count
 
     assert seen(p) == len(frames)
-    assert seen(FusionParams(low_camera_near_m=p.tabletop_near_m)) == 0
+    assert seen(FusionParams(ppm_body_cuts=False, low_camera_near_m=p.tabletop_near_m)) == 0
+    assert seen(FusionParams()) == len(frames)  # the defaults: ppm finds them too
