@@ -235,10 +235,10 @@ class PpmDetector(FloorHoldingDetector):
         dims, top = trimmed_dims(local[:: max(1, len(members) // MAX_BOX_POINTS)])
         top += plane.offset
         height = top if plane.found else float(dims[1])
-        width = float(dims[0])
-        border = self.params.border_width and at_side(members, binned, shape[1])
-        if border and float(dims[2]) <= self.params.min_width_m:
-            width = max(width, self.params.min_width_m)
+        width, narrow = float(dims[0]), self.params.min_width_m
+        slim = width < narrow and float(dims[2]) <= narrow
+        if self.params.border_width and slim and at_side(members, binned, shape[1]):
+            width = narrow  # a body cut by the image side: only part of its width is seen
         if not self._accepted(check, (width, height, float(dims[2])), local):
             return None
         mask = self._mask(frame, members, shape)
