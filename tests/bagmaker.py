@@ -11,6 +11,7 @@ import numpy as np
 from rosbags.rosbag1 import Writer as Writer1
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Writer2
+from rosbags.typesys.store import Typestore
 
 from peoplepose.io.messages.definitions import Encoding, typestore
 from peoplepose.synth import render_frames
@@ -97,12 +98,13 @@ def write_bag(
     frames: int = FRAMES,
     lz4: bool = False,
     items: list[Any] | None = None,
+    store: Typestore | None = None,
 ) -> Path:
     """A bag of ``kind`` (ros1, ros2-sqlite3, ros2-mcap) with ``frames`` RGB-D frames
-    (at most FRAMES), or with ``items`` from ``messages``; ``lz4`` compresses a ROS 1 bag's
-    chunks."""
+    (at most FRAMES), or with ``items`` from ``messages`` (serialised with ``store``, default
+    the encoding's typestore); ``lz4`` compresses a ROS 1 bag's chunks."""
     encoding = Encoding.ROS1 if kind == "ros1" else Encoding.CDR
-    store = typestore(encoding)
+    store = typestore(encoding) if store is None else store
     items = messages(encoding, variant, info_size, frames) if items is None else items
     if kind == "ros1":
         writer: Any = Writer1(path)

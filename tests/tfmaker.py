@@ -7,10 +7,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from bagmaker import write_bag
 from mcap_ros2.writer import Writer as McapRos2Writer
-from rosbags.rosbag1 import Writer as Writer1
-from rosbags.rosbag2 import StoragePlugin
-from rosbags.rosbag2 import Writer as Writer2
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
@@ -168,18 +166,4 @@ def write(
                 writer.write_message(topic, schemas[msgtype], plain(message), log_time, log_time)
             writer.finish()
         return path
-    if kind == "ros1":
-        writer_bag: Any = Writer1(path)
-    else:
-        writer_bag = Writer2(path, version=9, storage_plugin=StoragePlugin.SQLITE3)
-    with writer_bag:
-        conns: dict[str, Any] = {}
-        for topic, msgtype, log_time, message in found:
-            if topic not in conns:
-                conns[topic] = writer_bag.add_connection(topic, msgtype, typestore=store)
-            if kind == "ros1":
-                data = store.serialize_ros1(message, msgtype)
-            else:
-                data = store.serialize_cdr(message, msgtype)
-            writer_bag.write(conns[topic], log_time, data)
-    return path
+    return write_bag(path, "ros1" if kind == "ros1" else "ros2-sqlite3", items=found, store=store)
