@@ -110,12 +110,30 @@ def human_blob(pose: PeoplePose, domain: FrameDomain, p: FusionParams) -> bool:
     return p.human_sized(width, height, thickness)
 
 
+def nearest_m(pose: PeoplePose) -> float:
+    """Depth of a detection's nearest mask pixels (2nd percentile), metres; infinite when its
+    mask or depth crop is missing or has no reading."""
+    if pose.user is None or pose.depth is None or pose.user.shape != pose.depth.shape:
+        return float("inf")
+    depth = pose.depth[(pose.user > 0) & np.isfinite(pose.depth) & (pose.depth > 0)]
+    return float(np.percentile(depth, 2.0)) if depth.size else float("inf")
+
+
+def cut_near(pose: PeoplePose, p: FusionParams) -> bool:
+    """True when a depth blob reaches the sensor's nearest reading (``near_range_m``): it goes
+    on nearer, where the sensor sees nothing (an armrest or a sideboard by the camera), so
+    neither its size nor its shape is known."""
+    return nearest_m(pose) <= p.near_range_m + p.near_cut_m
+
+
 def domain_weight(
     source: str, pose: PeoplePose, domain: FrameDomain, p: FusionParams, person: bool = False
 ) -> float:
     """How much ``source`` is in its domain for this detection, 0..1; ``person``: the blob
     has a person's outline (shape.py), a finer check than its box's size."""
     z = pose.position[2]
+    if source in ("tabletop", "ppm") and cut_near(pose, p):
+        return 0.0
     if source == "tabletop":
         if z > domain.clamp_m - p.clamp_margin_m:
             return 0.0

@@ -34,6 +34,16 @@ class FusionParams(BodyBoxParams):
     clamp_margin_m: float = param(
         0.25, "tabletop blobs this close to its depth clamp are cut", 0, 2
     )
+    near_range_m: float = param(
+        0.5, "nearest depth the sensor reads (Kinect v1, Xtion: 0.5 m; tabletop's min_depth_m)", 0, 5
+    )
+    near_cut_m: float = param(
+        0.05,
+        "a depth blob whose nearest points are this close to near_range_m goes on nearer, unseen"
+        " (cut by the sensor's range; depth noise there is a few mm)",
+        0,
+        1,
+    )
     tabletop_near_m: float = param(
         3.5, "tabletop blobs are cut cleanly from the background up to this depth", 0, 20
     )
