@@ -35,7 +35,7 @@ class FusionParams(BodyBoxParams):
         0.25, "tabletop blobs this close to its depth clamp are cut", 0, 2
     )
     near_range_m: float = param(
-        0.5, "nearest depth the sensor reads (Kinect v1, Xtion: 0.5 m; tabletop's min_depth_m)", 0, 5
+        0.5, "nearest depth the sensor reads (Kinect v1, Xtion: about 0.5 m)", 0, 5
     )
     near_cut_m: float = param(
         0.05,
