@@ -37,6 +37,7 @@ from peoplepose.detectors.fusion.groups import Group, Hit, group_hits
 from peoplepose.detectors.fusion.outlines import as_person, group_shape
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.rgb import face_in_box, hog_in_box
+from peoplepose.detectors.fusion.seated import SEATED, seated_found
 from peoplepose.detectors.fusion.shape import FLAT, PERSON
 from peoplepose.detectors.fusion.tracked import coasted_pose, depth_supports, group_pose
 from peoplepose.detectors.fusion.tracking import Tracker, TrackerConfig
@@ -182,6 +183,9 @@ class FusionDetector:
             hits[name] = self._hits(name, result, domain)
         if "ppm" in hits and "tabletop" in hits and floor.plane is not None:
             hits["ppm"] = self._without_pieces(frame, hits["ppm"], hits["tabletop"], floor.plane)
+        if p.seated_heads and floor.plane is not None:
+            seated = seated_found(frame, small, floor.plane, p, self._canny)
+            hits[SEATED] = self._hits(SEATED, seated, domain)
         proposals = group_hits([hits[n] for n in hits], p.group_gate_m)
         if frame.rgb is not None:
             for name in (n for n in self.sources if n in RGB_SOURCES):
@@ -189,7 +193,8 @@ class FusionDetector:
                 hits[name], looked[name] = self._rgb(
                     name, frame, ambiguous, domain, self._full_frame(name)
                 )
-        groups = group_hits([hits[n] for n in self.sources if n in hits], p.group_gate_m)
+        order = [n for n in self.sources if n not in RGB_SOURCES] + [SEATED, *RGB_SOURCES]
+        groups = group_hits([hits[n] for n in order if n in hits], p.group_gate_m)
         shapes = [group_shape(frame, g, domain, floor.plane, p) for g in groups]
         for group, shape in zip(groups, shapes, strict=True):
             if shape == PERSON:  # a tabletop blob with a person's outline is human-sized
@@ -336,8 +341,11 @@ class FusionDetector:
         confidence = group.support() * (p.flat_top_weight if shape == FLAT else 1.0)
         box = group.best().pose.bbox
         z = float(group.position()[2])
+        seated = SEATED in group.sources  # not standing in full view: out of the depth ones' domain
         for name in self.sources:
             if name in group.sources or p.veto(name) == 0 or (person and name == "tabletop"):
+                continue
+            if seated and name in DEPTH_SOURCES:
                 continue
             if name in RGB_SOURCES and not any(_contains(b, box) for b in looked.get(name, [])):
                 continue

@@ -122,7 +122,7 @@ def domain_weight(
         near = 1.0 if z <= domain.tabletop_near_m(p) else p.far_weight
         shape = 1.0 if person or human_blob(pose, domain, p) else p.shape_weight
         return domain.floor_weight(p) * near * shape
-    if source == "ppm":
+    if source in ("ppm", "seated"):
         return domain.floor_weight(p)
     if source == "face":
         return 1.0 if z <= p.face_max_depth_m else 0.0

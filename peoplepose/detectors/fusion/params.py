@@ -89,6 +89,47 @@ class FusionParams(BodyBoxParams):
         True, "tabletop and ppm split their blobs at the heads (people who touch)"
     )
     depth_step_px: int = param(2, "tabletop and ppm run on every n-th depth pixel", 1, 8)
+    seated_heads: bool = param(
+        True,
+        "propose people seated at desks: depth blobs above desk_m topped by a seated head"
+        " (seated.py); tabletop's and ppm's silence does not count on them (out of domain)",
+    )
+    rel_seated: float = param(0.75, "precision of a seated head over a desk", 0.0, 1.0)
+    desk_m: float = param(
+        0.8,
+        "seated_heads: points above this form the blobs; desk tops are 0.72-0.76 m high"
+        " (EN 527), a seated person's shoulders 1.0-1.1 m (anthropometry)",
+        0.0,
+        2.0,
+    )
+    seated_top_min_m: float = param(
+        1.05,
+        "seated_heads: lowest seated head top over the floor: sitting height 0.79-0.97 m"
+        " (5th percentile women to 95th men) on a seat 0.40-0.51 m high (EN 1335), less a"
+        " slouch",
+        0.0,
+        3.0,
+    )
+    seated_top_max_m: float = param(
+        1.5, "seated_heads: highest seated head top (0.97 m sitting height on a 0.51 m seat)", 0, 3
+    )
+    seated_shoulder_ratio: float = param(
+        1.2,
+        "seated_heads: shoulders in view are at least this x the head wide (front: 0.35-0.45 m"
+        " over a 0.15 m head; side-on: chest and arm 0.25-0.3 m over a 0.2 m head's length)",
+        0,
+        5,
+    )
+    seated_min_area_m2: float = param(
+        0.0075, "seated_heads: smallest blob, a quarter of a head seen from the front", 0.0, 1.0
+    )
+    seated_max_depth_m: float = param(
+        6.0,
+        "seated_heads: farthest head, where the depth noise (1.4e-3 z^2 m, Khoshelham and"
+        " Elberink 2012) stays under a third of a head's depth (0.15 m)",
+        0.0,
+        20.0,
+    )
     ppm_body_cuts: bool = param(
         True,
         "its ppm cuts people from walls and keeps bodies seen side-on or cut by the image side"

@@ -1,0 +1,211 @@
+"""People seated at desks: depth blobs above the desk tops whose top is a seated head.
+
+A person seated behind a desk shows a camera little more than the head and shoulders over
+the desk top, often only the head over a monitor. tabletop keeps blobs standing on the floor
+and ppm dense columns of points, so neither proposes them. Here the points higher than a desk
+top form blobs cut at the depth edges; a blob is a seated person when its top is at a seated
+head's height, its top slice is as wide as a head with nothing nearer above it, and below the
+head there are shoulders at least as wide, or something nearer or without depth (a monitor,
+the desk's far edge) hides the body. A blob reaching the top of the depth in view is cut
+there, its top no head's. Every bound comes from the human body or the sensor (FusionParams).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.fusion.depth import full_size
+from peoplepose.detectors.fusion.params import FusionParams
+from peoplepose.detectors.heads import floor_coordinates
+from peoplepose.detectors.poses import fmt, pose_from_mask
+from peoplepose.frame import Frame
+from peoplepose.people import PeoplePose, PeoplePoseList
+
+SEATED = "seated"  # the source name of these proposals in fusion's groups
+F32 = npt.NDArray[np.float32]
+F64 = npt.NDArray[np.float64]
+I64 = npt.NDArray[np.intp]
+LAYER_M = 0.025  # the head slice is measured in layers this thick (a ninth of a head's height)
+MIN_LAYER_PX = 3  # a layer with fewer pixels has no width to measure
+MIN_SLICE_PX = 8  # a shoulder slice with fewer pixels has no width to measure
+SURFACE_M = 0.15  # depth within this of the blob's is the same body (a head is 0.2 m deep)
+HEAD_SLICE_M = (0.05, 0.15)  # below the top: the head at its widest (brow to mouth)
+SHOULDER_SLICE_M = (0.25, 0.45)  # below the top: the shoulders (acromion 0.25-0.3 m down)
+HIDDEN_FRAC = 0.8  # of the head's bottom columns, this share must go on into a hidden body
+OPEN_FRAC = 0.8  # of the head's top columns, this share must see past it (background)
+SAME, FARTHER, NEARER, NO_DEPTH = range(4)  # what lies beyond a blob's edge in a column
+
+
+@dataclass(frozen=True)
+class SeatedLimits:
+    """What a seated person's blob looks like, metres (FusionParams holds their sources)."""
+
+    desk_m: float
+    top_min_m: float
+    top_max_m: float
+    head_min_m: float
+    head_max_m: float
+    shoulder_ratio: float
+    max_width_m: float
+    min_area_m2: float
+    max_depth_m: float
+    edge_loss_px: float
+
+
+def seated_found(
+    frame: Frame, small: Frame, plane: geo.GroundPlane, p: FusionParams, canny: tuple[float, float]
+) -> PeoplePoseList:
+    """The seated people of ``frame`` found on its sub-sampled depth ``small`` (fusion's
+    ``depth_step_px``, ``canny`` its depth-edge thresholds), at full size."""
+    limits = SeatedLimits(
+        p.desk_m,
+        p.seated_top_min_m,
+        p.seated_top_max_m,
+        p.head_min_m,
+        p.head_max_m,
+        p.seated_shoulder_ratio,
+        p.max_width_m,
+        p.seated_min_area_m2,
+        p.seated_max_depth_m,
+        edge_loss_px(p.depth_step_px),
+    )
+    found = seated_people(small, plane, geo.depth_canny(small, *canny), limits, frame.camera.fx)
+    out = PeoplePoseList(SEATED, found, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
+    return full_size(out, frame, p.depth_step_px)
+
+
+def edge_loss_px(step: int) -> float:
+    """Full-resolution pixels a blob's width loses on a depth sub-sampled by ``step``: the
+    Canny edge and the 3x3 erosion on each side (4), the pooling (step - 1) and the span of
+    the samples' centres (step)."""
+    return 4.0 + (step - 1) + step
+
+
+def seated_people(
+    frame: Frame,
+    plane: geo.GroundPlane,
+    free: npt.NDArray[np.uint8],
+    limits: SeatedLimits,
+    full_fx: float,
+) -> list[PeoplePose]:
+    """The seated people of a (sub-sampled) frame over the floor ``plane``; ``free`` is its
+    depth-Canny non-edge area, ``full_fx`` the focal length of the full image (the edge loss
+    is in its pixels)."""
+    depth = geo.depth_of(frame)
+    heights = plane.height_image(frame)
+    with np.errstate(invalid="ignore"):
+        band = (free > 0) & (heights > limits.desk_m) & (depth <= limits.max_depth_m)
+    labels, kept, stats = geo.components(band, MIN_SLICE_PX)
+    cam = frame.camera
+    top_row = _first_row_with_depth(depth)
+    people = []
+    for label in kept:
+        x, y, w, h, area = (int(v) for v in stats[label])
+        if y <= top_row:  # cut by the top of the depth in view
+            continue
+        ys, xs = np.nonzero(labels[y : y + h, x : x + w] == label)
+        xs, ys = xs + x, ys + y
+        points = geo.pixels_to_points(frame, xs, ys)
+        z = float(np.median(points[:, 2]))
+        if area * z * z / (cam.fx * cam.fy) < limits.min_area_m2:
+            continue
+        person = _seated(frame, (xs, ys), points, plane, limits, limits.edge_loss_px * z / full_fx)
+        if person is None:
+            continue
+        crop = labels[y : y + h, x : x + w] == label
+        attributes = {"height_m": fmt(person), "seated": "true"}
+        people.append(
+            pose_from_mask(frame, crop, np.median(points, axis=0), 1.0, attributes, (x, y, w, h))
+        )
+    return people
+
+
+def _seated(
+    frame: Frame,
+    pixels: tuple[I64, I64],
+    points: F64,
+    plane: geo.GroundPlane,
+    limits: SeatedLimits,
+    loss_m: float,
+) -> float | None:
+    """The top (metres over the floor) of a blob that is a seated person, else None; widths
+    get back ``loss_m``, what the edges and the erosion take off a silhouette."""
+    xs, ys = pixels
+    _, heights = floor_coordinates(points, plane)
+    top = float(np.percentile(heights, 99.0))
+    if not limits.top_min_m <= top <= limits.top_max_m:
+        return None
+    cam = frame.camera
+    z = float(np.median(points[:, 2]))
+    lateral = ((xs - cam.cx) / cam.fx * z).astype(np.float64)
+    below = top - heights
+    head = _layered_width(lateral, below, *HEAD_SLICE_M) + loss_m
+    if not limits.head_min_m <= head <= limits.head_max_m:
+        return None
+    if float(np.ptp(lateral)) + loss_m > limits.max_width_m:
+        return None
+    depth = geo.depth_of(frame)
+    reach = max(2, round(0.3 * cam.fy / z))  # a neck and shoulders' height in pixels
+    above = _beyond(depth, _column_ends(xs, ys, top=True), -1, z, reach)
+    if np.mean((above == FARTHER) | (above == NO_DEPTH)) < OPEN_FRAC:
+        return None  # something nearer above: the top is an occlusion's edge, not a head
+    lo, hi = SHOULDER_SLICE_M
+    slice_px = lateral[(below >= lo) & (below <= hi)]
+    if len(slice_px) >= MIN_SLICE_PX:  # shoulders in view: wider than the head, or no head
+        shoulders = float(np.ptp(slice_px)) + loss_m
+        return top if shoulders >= limits.shoulder_ratio * head else None
+    under = _beyond(depth, _column_ends(xs, ys, top=False), 1, z, reach)
+    return top if np.mean(under != FARTHER) >= HIDDEN_FRAC else None
+
+
+def _layered_width(lateral: F64, below: F64, top: float, bottom: float) -> float:
+    """The median width of the ``LAYER_M`` layers between ``top`` and ``bottom`` metres under
+    the blob's top (NaN for fewer than two measured layers)."""
+    widths = []
+    for start in np.arange(top, bottom - 1e-9, LAYER_M):
+        layer = lateral[(below >= start) & (below < start + LAYER_M)]
+        if len(layer) >= MIN_LAYER_PX:
+            widths.append(float(np.ptp(layer)))
+    return float(np.median(widths)) if len(widths) >= 2 else float("nan")
+
+
+def _column_ends(xs: I64, ys: I64, top: bool) -> tuple[I64, I64]:
+    """Per column of a blob, its highest (``top``) or lowest pixel: (columns, rows)."""
+    order = np.lexsort((ys if top else -ys, xs))
+    cols, first = np.unique(xs[order], return_index=True)
+    return cols, ys[order][first]
+
+
+def _beyond(depth: F32, ends: tuple[I64, I64], step: int, z: float, reach: int) -> I64:
+    """Per column, what lies past the blob's edge, going up (``step`` -1) or down (+1) from
+    ``ends`` within ``reach`` pixels: the first reading off the blob's surface (depth ``z``)
+    is ``FARTHER`` (background) or ``NEARER`` (an occluder); ``SAME`` when the surface goes
+    on; ``NO_DEPTH`` when only pixels without depth follow it. Pixels without depth between
+    are skipped: the sensor's shadow beside a nearer edge has none."""
+    cols, rows = ends
+    offsets = np.arange(1, reach + 1) * step
+    at = np.clip(rows[:, None] + offsets[None, :], 0, depth.shape[0] - 1)
+    values = depth[at, cols[:, None]]
+    valid = np.isfinite(values)
+    off = valid & (np.abs(values - z) > SURFACE_M)
+    index = np.arange(len(cols))
+    first = np.argmax(off, axis=1)
+    value = values[index, first]
+    found = off[index, first]
+    kind = np.where(valid.any(axis=1), SAME, NO_DEPTH)
+    # the surface going on only until the readings stop is a surface that ends in no depth
+    last_valid = reach - 1 - np.argmax(valid[:, ::-1], axis=1)
+    kind[~found & valid.any(axis=1) & (last_valid < reach - 1) & ~valid[:, -1]] = NO_DEPTH
+    kind[found & (value > z)] = FARTHER
+    kind[found & (value < z)] = NEARER
+    return np.asarray(kind, np.intp)
+
+
+def _first_row_with_depth(depth: F32) -> int:
+    """The first image row holding a depth reading (0 when none does)."""
+    rows = np.flatnonzero(np.isfinite(depth).any(axis=1))
+    return int(rows[0]) if len(rows) else 0

@@ -1,0 +1,99 @@
+"""fusion's seated heads: people seated behind desks, shown only from the shoulders or the chin
+up over the desk tops and monitors, which neither tabletop nor ppm proposes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from family_scenes import person, render
+
+from peoplepose.detectors import describe_detectors, geometry as geo
+from peoplepose.detectors.fusion import FusionDetector
+from peoplepose.detectors.fusion.depth import share_depth_work, subsampled
+from peoplepose.detectors.fusion.params import FusionParams
+from peoplepose.detectors.fusion.seated import SEATED, seated_found
+from peoplepose.frame import Frame
+from peoplepose.synth import render_frames
+from peoplepose.synth.bodies import Activity, chair
+from peoplepose.synth.furniture import Pieces, coat_rack, office_desk, plant, robot
+
+DESKS_Y = 2.2  # the first desk row, metres from the camera; its seats are 0.6 m behind it
+
+
+def _desks() -> Pieces:
+    """Two rows of office desks (a front panel hides the legs under them) with monitors."""
+    pieces: Pieces = []
+    for y in (DESKS_Y, DESKS_Y + 2.0):
+        for x in (-1.0, 1.0):
+            pieces += office_desk(x, y, x - 0.2 * x)
+    return pieces
+
+
+def _seated(frame: Frame, **params: object) -> list[tuple[float, float, float]]:
+    """The seated heads fusion proposes on one frame (its own floor, depth step, edges)."""
+    fusion = FusionDetector(FusionParams(**params))  # type: ignore[arg-type]
+    plane = geo.ground_plane(frame)
+    assert plane is not None
+    step = fusion.params.depth_step_px
+    small = subsampled(frame, step)
+    share_depth_work(frame, small, step, (30.0, 90.0))
+    return [
+        p.position for p in seated_found(frame, small, plane, fusion.params, (30.0, 90.0)).poses
+    ]
+
+
+def _office_frame() -> tuple[Frame, np.ndarray]:
+    """Office seed 5's first frame and the place of its seated person 2.4 m away, whom only
+    the head and shoulders over a monitor show (16 % of the body; both depth detectors miss)."""
+    frame = next(iter(render_frames("office", 1, 5, 10.0))).to_frame()
+    assert frame.ground_truth is not None
+    seated = [
+        np.asarray(p.position)
+        for p in frame.ground_truth.poses
+        if p.attributes["activity"] == "sitting" and float(p.attributes["distance_m"]) < 3.0
+    ]
+    assert len(seated) == 1
+    return frame, seated[0]
+
+
+def test_a_person_seated_behind_a_monitor_in_an_office_frame_is_found() -> None:
+    frame, place = _office_frame()
+    found = FusionDetector().detect(frame)
+    near = [p for p in found.poses if np.linalg.norm(np.asarray(p.position) - place) <= 0.5]
+    assert len(near) == 1
+    assert SEATED in near[0].attributes["sources"].split(",")
+    off = FusionDetector(FusionParams(seated_heads=False)).detect(frame)
+    assert all(np.linalg.norm(np.asarray(p.position) - place) > 0.5 for p in off.poses)
+
+
+@pytest.mark.parametrize(("camera_m", "pitch_deg"), [(1.2, -5.0), (2.3, -30.0)])
+def test_people_seated_behind_desks_with_screens_are_proposed(
+    camera_m: float, pitch_deg: float
+) -> None:
+    people = [
+        person(1, -1.0, DESKS_Y + 0.6, Activity.SIT),
+        person(2, 1.0, DESKS_Y + 0.6, Activity.SIT),
+    ]
+    frame = render(people, camera_m, pitch_deg, extra=_desks())[0]
+    assert frame.labels is not None
+    found = _seated(frame)
+    # each proposal stands on its person's pixels (the head over the monitor), one a person
+    on = sorted(int(frame.labels[v, u]) for u, v in geo.points_to_pixels(frame, np.array(found)))
+    assert on == [1, 2]
+
+
+def test_empty_chairs_and_human_sized_objects_behind_desks_are_no_seated_people() -> None:
+    extra = _desks()
+    for x in (-1.0, 1.0):
+        extra += chair(x, DESKS_Y + 0.6, np.pi, 0.45, (0.3, 0.3, 0.35))
+    rng = np.random.default_rng(0)
+    extra += coat_rack(-2.0, 4.5, rng) + plant(2.2, 4.8, 1.6) + robot(0.0, 5.2, 1.3)
+    for camera_m, pitch_deg in ((1.2, -5.0), (2.3, -30.0)):
+        frame = render([], camera_m, pitch_deg, extra=extra)[0]
+        assert _seated(frame) == []
+
+
+def test_the_seated_options_are_listed() -> None:
+    listing = describe_detectors()
+    for name in ("seated_heads", "rel_seated", "desk_m", "seated_top_min_m", "seated_max_depth_m"):
+        assert name in listing
