@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 from family_scenes import person, render
 
-from peoplepose.detectors import describe_detectors, geometry as geo
+from peoplepose.detectors import describe_detectors
+from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion import FusionDetector
 from peoplepose.detectors.fusion.depth import share_depth_work, subsampled
 from peoplepose.detectors.fusion.params import FusionParams
