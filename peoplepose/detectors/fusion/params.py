@@ -28,7 +28,12 @@ class FusionParams(BodyBoxParams):
     veto_face: float = param(0.0, "weight of face's silence where a face would be in range", 0, 1)
     veto_multimask: float = param(0.0, "weight of multimask's silence on a group", 0.0, 1.0)
     min_floor_frac: float = param(
-        0.05, "floor fraction of the lower image the depth ones need", 0, 1
+        0.005,
+        "floor fraction of the lower image the depth ones need: the level under desks"
+        " (ground.py's min_level_frac, with the desk tops' orientation) or tf's floor hidden by"
+        " furniture; a floor is fitted directly only on 5 % (min_inlier_frac)",
+        0,
+        1,
     )
     off_floor_weight: float = param(0.4, "weight of tabletop and ppm when no floor is found", 0, 1)
     clamp_margin_m: float = param(
