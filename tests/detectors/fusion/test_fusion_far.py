@@ -32,7 +32,9 @@ def test_hog_confirms_a_far_person_only_a_far_tabletop_blob_proposes() -> None:
     assert _seen([now.detect(frame) for frame in frames]) >= 4
     for frame in frames:
         frame.cache.clear()
-    before = FusionDetector(FusionParams(roi_min_support=0.9))  # the blob is not checked
+    # the blob is not checked; seated_heads also finds this person's head and shoulders over
+    # the furniture (a proposal of its own), so it is off to leave the blob alone
+    before = FusionDetector(FusionParams(roi_min_support=0.9, seated_heads=False))
     assert _seen([before.detect(frame) for frame in frames]) == 0
 
 

@@ -46,7 +46,8 @@ def test_a_still_checks_the_proposals_the_whole_frame_hog_pass_missed() -> None:
     frame = synth_frame("lab", 12, 8)  # first frame after reset: whole-frame passes run
     truth = frame_truth(frame)
     assert truth is not None
-    # ppm's reliability lowered (default 0.75) so that its far proposal alone is ambiguous
-    out = FusionDetector(FusionParams(rel_ppm=0.6)).detect(frame)
+    # ppm's reliability lowered (default 0.75) so that its far proposal alone is ambiguous;
+    # seated_heads off, whose proposal of the same person's top would settle it without hog
+    out = FusionDetector(FusionParams(rel_ppm=0.6, seated_heads=False)).detect(frame)
     assert score_frame(truth.positions, out.positions(), 0.5).tp == 1
     assert set(out.poses[0].attributes["sources"].split(",")) == {"ppm", "hog"}

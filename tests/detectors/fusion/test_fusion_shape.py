@@ -105,8 +105,10 @@ def test_a_person_only_ppm_cuts_from_the_desks_is_kept_by_their_outline() -> Non
     frames = [f.to_frame() for f in render_frames("office", 3, 2, 10.0)]
     assert _found(frames, FusionParams(), SEATED) == 3
     assert _found(frames, FusionParams(), WALKER) == 3
-    assert _found(frames, FusionParams(body_outline=False), SEATED) == 0
-    assert _found(frames, FusionParams(body_outline=False), WALKER) == 0
+    # without the outline (and without seated_heads, which proposes the seated one itself)
+    alone = FusionParams(body_outline=False, seated_heads=False)
+    assert _found(frames, alone, SEATED) == 0
+    assert _found(frames, alone, WALKER) == 0
 
 
 def test_the_flat_top_option_drops_a_cupboard_both_depth_detectors_report() -> None:
