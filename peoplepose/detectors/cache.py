@@ -30,7 +30,8 @@ class FrameCache:
     ``points``: reprojections by pixel step (step > 1); ``free`` and ``free_labels``: the
     depth-Canny non-edge area and its components, by thresholds; ``planes``: the ground plane
     fitted with each floor setting (None: no floor seen); ``floors``: by setting, the floor
-    the first detector holding one over the recording settled on for this frame.
+    the first detector holding one over the recording settled on for this frame; ``tf_planes``:
+    by setting, the frame's floor from tf with its inliers counted.
     """
 
     points: dict[int, npt.NDArray[np.float32]] = field(default_factory=dict)
@@ -38,6 +39,7 @@ class FrameCache:
     free_labels: dict[Canny, npt.NDArray[np.int32]] = field(default_factory=dict)
     planes: dict[FloorSettings, GroundPlane | None] = field(default_factory=dict)
     floors: dict[FloorSettings, Floor] = field(default_factory=dict)
+    tf_planes: dict[FloorSettings, GroundPlane] = field(default_factory=dict)
 
 
 def cache_of(frame: Frame) -> FrameCache:

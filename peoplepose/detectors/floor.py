@@ -97,12 +97,16 @@ class FloorTracker:
         return Floor(None, NONE)
 
     def _tf_plane(self, frame: Frame, tf: FloorPlane) -> GroundPlane:
-        """The floor from tf, with the share of the lower image on it as its inliers."""
+        """The floor from tf, with the share of the lower image on it as its inliers (counted
+        once per frame and settings, whatever the number of detectors taking it)."""
         s = self.settings
-        plane = GroundPlane(tf.normal, tf.offset_m, 0, 0.0)
-        pts, total = lower_points(frame, s.lower_frac, s.step)
-        inliers = int(np.count_nonzero(np.abs(plane.heights(pts)) < s.distance_m))
-        return GroundPlane(tf.normal, tf.offset_m, inliers, inliers / max(total, 1))
+        counted = cache_of(frame).tf_planes
+        if s not in counted:
+            plane = GroundPlane(tf.normal, tf.offset_m, 0, 0.0)
+            pts, total = lower_points(frame, s.lower_frac, s.step)
+            inliers = int(np.count_nonzero(np.abs(plane.heights(pts)) < s.distance_m))
+            counted[s] = GroundPlane(tf.normal, tf.offset_m, inliers, inliers / max(total, 1))
+        return counted[s]
 
     def _fits(self, frame: Frame, plane: GroundPlane) -> bool | None:
         """True when ``plane`` still fits the frame, False when the frame contradicts it (a

@@ -16,6 +16,7 @@ from scipy.spatial import cKDTree
 
 from peoplepose.detectors.cache import cache_of
 from peoplepose.detectors.ground import GroundPlane, depth_of, ground_plane
+from peoplepose.detectors.stats import column_percentiles
 from peoplepose.frame import Frame
 
 __all__ = [
@@ -27,6 +28,9 @@ __all__ = [
     "euclidean_clusters",
     "flood_fill",
     "ground_plane",
+    "index_pixels",
+    "mask_indices",
+    "mask_pixels",
     "pixels_to_points",
     "points_to_pixels",
     "sampled_points",
@@ -73,6 +77,25 @@ def points_to_pixels(frame: Frame, points: npt.ArrayLike) -> npt.NDArray[np.intp
     uv[:, 0] = np.clip(uv[:, 0], 0, frame.camera.width - 1)
     uv[:, 1] = np.clip(uv[:, 1], 0, frame.camera.height - 1)
     return uv
+
+
+def mask_indices(mask: npt.NDArray[np.generic]) -> npt.NDArray[np.intp]:
+    """Flat indices of a mask's non-zero pixels, in raster order (``np.flatnonzero``, on a
+    boolean view: a few times faster than ``np.nonzero`` of the 2-D mask)."""
+    return np.flatnonzero(mask if mask.dtype == np.bool_ else mask != 0)
+
+
+def index_pixels(
+    flat: npt.NDArray[np.intp], width: int
+) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
+    """Rows and columns of flat pixel indices in an image ``width`` pixels wide."""
+    rows = flat // width
+    return rows, flat - rows * width
+
+
+def mask_pixels(mask: npt.NDArray[np.generic]) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
+    """Rows and columns of a 2-D mask's non-zero pixels in raster order: ``np.nonzero(mask)``."""
+    return index_pixels(mask_indices(mask), mask.shape[1])
 
 
 def depth_canny(frame: Frame, low: float = 30.0, high: float = 90.0) -> npt.NDArray[np.uint8]:
@@ -168,6 +191,6 @@ def box_dims(points: npt.ArrayLike, plane: GroundPlane, trim: float = 1.0) -> tu
     pts = np.asarray(points, np.float64)
     right, forward, up = plane.axes()
     local = pts @ np.stack([right, up, forward], 1)
-    lo, hi = np.percentile(local, [trim, 100.0 - trim], axis=0)
+    lo, hi = column_percentiles(local, (trim, 100.0 - trim))
     top = float(hi[1] + plane.offset)
     return hi - lo, top

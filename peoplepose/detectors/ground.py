@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 import numpy.typing as npt
@@ -94,10 +95,17 @@ class GroundPlane:
 
     def axes(self) -> tuple[F64, F64, F64]:
         """(right, forward, up) unit vectors of the floor frame in camera coordinates."""
-        up = np.asarray(self.normal, np.float64)
+        return self._axes
+
+    @cached_property
+    def _axes(self) -> tuple[F64, F64, F64]:
+        """The floor frame's axes, computed once per plane (read-only arrays: shared)."""
+        up = np.array(self.normal, np.float64)
         forward = np.array([0.0, 0.0, 1.0]) - up[2] * up
         forward /= np.linalg.norm(forward)
         right = np.cross(forward, up)
+        for axis in (right, forward, up):
+            axis.setflags(write=False)
         return right, forward, up
 
 

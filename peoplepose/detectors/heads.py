@@ -16,6 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from peoplepose.detectors.ground import GroundPlane
+from peoplepose.detectors.stats import column_extents, column_minima
 
 F64 = npt.NDArray[np.float64]
 MAX_MAP_POINTS = 8000
@@ -41,7 +42,7 @@ class HeadSplit:
             return np.zeros((0, 2))
         step = max(1, len(heights) // MAX_MAP_POINTS)
         xy, h = floor_xy[::step], heights[::step]
-        origin = xy.min(axis=0)
+        origin = column_minima(xy)
         cells = np.floor((xy - origin) / self.cell_m).astype(np.intp)
         rows, cols = int(cells[:, 1].max()) + 1, int(cells[:, 0].max()) + 1
         flat = np.zeros(rows * cols, np.float32)  # the highest point over each cell
@@ -117,7 +118,7 @@ class HeadSplit:
 
     def split(self, floor_xy: F64, heights: F64) -> npt.NDArray[np.intp] | None:
         """Each point's head index (N,), or None when the points hold fewer than two heads."""
-        if len(heights) < 3 or np.ptp(floor_xy, axis=0).max() < self.min_group_m:
+        if len(heights) < 3 or column_extents(floor_xy).max() < self.min_group_m:
             return None
         return self.assign(floor_xy, self.heads(floor_xy, heights))
 

@@ -75,14 +75,16 @@ def pose_from_mask(
 
     ``mask`` is full-image (HxW bool) or, with ``bbox = (x, y, w, h)``, already the crop.
     """
-    if bbox is None:
-        ys, xs = np.nonzero(mask)
-        if len(ys) == 0:
+    if bbox is None:  # the rows, then the columns of those rows, that hold mask pixels
+        rows = np.flatnonzero(mask.any(axis=1))
+        if len(rows) == 0:
             x0 = y0 = 0
             crop = np.zeros((0, 0), np.bool_)
         else:
-            x0, y0 = int(xs.min()), int(ys.min())
-            crop = mask[y0 : int(ys.max()) + 1, x0 : int(xs.max()) + 1]
+            y0, y1 = int(rows[0]), int(rows[-1]) + 1
+            cols = np.flatnonzero(mask[y0:y1].any(axis=0))
+            x0 = int(cols[0])
+            crop = mask[y0:y1, x0 : int(cols[-1]) + 1]
     else:
         x0, y0, w, h = bbox
         crop = mask if mask.shape == (h, w) else mask[y0 : y0 + h, x0 : x0 + w]

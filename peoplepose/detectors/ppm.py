@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from functools import cache
 
 import cv2
 import numpy as np
@@ -23,8 +24,10 @@ from peoplepose.detectors.ground import FloorSettings
 from peoplepose.detectors.heads import HeadSplit
 from peoplepose.detectors.humans import BodyBoxParams, body_limit, dims_text
 from peoplepose.detectors.params import param
+from peoplepose.detectors.polar import PolarCells
 from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
 from peoplepose.detectors.profile import HeadAndShoulders
+from peoplepose.detectors.stats import column_percentiles
 from peoplepose.detectors.walls import PolarGrid, without_walls
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
@@ -122,6 +125,7 @@ class PpmDetector(FloorHoldingDetector):
         self.grid = PolarGrid(
             p.range_bins, p.angle_bins, p.min_range_m, p.max_range_m, p.fov_deg, p.dilate_px
         )
+        self.polar = PolarCells(self.grid)
         super().__init__(
             FloorSettings(p.plane_distance_m),
             p.hold_floor,
@@ -146,8 +150,9 @@ class PpmDetector(FloorHoldingDetector):
         )
         plane = floor.or_camera_axes(p.fallback_camera_height_m)
         z = geo.depth_of(frame)[:: p.step_px, :: p.step_px]
-        coeff = axis_coefficients(frame, plane, p.step_px)
-        binned = self._cells(z, coeff, plane.offset)
+        rays = self.polar.rays(frame, plane, p.step_px)
+        coeff = rays.coefficients
+        binned = self.polar.cells(z, rays, plane.offset)
         out.poses += self._people(frame, (z, coeff), plane, binned, seated=False)
         if p.seated_pass:
             found = np.array([pose.position for pose in out.poses]).reshape(-1, 3)
@@ -188,6 +193,7 @@ class PpmDetector(FloorHoldingDetector):
         cell_label = np.where(occupied, labels.reshape(-1), 0)
         cut = set(np.unique(cell_label[walls & occupied]).tolist())
         groups = members_by_label(pixels, cell_label[cells])
+        seen = cache(lambda: column_range(pixels, z.shape[1]))  # worked out once, if asked
         flat_z = z.reshape(-1)
         flat_coeff = [c.reshape(-1) for c in coeff]
         people = []
@@ -199,7 +205,7 @@ class PpmDetector(FloorHoldingDetector):
             local = np.stack([c[members] * zm for c in flat_coeff], 1)  # right, up, forward
             for part, part_local in self._parts(members, local, plane):
                 check = "seated" if seated else ("cut" if label in cut else "box")
-                pose = self._pose(frame, part, part_local, plane, (z.shape, pixels), check)
+                pose = self._pose(frame, part, part_local, plane, (z.shape, seen), check)
                 if pose is not None:
                     people.append(pose)
         return people
@@ -223,13 +229,13 @@ class PpmDetector(FloorHoldingDetector):
         members: npt.NDArray[np.intp],
         local: F64,
         plane: geo.GroundPlane,
-        sampled: tuple[tuple[int, int], npt.NDArray[np.intp]],
+        sampled: tuple[tuple[int, int], Callable[[], tuple[int, int]]],
         check: str = "box",
     ) -> PeoplePose | None:
         """The person a group of sampled pixels stands for, or None when not human-sized (or,
         ``cut`` from a wall, without a head-and-shoulders profile); ``sampled``: the sampled
-        image's shape and its flat pixels inside the polar grid."""
-        shape, binned = sampled
+        image's shape and the first and last columns of its pixels inside the polar grid."""
+        shape, seen = sampled
         if len(members) < 3:
             return None
         dims, top = trimmed_dims(local[:: max(1, len(members) // MAX_BOX_POINTS)])
@@ -237,7 +243,7 @@ class PpmDetector(FloorHoldingDetector):
         height = top if plane.found else float(dims[1])
         width, narrow = float(dims[0]), self.params.min_width_m
         slim = width < narrow and float(dims[2]) <= narrow
-        if self.params.border_width and slim and at_side(members, binned, shape[1]):
+        if self.params.border_width and slim and at_side(members, seen(), shape[1]):
             width = narrow  # a body cut by the image side: only part of its width is seen
         if not self._accepted(check, (width, height, float(dims[2])), local):
             return None
@@ -270,31 +276,6 @@ class PpmDetector(FloorHoldingDetector):
         side_on = 0.0 < p.side_on_width_m <= width < p.min_width_m <= thickness
         return side_on and p.human_sized(p.min_width_m, height, thickness)
 
-    def _cells(
-        self,
-        z: npt.NDArray[np.float32],
-        coeff: tuple[F32, F32, F32],
-        offset: float,
-    ) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], F32]:
-        """Flat indices of the sampled pixels inside the polar grid, their flat cells, and
-        their heights above the floor (``offset``: camera height)."""
-        p = self.params
-        side, up, ahead = coeff
-        half = np.float32(np.radians(p.fov_deg) / 2)
-        ai = (np.arctan2(side, ahead) + half) * np.float32(p.angle_bins / (2 * half))
-        span = p.max_range_m - p.min_range_m + 1e-9
-        ri = z * np.sqrt(side * side + ahead * ahead)
-        ri -= np.float32(p.min_range_m)
-        ri *= np.float32(p.range_bins / span)
-        height = z * up
-        height += np.float32(offset)
-        inside = (ai >= 0) & (ai < p.angle_bins) & (ri >= 0) & (ri < p.range_bins)
-        inside &= np.isfinite(height)
-        pixels = np.flatnonzero(inside)
-        cells = ri.reshape(-1)[pixels].astype(np.intp) * p.angle_bins
-        cells += ai.reshape(-1)[pixels].astype(np.intp)
-        return pixels, cells, height.reshape(-1)[pixels]
-
     def _mask(
         self, frame: Frame, flat: npt.NDArray[np.intp], small_shape: tuple[int, int]
     ) -> npt.NDArray[np.bool_]:
@@ -312,28 +293,19 @@ class PpmDetector(FloorHoldingDetector):
         return mask
 
 
-def axis_coefficients(frame: Frame, plane: geo.GroundPlane, step: int) -> tuple[F32, F32, F32]:
-    """Per sampled pixel (H/step x W/step each): its floor-frame right, up and forward
-    coordinates at depth 1 (separable in rows and columns, so built by broadcasting)."""
-    ray_x, ray_y = frame.camera.rays
-    u = ray_x[0, ::step].astype(np.float64)
-    v = ray_y[::step, 0].astype(np.float64)
-    right, forward, up = plane.axes()
-    grids = [
-        (u * axis[0])[None, :].astype(np.float32)
-        + (v * axis[1] + axis[2])[:, None].astype(np.float32)
-        for axis in (right, up, forward)
-    ]
-    return grids[0], grids[1], grids[2]
-
-
-def at_side(flat: npt.NDArray[np.intp], binned: npt.NDArray[np.intp], width: int) -> bool:
+def at_side(flat: npt.NDArray[np.intp], seen: tuple[int, int], width: int) -> bool:
     """True when flat pixels of an image ``width`` columns wide reach, within a column, the
-    first or last column of the ``binned`` pixels (those inside the polar grid: a PrimeSense
-    sensor has no readings in its leftmost ~8 columns, and the grid's field of view may be
-    narrower than the camera's)."""
-    cols, seen = flat % width, binned % width
-    return bool(cols.min() <= seen.min() + 1 or cols.max() >= seen.max() - 1)
+    first or last column ``seen`` of the binned pixels (those inside the polar grid: a
+    PrimeSense sensor has no readings in its leftmost ~8 columns, and the grid's field of view
+    may be narrower than the camera's)."""
+    cols = flat % width
+    return bool(cols.min() <= seen[0] + 1 or cols.max() >= seen[1] - 1)
+
+
+def column_range(flat: npt.NDArray[np.intp], width: int) -> tuple[int, int]:
+    """The first and last columns of flat pixels of an image ``width`` columns wide."""
+    cols = flat % width
+    return int(cols.min()), int(cols.max())
 
 
 def members_by_label(
@@ -354,5 +326,5 @@ def members_by_label(
 def trimmed_dims(local: F64, trim: float = 1.0) -> tuple[F64, float]:
     """(width, height, thickness) of floor-frame points (N, 3: right, up, forward) with
     ``trim`` percent ignored at each end, and their highest ``up`` coordinate (trimmed)."""
-    lo, hi = np.percentile(local, [trim, 100.0 - trim], axis=0)
+    lo, hi = column_percentiles(local, (trim, 100.0 - trim))
     return hi - lo, float(hi[1])

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from peoplepose.detectors.stats import percentile, percentiles
+
 F64 = npt.NDArray[np.float64]
 MIN_BAND_POINTS = 6  # fewer points in a band than this say nothing about its width
 
@@ -38,13 +40,13 @@ class HeadAndShoulders:
         norm = float(np.hypot(centre[0], centre[1]))
         across = np.array([1.0, 0.0]) if norm == 0 else np.array([centre[1], -centre[0]]) / norm
         lateral = local[:, [0, 2]] @ across
-        top = float(np.percentile(local[:, 1], 100.0 - self.trim / 2))
+        top = percentile(local[:, 1], 100.0 - self.trim / 2)
         out = []
         for low, high in (self.head_band_m, self.shoulder_band_m):
             band = lateral[(local[:, 1] <= top - low) & (local[:, 1] >= top - high)]
             if len(band) < MIN_BAND_POINTS:
                 return None
-            lo, hi = np.percentile(band, [self.trim, 100.0 - self.trim])
+            lo, hi = percentiles(band, (self.trim, 100.0 - self.trim))
             out.append(float(hi - lo))
         return out[0], out[1]
 

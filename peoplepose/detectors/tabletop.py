@@ -21,6 +21,7 @@ from peoplepose.detectors.heads import HeadSplit, floor_coordinates
 from peoplepose.detectors.humans import BodyBoxParams, dims_text
 from peoplepose.detectors.params import param
 from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
+from peoplepose.detectors.stats import column_extents, percentile
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
 
@@ -29,6 +30,7 @@ STATURE_M = 1.75  # an adult's mean stature (anthropometry): the cut keeps what 
 MAX_HEAD_POINTS = 4000  # the heads are found on at most this many of a blob's pixels
 Box = tuple[int, int, int, int]
 Mask = npt.NDArray[np.bool_]
+Pixels = tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]
 
 
 @dataclass(frozen=True)
@@ -115,49 +117,50 @@ class TabletopDetector(FloorHoldingDetector):
         for label in kept:
             x, y, w, h = (int(v) for v in stats[label, :4])
             crop = labels[y : y + h, x : x + w] == label
-            for part, box in self._parts(frame, crop, (x, y, w, h), plane):
-                pose = self._pose(frame, part, box, plane)
+            for part, box, pixels in self._parts(frame, crop, (x, y, w, h), plane):
+                pose = self._pose(frame, part, box, pixels, plane)
                 if pose is not None:
                     out.poses.append(pose)
         return out
 
     def _parts(
         self, frame: Frame, crop: Mask, box: Box, plane: geo.GroundPlane
-    ) -> Iterator[tuple[Mask, Box]]:
-        """The blob (its crop mask in its box), or with ``split_heads`` its parts, one a head."""
+    ) -> Iterator[tuple[Mask, Box, Pixels]]:
+        """The blob (its crop mask in its box), or with ``split_heads`` its parts, one a head;
+        each with its pixels' rows and columns in its crop (``np.nonzero`` order)."""
+        ys, xs = geo.mask_pixels(crop)
         if not (self.params.split_heads and plane.found):
-            yield crop, box
+            yield crop, box, (ys, xs)
             return
         x, y, _, _ = box
-        ys, xs = np.nonzero(crop)
         split = HeadSplit()
         step = max(1, int(np.sqrt(len(xs) / MAX_HEAD_POINTS)))
         sample = floor_coordinates(
             geo.pixels_to_points(frame, xs[::step] + x, ys[::step] + y), plane
         )
         owner = None
-        if np.ptp(sample[0], axis=0).max() >= split.min_group_m:
+        if column_extents(sample[0]).max() >= split.min_group_m:
             heads = split.heads(*sample)
             if len(heads) >= 2:
                 points = geo.pixels_to_points(frame, xs + x, ys + y)
                 owner = split.assign(floor_coordinates(points, plane)[0], heads)
         if owner is None:
-            yield crop, box
+            yield crop, box, (ys, xs)
             return
         for k in range(int(owner.max()) + 1):
             px, py = xs[owner == k], ys[owner == k]
             x0, y0 = int(px.min()), int(py.min())
             part = np.zeros((int(py.max()) - y0 + 1, int(px.max()) - x0 + 1), np.bool_)
-            part[py - y0, px - x0] = True
-            yield part, (x + x0, y + y0, part.shape[1], part.shape[0])
+            part[py - y0, px - x0] = True  # a subset of the crop's pixels, in raster order
+            yield part, (x + x0, y + y0, part.shape[1], part.shape[0]), (py - y0, px - x0)
 
     def _pose(
-        self, frame: Frame, crop: Mask, box: Box, plane: geo.GroundPlane
+        self, frame: Frame, crop: Mask, box: Box, pixels: Pixels, plane: geo.GroundPlane
     ) -> PeoplePose | None:
         """The person a blob (or part) stands for, or None when it fails the checks."""
         p = self.params
         x, y, w, h = box
-        ys, xs = np.nonzero(crop)
+        ys, xs = pixels
         centre = (w - 1) / 2, (h - 1) / 2
         nearest = int(np.argmin((xs - centre[0]) ** 2 + (ys - centre[1]) ** 2))
         position = geo.pixels_to_points(
@@ -166,7 +169,7 @@ class TabletopDetector(FloorHoldingDetector):
         step = max(1, int(np.sqrt(len(xs) / 2000)))
         pts = geo.pixels_to_points(frame, xs[::step] + x, ys[::step] + y)
         dims, top = geo.box_dims(pts, plane)
-        lowest = float(np.percentile(plane.heights(pts), 1.0))
+        lowest = percentile(plane.heights(pts), 1.0)
         base = p.table_cut_m if self._cut(plane) else 0.0
         if p.on_floor and plane.found and not self._stands(lowest - base, y + h, frame.shape[0]):
             return None

@@ -36,6 +36,7 @@ def test_a_tracker_told_to_takes_the_tf_floor_over_its_own_fit() -> None:
     assert floor.plane.camera_height_m == 2.3 and floor.plane.found
     assert 0.05 < floor.plane.inlier_fraction < 1.0  # the floor between the desks lies on it
     assert FloorTracker().floor(frames[0]).source == FITTED  # not told: the fit
+    assert FloorTracker(from_tf=True).floor(frames[0]).plane is floor.plane  # counted once
     stopped = dataclasses.replace(frames[1], tf_floor=None, cache={})
     held = tracker.floor(stopped)  # tf stops: the tf floor is carried while it fits
     assert held.source == CARRIED and held.plane is floor.plane

@@ -81,3 +81,20 @@ def test_sampled_points_match_the_full_reprojection() -> None:
     half = geo.sampled_points(frame, 2)
     np.testing.assert_allclose(half, frame.points()[::2, ::2])
     assert geo.sampled_points(frame, 2) is half
+
+
+def test_mask_pixels_are_numpys_nonzero_in_raster_order() -> None:
+    rng = np.random.default_rng(3)
+    for shape in ((1, 1), (7, 3), (40, 25), (120, 90)):
+        boolean = rng.random(shape) < 0.4
+        for mask in (boolean, np.where(boolean, np.uint8(255), np.uint8(0))):
+            rows, cols = geo.mask_pixels(mask)
+            want = np.nonzero(mask)
+            assert np.array_equal(rows, want[0]) and np.array_equal(cols, want[1])
+            flat = geo.mask_indices(mask)
+            assert np.array_equal(flat, np.flatnonzero(mask))
+            picked = geo.index_pixels(flat[::3], shape[1])
+            assert np.array_equal(picked[0], want[0][::3]) and np.array_equal(
+                picked[1], want[1][::3]
+            )
+    assert geo.mask_pixels(np.zeros((4, 5), np.bool_))[0].size == 0

@@ -9,6 +9,7 @@ import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion.params import FusionParams
+from peoplepose.detectors.stats import percentile
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose
 
@@ -149,11 +150,11 @@ def lowest_m(pose: PeoplePose, frame: Frame, plane: geo.GroundPlane, samples: in
     infinite when its mask has no depth."""
     if pose.user is None or pose.mask_pixels == 0:
         return float("inf")
-    ys, xs = np.nonzero(pose.user)
-    step = max(1, len(ys) // samples)
-    points = geo.pixels_to_points(frame, xs[::step] + pose.offset_x, ys[::step] + pose.offset_y)
+    flat = geo.mask_indices(pose.user)
+    ys, xs = geo.index_pixels(flat[:: max(1, len(flat) // samples)], pose.user.shape[1])
+    points = geo.pixels_to_points(frame, xs + pose.offset_x, ys + pose.offset_y)
     heights = plane.heights(points[np.isfinite(points[:, 2])])
-    return float(np.percentile(heights, 2)) if len(heights) else float("inf")
+    return percentile(heights, 2.0) if len(heights) else float("inf")
 
 
 def covers(pose: PeoplePose, frame: Frame, position: npt.ArrayLike) -> bool:

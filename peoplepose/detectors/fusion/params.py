@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 from peoplepose.detectors.humans import BodyBoxParams, body_limit
 from peoplepose.detectors.params import param
@@ -122,14 +123,7 @@ class FusionParams(BodyBoxParams):
 
     def source_list(self) -> tuple[str, ...]:
         """The fused base detectors, in cascade order (depth ones first)."""
-        names = [n.strip() for n in self.sources.split(",") if n.strip()]
-        unknown = sorted(set(names) - set(SOURCE_NAMES))
-        if unknown:
-            msg = f"sources: unknown detector(s) {unknown}, valid: {', '.join(SOURCE_NAMES)}"
-            raise ParameterError(msg)
-        if self.use_multimask and "multimask" not in names:
-            names.append("multimask")
-        return tuple(n for n in SOURCE_NAMES if n in names)
+        return _source_list(self.sources, self.use_multimask)
 
     def reliability(self, source: str) -> float:
         """Precision of ``source`` in its domain."""
@@ -140,3 +134,17 @@ class FusionParams(BodyBoxParams):
         """Weight of ``source``'s silence on a group it could have seen."""
         value: float = getattr(self, f"veto_{source}")
         return value
+
+
+@cache
+def _source_list(sources: str, use_multimask: bool) -> tuple[str, ...]:
+    """The detectors named in ``sources`` (and multimask with ``use_multimask``), in cascade
+    order; parsed once per text (fusion asks for every group of every frame)."""
+    names = [n.strip() for n in sources.split(",") if n.strip()]
+    unknown = sorted(set(names) - set(SOURCE_NAMES))
+    if unknown:
+        msg = f"sources: unknown detector(s) {unknown}, valid: {', '.join(SOURCE_NAMES)}"
+        raise ParameterError(msg)
+    if use_multimask and "multimask" not in names:
+        names.append("multimask")
+    return tuple(n for n in SOURCE_NAMES if n in names)

@@ -15,6 +15,7 @@ import numpy.typing as npt
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.ground import GroundPlane
 from peoplepose.detectors.heads import floor_coordinates
+from peoplepose.detectors.stats import finite_rows, percentile, percentiles
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose
 
@@ -42,7 +43,7 @@ def _width(lateral: F64) -> float:
     """The extent of points across the line of sight (2nd to 98th percentile), NaN for few."""
     if len(lateral) < MIN_SLICE_POINTS:
         return float("nan")
-    lo, hi = np.percentile(lateral, [2.0, 98.0])
+    lo, hi = percentiles(lateral, (2.0, 98.0))
     return float(hi - lo)
 
 
@@ -72,11 +73,11 @@ def outline(
     """
     if pose.user is None or pose.mask_pixels == 0:
         return None
-    ys, xs = np.nonzero(pose.user)
-    step = max(1, len(ys) // MAX_POINTS)
-    columns = xs[::step] + pose.offset_x
-    points = geo.pixels_to_points(frame, columns, ys[::step] + pose.offset_y)
-    valid = np.isfinite(points).all(axis=1)
+    flat = geo.mask_indices(pose.user)
+    ys, xs = geo.index_pixels(flat[:: max(1, len(flat) // MAX_POINTS)], pose.user.shape[1])
+    columns = xs + pose.offset_x
+    points = geo.pixels_to_points(frame, columns, ys + pose.offset_y)
+    valid = finite_rows(points)
     if valid.sum() < MIN_SLICE_POINTS:
         return None
     points, columns = points[valid], columns[valid]
@@ -85,7 +86,7 @@ def outline(
     # x, which the mixed depths at a silhouette's edge (flying pixels) push outwards
     cam = frame.camera
     lateral = ((columns - cam.cx) / cam.fx * float(np.median(points[:, 2]))).astype(np.float64)
-    top = float(np.percentile(heights, 99.0))
+    top = percentile(heights, 99.0)
     below = top - heights
     head = _layered_width(lateral, below, *head_m)
     lo, hi = shoulders_m

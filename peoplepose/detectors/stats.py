@@ -1,0 +1,77 @@
+"""Percentiles and extents of point sets, the values numpy gives, without its per-call cost.
+
+``np.percentile`` spends about 0.1 ms a call on checks and axis shuffling before it partitions,
+and numpy's reductions along axis 0 of a tall (N, 3) array walk it row by row (tens of times
+slower than one column at a time); the detectors call both dozens of times a frame on a few
+thousand points. These functions compute the same numbers, bit for bit, on float64 input:
+``percentiles`` follows numpy's ``linear`` method step by step (the same partition, indexes
+and interpolation), the column functions take each column on its own.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+F64 = npt.NDArray[np.float64]
+
+
+def percentiles(values: npt.ArrayLike, qs: Sequence[float]) -> F64:
+    """``np.percentile(values, qs)`` of 1-D float64 values (linear method), shape (len(qs),)."""
+    return _row_percentiles(np.array(values, np.float64, ndmin=2), qs)[:, 0]
+
+
+def percentile(values: npt.ArrayLike, q: float) -> float:
+    """``float(np.percentile(values, q))`` of 1-D float64 values (linear method)."""
+    return float(percentiles(values, (q,))[0])
+
+
+def column_percentiles(points: npt.ArrayLike, qs: Sequence[float]) -> F64:
+    """``np.percentile(points, qs, axis=0)`` of (N, k) float64 points, shape (len(qs), k)."""
+    return _row_percentiles(np.array(np.asarray(points).T, np.float64, order="C"), qs)
+
+
+def _row_percentiles(rows: F64, qs: Sequence[float]) -> F64:
+    """The percentiles ``qs`` of each row of ``rows`` (k, N; partitioned in place), shape
+    (len(qs), k), by numpy's steps: the index ``(N - 1) q / 100`` (the last value at or past
+    the end), a partition at 0, -1 and the neighbouring indexes, numpy's two-sided
+    interpolation, NaN for a row holding one."""
+    count = rows.shape[1]
+    at = []
+    for q in qs:  # Python floats: the same IEEE double arithmetic as numpy's float64
+        virtual = (count - 1) * (q / 100)
+        low = -1 if virtual >= count - 1 else math.floor(virtual)
+        high = -1 if low == -1 else low + 1
+        at.append((low, high, virtual - low))
+    rows.partition(sorted({0, -1, *(a for a, _, _ in at), *(b for _, b, _ in at)}), axis=1)
+    out = np.empty((len(at), len(rows)))
+    for i, (low, high, t) in enumerate(at):
+        a, b = rows[:, low], rows[:, high]
+        diff = b - a
+        out[i] = b - diff * (1 - t) if t >= 0.5 else a + diff * t
+    out[:, np.isnan(rows[:, -1])] = np.nan
+    return out
+
+
+def column_extents(points: npt.ArrayLike) -> F64:
+    """``np.ptp(points, axis=0)`` of (N, k) points: each column's max minus its min."""
+    pts = np.asarray(points)
+    return np.array([pts[:, j].max() - pts[:, j].min() for j in range(pts.shape[1])])
+
+
+def column_minima(points: npt.ArrayLike) -> F64:
+    """``points.min(axis=0)`` of (N, k) points."""
+    pts = np.asarray(points)
+    return np.array([pts[:, j].min() for j in range(pts.shape[1])], pts.dtype)
+
+
+def finite_rows(points: npt.ArrayLike) -> npt.NDArray[np.bool_]:
+    """``np.isfinite(points).all(axis=1)`` of (N, k) points."""
+    pts = np.asarray(points)
+    finite: npt.NDArray[np.bool_] = np.isfinite(pts[:, 0])
+    for j in range(1, pts.shape[1]):
+        finite &= np.isfinite(pts[:, j])
+    return finite
