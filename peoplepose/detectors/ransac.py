@@ -32,11 +32,21 @@ def _oriented(normals: F64, offsets: F64) -> tuple[F64, F64]:
 def _hypotheses(points: F64, count: int, rng: np.random.Generator) -> tuple[F64, F64]:
     """Unit normals (k, 3) and offsets (k,) of planes through random point triples."""
     a, b, c = (points[i] for i in rng.integers(0, len(points), (3, count)))
-    normals = np.cross(b - a, c - a)
+    normals = _cross(b - a, c - a)
     norms = np.linalg.norm(normals, axis=1)
     good = norms > 1e-9
     normals = normals[good] / norms[good, None]
     return _oriented(normals, -np.einsum("ij,ij->i", normals, a[good]))
+
+
+def _cross(u: F64, v: F64) -> F64:
+    """Row-wise cross products of (k, 3) vectors, with ``np.cross``'s arithmetic (a product
+    minus a product per component) and none of its per-call checks."""
+    out = np.empty_like(u)
+    out[:, 0] = u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1]
+    out[:, 1] = u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2]
+    out[:, 2] = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    return out
 
 
 def _least_squares(points: F64) -> tuple[F64, float]:
@@ -83,7 +93,9 @@ def ransac_plane(
         if not keep.any():
             continue
         normals, offsets = normals[keep], offsets[keep]
-        votes = (np.abs(subset @ normals.T + offsets) < distance_m).sum(axis=0)
+        distances = subset @ normals.T
+        distances += offsets
+        votes = np.count_nonzero(np.abs(distances, out=distances) < distance_m, axis=0)
         top = int(np.argmax(votes))
         if best is None or votes[top] > best[0]:
             best = (int(votes[top]), normals[top], float(offsets[top]))

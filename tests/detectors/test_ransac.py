@@ -8,7 +8,7 @@ from detector_scenes import real
 
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.ground import FloorSettings
-from peoplepose.detectors.ransac import ransac_plane
+from peoplepose.detectors.ransac import _cross, ransac_plane
 
 UP = np.array([0.0, -1.0, 0.0])
 
@@ -56,3 +56,10 @@ def test_numpy_and_open3d_floors_agree_on_real_frames(name: str) -> None:
     assert ours is not None and theirs is not None
     angle = np.degrees(np.arccos(np.clip(np.dot(ours.normal, theirs.normal), -1, 1)))
     assert angle < 1.0 and ours.camera_height_m == pytest.approx(theirs.camera_height_m, abs=0.02)
+
+
+def test_the_hypotheses_cross_products_are_numpys() -> None:
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        u, v = rng.normal(size=(50, 3)) * 3, rng.normal(size=(50, 3))
+        assert np.array_equal(_cross(u, v), np.cross(u, v))
