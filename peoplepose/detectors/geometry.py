@@ -68,7 +68,11 @@ def pixels_to_points(frame: Frame, xs: npt.ArrayLike, ys: npt.ArrayLike) -> F64:
     y = np.asarray(ys, dtype=np.intp)
     z = depth_of(frame)[y, x].astype(np.float64)
     cam = frame.camera
-    return np.stack([(x - cam.cx) / cam.fx * z, (y - cam.cy) / cam.fy * z, z], axis=-1)
+    points = np.empty((len(z), 3))
+    np.multiply(np.divide(np.subtract(x, cam.cx), cam.fx), z, out=points[:, 0])
+    np.multiply(np.divide(np.subtract(y, cam.cy), cam.fy), z, out=points[:, 1])
+    points[:, 2] = z
+    return points
 
 
 def points_to_pixels(frame: Frame, points: npt.ArrayLike) -> npt.NDArray[np.intp]:
@@ -107,14 +111,15 @@ def depth_canny(frame: Frame, low: float = 30.0, high: float = 90.0) -> npt.NDAr
         depth = depth_of(frame)
         valid = depth == depth  # not NaN
         valid8 = valid.view(np.uint8)
+        valid255 = valid8 * np.uint8(255)
         filled = np.where(valid, depth, np.float32(0.0))
         lo, hi, _, _ = cv2.minMaxLoc(filled, valid8)
         scale = 255.0 / max(hi - lo, 1e-6)
         # (depth - lo) * scale truncated to 8 bits (rounding after -0.5), 0 without depth
         d8 = cv2.convertScaleAbs(filled, alpha=scale, beta=-lo * scale - 0.5)
-        d8[~valid] = 0
+        d8 = cv2.bitwise_and(d8, valid255)
         edges = cv2.Canny(d8, low, high)
-        area = cv2.bitwise_and(valid8 * np.uint8(255), cv2.bitwise_not(edges))
+        area = cv2.bitwise_and(valid255, cv2.bitwise_not(edges))
         cached = np.asarray(cv2.erode(area, np.ones((3, 3), np.uint8)), np.uint8)
         free[(low, high)] = cached
     return cached

@@ -95,7 +95,9 @@ def without_walls(
     flat = labels.reshape(-1)
     big = grid.too_big(stats, *person_m)
     big[0] = False
-    walls = big[flat] & np.isin(flat, np.unique(flat[high])) & occupied
+    touched = np.zeros_like(big)  # the groups with a backdrop cell
+    touched[flat[high]] = True
+    walls = (big & touched)[flat] & occupied
     high &= walls
     rows = np.arange(grid.range_bins)[:, None]
     behind = high.copy()
