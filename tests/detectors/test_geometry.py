@@ -9,6 +9,7 @@ import pytest
 from detector_scenes import CAMERA_HEIGHT, box_scene, real
 
 from peoplepose.detectors import geometry as geo
+from peoplepose.frame import CameraModel, Frame
 
 
 def test_ground_plane_of_a_flat_floor_is_exact_and_cached() -> None:
@@ -98,3 +99,15 @@ def test_mask_pixels_are_numpys_nonzero_in_raster_order() -> None:
                 picked[1], want[1][::3]
             )
     assert geo.mask_pixels(np.zeros((4, 5), np.bool_))[0].size == 0
+
+
+def test_pixels_to_points_is_the_pinhole_reprojection() -> None:
+    rng = np.random.default_rng(4)
+    camera = CameraModel(523.3, 521.7, 318.2, 240.9, 64, 48)
+    depth = rng.uniform(0.5, 6.0, (48, 64)).astype(np.float32)
+    depth[rng.random(depth.shape) < 0.1] = np.nan
+    xs, ys = rng.integers(0, 64, 500), rng.integers(0, 48, 500)
+    z = depth[ys, xs].astype(np.float64)
+    want = np.stack([(xs - 318.2) / 523.3 * z, (ys - 240.9) / 521.7 * z, z], axis=-1)
+    got = geo.pixels_to_points(Frame(None, depth, camera), xs, ys)
+    assert np.array_equal(got, want, equal_nan=True)
