@@ -162,11 +162,11 @@ class PpmDetector(FloorHoldingDetector):
         frame: Frame,
         sampled: tuple[npt.NDArray[np.float32], tuple[F32, F32, F32]],
         plane: geo.GroundPlane,
-        binned: tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], F32],
+        binned: tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], F32, F32],
         seated: bool,
     ) -> list[PeoplePose]:
         """The people of one polar map (``sampled``: depth and axis coefficients; ``binned``:
-        the pixels in the grid, their cells and heights): of every point in the height band,
+        the pixels in the grid, their cells, heights and ranges): of every point in the height band,
         or (``seated``) of the points above desk height only, the groups with a seated
         person's head."""
         p = self.params
@@ -174,20 +174,25 @@ class PpmDetector(FloorHoldingDetector):
         low = p.desk_height_m if seated else p.min_point_height_m
         in_band = (binned[2] >= low) & (binned[2] <= p.max_point_height_m)
         pixels, cells, heights = binned[0][in_band], binned[1][in_band], binned[2][in_band]
-        counts = np.bincount(cells, minlength=p.range_bins * p.angle_bins)
-        occupied = counts > p.min_bin_points / p.step_px**2
+        threshold = p.min_bin_points / p.step_px**2
+        occupied = np.bincount(cells, minlength=p.range_bins * p.angle_bins) > threshold
         walls = np.zeros_like(occupied)
+        keep = np.ones(len(cells), np.bool_)
         if p.cut_walls and not seated:
             backdrop = (heights >= p.wall_height_m) | (pixels < z.shape[1])
             person = (p.max_width_m, p.max_thickness_m)
             # the ceiling over a person's head is behind them too
-            above = binned[1][binned[2] > p.max_point_height_m]
-            occupied, walls = without_walls(self.grid, occupied, cells[backdrop], person, above)
+            over = binned[2] > p.max_point_height_m
+            points = (cells, binned[3][in_band], heights)
+            above = (binned[1][over], binned[3][over])
+            keep, walls = without_walls(self.grid, occupied, points, backdrop, person, above)
+            counts = np.bincount(cells[keep], minlength=p.range_bins * p.angle_bins)
+            occupied = counts > threshold
         labels, kept, _ = geo.components(self.grid.dilated(occupied))
         # reverse map: every sampled pixel takes the component of its (undilated) cell
         cell_label = np.where(occupied, labels.reshape(-1), 0)
         cut = set(np.unique(cell_label[walls & occupied]).tolist())
-        groups = members_by_label(pixels, cell_label[cells])
+        groups = members_by_label(pixels, np.where(keep, cell_label[cells], 0))
         flat_z = z.reshape(-1)
         flat_coeff = [c.reshape(-1) for c in coeff]
         people = []
@@ -275,17 +280,16 @@ class PpmDetector(FloorHoldingDetector):
         z: npt.NDArray[np.float32],
         coeff: tuple[F32, F32, F32],
         offset: float,
-    ) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], F32]:
-        """Flat indices of the sampled pixels inside the polar grid, their flat cells, and
-        their heights above the floor (``offset``: camera height)."""
+    ) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], F32, F32]:
+        """Flat indices of the sampled pixels inside the polar grid, their flat cells, their
+        heights above the floor (``offset``: camera height) and their ranges on it."""
         p = self.params
         side, up, ahead = coeff
         half = np.float32(np.radians(p.fov_deg) / 2)
         ai = (np.arctan2(side, ahead) + half) * np.float32(p.angle_bins / (2 * half))
         span = p.max_range_m - p.min_range_m + 1e-9
-        ri = z * np.sqrt(side * side + ahead * ahead)
-        ri -= np.float32(p.min_range_m)
-        ri *= np.float32(p.range_bins / span)
+        ranges = z * np.sqrt(side * side + ahead * ahead)
+        ri = (ranges - np.float32(p.min_range_m)) * np.float32(p.range_bins / span)
         height = z * up
         height += np.float32(offset)
         inside = (ai >= 0) & (ai < p.angle_bins) & (ri >= 0) & (ri < p.range_bins)
@@ -293,7 +297,7 @@ class PpmDetector(FloorHoldingDetector):
         pixels = np.flatnonzero(inside)
         cells = ri.reshape(-1)[pixels].astype(np.intp) * p.angle_bins
         cells += ai.reshape(-1)[pixels].astype(np.intp)
-        return pixels, cells, height.reshape(-1)[pixels]
+        return pixels, cells, height.reshape(-1)[pixels], ranges.reshape(-1)[pixels]
 
     def _mask(
         self, frame: Frame, flat: npt.NDArray[np.intp], small_shape: tuple[int, int]

@@ -1,11 +1,12 @@
 """Walls cut from ppm's polar grid, so a person standing against one stands apart from it.
 
 A person hides the wall behind them below their head and not above it. So, in a group of
-occupied cells too big for one person, the cells with points higher than anyone (or seen at
-the image's top edge: a surface that goes on above the view) are a backdrop; of the group's
-cells only those in front of a backdrop cell (or of the ceiling) in their angle column,
-farther from it than the sensor's depth spread, stay. What stays of a cut group is a person
-only with a person's shape (``profile.HeadAndShoulders``), which the detector checks.
+occupied cells too big for one person, the points higher than anyone (or seen at the image's
+top edge: a surface that goes on above the view) are a backdrop; in each angle column they
+give the wall's range, and only the group's points in front of it by more than the sensor's
+depth spread stay (point by point: a cell is 7.5 cm deep, a body's front only 0.2-0.45 m
+ahead of the wall). What stays of a cut group is a person only with a person's shape
+(``profile.HeadAndShoulders``), which the detector checks.
 """
 
 from __future__ import annotations
@@ -19,9 +20,12 @@ import numpy.typing as npt
 from peoplepose.detectors import geometry as geo
 
 Cells = npt.NDArray[np.bool_]
-# a PrimeSense sensor's (Kinect v1, Xtion) depth spread, z^2 x (disparity step 1/8 px + two
-# sigmas of its 0.063 px noise) / (focal 525 px x baseline 0.075 m): 0.16 m at 5 m
-DEPTH_SPREAD_PER_M2 = (0.125 + 2 * 0.063) / (525.0 * 0.075)
+F32 = npt.NDArray[np.float32]
+# a PrimeSense sensor's (Kinect v1, Xtion) depth spread: a reading of a surface lies within
+# z^2 x (half its disparity step of 1/8 px, the rounding, + three sigmas of its 0.063 px noise)
+# / (focal 525 px x baseline 0.075 m) of it, Khoshelham & Elberink 2012: 0.16 m at 5 m
+DEPTH_SPREAD_PER_M2 = (0.125 / 2 + 3 * 0.063) / (525.0 * 0.075)
+MIN_LEAN_SPAN_M = 1.0  # the heights a wall's lean is fitted over span a person's body at least
 
 
 @dataclass(frozen=True)
@@ -59,48 +63,81 @@ class PolarGrid:
         big: Cells = (across > width_m) | (rows * self.bin_m > depth_m)
         return big
 
-    def spread_in_range(self, cells: Cells) -> Cells:
-        """Flat cells within the sensor's depth spread (``DEPTH_SPREAD_PER_M2`` x range^2)
-        of the given flat cells along the range, in the same angle column."""
-        rows, cols = np.divmod(np.flatnonzero(cells), self.angle_bins)
-        reach = ((rows + 0.5) * self.bin_m + self.min_range_m) ** 2 * DEPTH_SPREAD_PER_M2
-        steps = np.ceil(reach / self.bin_m).astype(np.intp)
-        marks = np.zeros((self.range_bins + 1, self.angle_bins), np.int32)
-        np.add.at(marks, (np.maximum(rows - steps, 0), cols), 1)
-        np.add.at(marks, (np.minimum(rows + steps + 1, self.range_bins), cols), -1)
-        spread: Cells = (np.cumsum(marks, axis=0)[:-1] > 0).reshape(-1)
-        return spread
-
 
 def without_walls(
     grid: PolarGrid,
     occupied: Cells,
-    backdrop: npt.NDArray[np.intp],
+    points: tuple[npt.NDArray[np.intp], F32, F32],
+    backdrop: npt.NDArray[np.bool_],
     person_m: tuple[float, float],
-    above: npt.NDArray[np.intp],
-) -> tuple[Cells, Cells]:
-    """The occupied flat cells without walls, and the cells of the groups cut. ``backdrop``:
-    flat cells seen where no person can be (above anyone, or at the image's top edge);
-    ``person_m``: the widest and thickest person box; ``above``: flat cells of points over
-    the binned band (the ceiling). Only groups bigger than a person are cut: of their cells,
-    those with a backdrop cell, or the ceiling, behind them in their angle column stay; the
-    backdrop cells, the cells within the depth spread of them and the rest of the wall
-    (nothing of it seen above a person) are dropped."""
+    above: tuple[npt.NDArray[np.intp], F32],
+) -> tuple[npt.NDArray[np.bool_], Cells]:
+    """Per binned point, False when it is a wall's; and the cells of the groups cut.
+
+    ``points``: the binned points' flat cells, ranges and heights; ``backdrop``: per point,
+    seen where no person can be (above anyone, or at the image's top edge); ``person_m``: the
+    widest and thickest person box; ``above``: cells and ranges of points over the binned
+    band (a wall going on above it, or the ceiling). Only groups bigger than a person are cut.
+    In each angle column the wall's range is the median range of its points above anyone
+    (leaning with height as its points say, ``wall_lean``), and a point of the group within
+    the sensor's depth spread of it, or behind it, is the wall's: a body 0.2-0.35 m deep a
+    few cm in front of it keeps its front. In a column without such points, the cells in
+    front of the ceiling stay and the rest of the wall goes.
+    """
+    cells, ranges, heights = points
     high = np.zeros_like(occupied)
-    high[backdrop] = True
+    high[cells[backdrop]] = True
     high &= occupied
     if not high.any():
-        return occupied, high
+        return np.ones(len(cells), np.bool_), high
     labels, _, stats = geo.components(grid.dilated(occupied))
     flat = labels.reshape(-1)
     big = grid.too_big(stats, *person_m)
     big[0] = False
     walls = big[flat] & np.isin(flat, np.unique(flat[high])) & occupied
-    high &= walls
+    wall_cells = np.concatenate([cells[backdrop], above[0]])
+    on_wall = walls[wall_cells]
+    wall_range = column_medians(
+        wall_cells[on_wall] % grid.angle_bins,
+        np.concatenate([ranges[backdrop], above[1]])[on_wall],
+        grid.angle_bins,
+    )
     rows = np.arange(grid.range_bins)[:, None]
-    behind = high.copy()
-    behind[above] = True
-    farthest = np.where(behind.reshape(grid.range_bins, grid.angle_bins), rows, -1).max(axis=0)
+    ceiling = np.zeros_like(occupied)
+    ceiling[above[0]] = True
+    farthest = np.where(ceiling.reshape(grid.range_bins, grid.angle_bins), rows, -1).max(axis=0)
     in_front = (rows < farthest[None, :]).reshape(-1)
-    kept: Cells = occupied & ~(walls & (grid.spread_in_range(high) | ~in_front))
-    return kept, walls
+    wall_at = wall_range[cells % grid.angle_bins]
+    spread = wall_at**2 * DEPTH_SPREAD_PER_M2
+    ahead = wall_at - ranges
+    with np.errstate(invalid="ignore"):
+        ahead -= wall_lean(heights, ahead, walls[cells] & (np.abs(ahead) < spread))
+        before_wall = ahead > spread
+    keep = np.where(np.isfinite(wall_at), before_wall, in_front[cells])
+    keep |= ~walls[cells]
+    return keep, walls
+
+
+def column_medians(columns: npt.NDArray[np.intp], values: F32, count: int) -> F32:
+    """The median of ``values`` in each of ``count`` columns (NaN in a column without any)."""
+    out = np.full(count, np.nan, np.float32)
+    if len(columns) == 0:
+        return out
+    order = np.lexsort((values, columns))
+    sizes = np.bincount(columns, minlength=count)
+    starts = np.cumsum(sizes) - sizes
+    filled = np.flatnonzero(sizes)
+    out[filled] = values[order][starts[filled] + sizes[filled] // 2]
+    return out
+
+
+def wall_lean(heights: F32, ahead: F32, on_wall: npt.NDArray[np.bool_]) -> F32:
+    """How far a wall stands ahead of its range measured above anyone, at each height: a line
+    fitted to its points (``on_wall``: those near it) over height. A vertical wall's range
+    changes with height when the floor under the map is tilted (a floor fitted a few degrees
+    off moves it ~5 cm a metre); none fitted on less than a person's height of wall."""
+    x, y = heights[on_wall].astype(np.float64), ahead[on_wall].astype(np.float64)
+    if len(x) < 2 or float(np.ptp(x)) < MIN_LEAN_SPAN_M:
+        return np.zeros_like(heights)
+    slope, intercept = np.polyfit(x, y, 1)
+    return np.asarray(intercept + slope * heights, np.float32)

@@ -59,3 +59,20 @@ def test_by_default_ppm_merges_them_with_the_wall_as_in_the_paper(frames: list) 
 def test_the_wall_option_is_listed_with_its_default() -> None:
     listing = describe_detectors()
     assert "cut_walls" in listing and "wall_height_m" in listing
+
+
+def test_a_person_4_8_m_away_a_few_cm_in_front_of_a_wall_5_m_away_is_found() -> None:
+    # at 5 m the sensor's depth spread (0.16 m) is half a body's depth: the wall's cells took
+    # the body with them; only the points within the spread of the wall's range go now
+    far_wall = 5.0
+    for gap, height, pitch in ((0.03, 1.0, 0.0), (0.08, 1.3, -8.0)):
+        spec = person(1, 0.3, far_wall - 0.3)
+        for _ in range(3):
+            y = spec.a[1] + (far_wall - gap - _back_y(spec))
+            spec = replace(spec, a=(0.3, y), b=(0.3, y))
+        frame = render([spec], height, pitch, room_m=(6.0, far_wall))[0]
+        truth = frame_truth(frame)
+        assert truth is not None and len(truth.positions) == 1
+        found = make_detector("ppm", cut_walls=True).detect(frame).positions()
+        score = score_frame(truth.positions, found, 0.5)
+        assert (score.tp, score.fp, score.fn) == (1, 0, 0)
