@@ -65,7 +65,8 @@ REGISTRY: Mapping[str, DetectorSpec] = {
         PpmDetector,
         PpmParams,
         PpmDetector.requires,
-        "polar-perspective map: dense polar floor cells grouped, human-sized groups kept",
+        "polar-perspective map: dense polar floor cells grouped, human-sized groups kept"
+        " (the paper's ppm: cut_walls=false, border_width=false, side_on_width_m=0)",
     ),
     "tabletop": DetectorSpec(
         TabletopDetector,

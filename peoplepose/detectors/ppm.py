@@ -38,7 +38,8 @@ SIDE_ON_WIDTH_M = 0.15
 
 @dataclass(frozen=True)
 class PpmParams(BodyBoxParams):
-    """Parameters of the polar-perspective map (paper values as defaults)."""
+    """Parameters of the polar-perspective map: the paper's values, but for its body cuts
+    (``cut_walls``, ``border_width``, ``side_on_width_m``): False, False and 0 are the paper's."""
 
     step_px: int = param(2, "reproject every n-th pixel in both directions", 1, 16)
     fov_deg: float = param(60.0, "angular field of view of the polar grid", 1.0, 180.0)
@@ -58,10 +59,10 @@ class PpmParams(BodyBoxParams):
         2.3, "points higher than this above the floor are not binned (the ceiling)", -5.0, 50.0
     )
     cut_walls: bool = param(
-        False,
+        True,
         "cut groups bigger than a person that reach wall_height_m or the image's top row down"
         " to what stands in front of that (or of the ceiling), kept with a head-and-shoulders"
-        " profile, so a person against a wall is not merged with it; off: the paper's groups",
+        " profile, so a person against a wall is not merged with it; False: the paper's groups",
     )
     wall_height_m: float = param(
         2.2,
@@ -72,7 +73,7 @@ class PpmParams(BodyBoxParams):
     )
     min_width_m: float = body_limit(0.3, "narrowest person box")
     side_on_width_m: float = param(
-        0.0,
+        SIDE_ON_WIDTH_M,
         "narrowest box of a person seen side-on, kept when at least min_width_m thick (the"
         " shoulders then run along the view): the chest's depth, 0.18-0.28 m (anthropometry),"
         " less the sampled front surface's trim; 0: off, the paper's min_width_m only",
@@ -83,10 +84,10 @@ class PpmParams(BodyBoxParams):
     min_height_m: float = body_limit(1.2, "lowest person box (top above the floor)")
     max_height_m: float = body_limit(2.1, "tallest person box")
     border_width: bool = param(
-        False,
+        True,
         "a box reaching the image's left or right edge and at most min_width_m thick is a"
         " person cut by it (a slice of a body, no deeper than a body is wide): its width is not"
-        " checked against min_width_m; off: the paper's",
+        " checked against min_width_m; False: the paper's",
     )
     seated_pass: bool = param(
         False,
@@ -184,8 +185,9 @@ class PpmDetector(FloorHoldingDetector):
             # the ceiling over a person's head is behind them too
             over = binned[2] > p.max_point_height_m
             points = (cells, binned[3][in_band], heights)
-            above = (binned[1][over], binned[3][over])
-            keep, walls = without_walls(self.grid, occupied, points, backdrop, person, above)
+            keep, walls = without_walls(
+                self.grid, occupied, points, backdrop, person, binned[1][over]
+            )
             counts = np.bincount(cells[keep], minlength=p.range_bins * p.angle_bins)
             occupied = counts > threshold
         labels, kept, _ = geo.components(self.grid.dilated(occupied))

@@ -70,19 +70,20 @@ def without_walls(
     points: tuple[npt.NDArray[np.intp], F32, F32],
     backdrop: npt.NDArray[np.bool_],
     person_m: tuple[float, float],
-    above: tuple[npt.NDArray[np.intp], F32],
+    above: npt.NDArray[np.intp],
 ) -> tuple[npt.NDArray[np.bool_], Cells]:
     """Per binned point, False when it is a wall's; and the cells of the groups cut.
 
     ``points``: the binned points' flat cells, ranges and heights; ``backdrop``: per point,
     seen where no person can be (above anyone, or at the image's top edge); ``person_m``: the
-    widest and thickest person box; ``above``: cells and ranges of points over the binned
-    band (a wall going on above it, or the ceiling). Only groups bigger than a person are cut.
-    In each angle column the wall's range is the median range of its points above anyone
-    (leaning with height as its points say, ``wall_lean``), and a point of the group within
-    the sensor's depth spread of it, or behind it, is the wall's: a body 0.2-0.35 m deep a
-    few cm in front of it keeps its front. In a column without such points, the cells in
-    front of the ceiling stay and the rest of the wall goes.
+    widest and thickest person box; ``above``: flat cells of points over the binned band
+    (the ceiling). Only groups bigger than a person are cut. In each angle column the wall's
+    range is the median range of its backdrop points (not the ceiling's: over a person in the
+    wall's group it is at the person's range), leaning with height as its points say
+    (``wall_lean``); a point of the group within the sensor's depth spread of it, or behind
+    it, is the wall's: a body 0.2-0.35 m deep a few cm in front of it keeps its front. In a
+    column without such points, the cells in front of the ceiling stay, the rest of the wall
+    goes.
     """
     cells, ranges, heights = points
     high = np.zeros_like(occupied)
@@ -95,16 +96,11 @@ def without_walls(
     big = grid.too_big(stats, *person_m)
     big[0] = False
     walls = big[flat] & np.isin(flat, np.unique(flat[high])) & occupied
-    wall_cells = np.concatenate([cells[backdrop], above[0]])
-    on_wall = walls[wall_cells]
-    wall_range = column_medians(
-        wall_cells[on_wall] % grid.angle_bins,
-        np.concatenate([ranges[backdrop], above[1]])[on_wall],
-        grid.angle_bins,
-    )
+    on_wall = backdrop & walls[cells]
+    wall_range = column_medians(cells[on_wall] % grid.angle_bins, ranges[on_wall], grid.angle_bins)
     rows = np.arange(grid.range_bins)[:, None]
     ceiling = np.zeros_like(occupied)
-    ceiling[above[0]] = True
+    ceiling[above] = True
     farthest = np.where(ceiling.reshape(grid.range_bins, grid.angle_bins), rows, -1).max(axis=0)
     in_front = (rows < farthest[None, :]).reshape(-1)
     wall_at = wall_range[cells % grid.angle_bins]

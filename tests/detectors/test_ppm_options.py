@@ -20,6 +20,7 @@ from peoplepose.synth.bodies import Activity
 from peoplepose.synth.furniture import cupboard, table
 
 ALL = {"cut_walls": True, "side_on_width_m": 0.15, "border_width": True, "seated_pass": True}
+PAPER = {"cut_walls": False, "side_on_width_m": 0.0, "border_width": False}
 
 
 def scores(frame: Frame, **params: object) -> tuple[int, int, int]:
@@ -38,8 +39,8 @@ def test_a_person_against_a_wall_whose_top_is_out_of_view_is_cut_from_it(
     # camera 1 m high pitched down 8 deg: the view's top edge meets the wall at ~1.9 m, so
     # no point is above anyone; the wall seen at the image's top edge is the backdrop
     frame = render([replace(against(1, x, gap_m), height=1.6)], 1.0, -8.0, room_m=(6.0, WALL_Y))
-    assert scores(frame[0]) == (0, 0, 1)
-    assert scores(frame[0], cut_walls=True) == (1, 0, 0)
+    assert scores(frame[0], **PAPER) == (0, 0, 1)
+    assert scores(frame[0]) == (1, 0, 0)
 
 
 def test_a_person_by_a_corridor_wall_with_the_ceiling_behind_them_is_cut_from_it() -> None:
@@ -47,8 +48,15 @@ def test_a_person_by_a_corridor_wall_with_the_ceiling_behind_them_is_cut_from_it
     # person is hidden by them: over their head only the ceiling is seen (corridor seed 13,
     # neither a tuning nor a validation seed)
     frame = synth_frame("corridor", 13, 0)
-    assert scores(frame) == (1, 0, 1)
-    assert scores(frame, cut_walls=True) == (2, 0, 0)
+    assert scores(frame, **PAPER) == (1, 0, 1)
+    assert scores(frame) == (2, 0, 0)
+
+
+def test_a_person_by_a_corridor_wall_keeps_their_body_under_the_ceiling() -> None:
+    # corridor seed 23 (neither a tuning nor a validation seed): the far person shares the
+    # side wall's group; the ceiling over them is at their own range, so taken for the wall's
+    # range it cut their body away
+    assert scores(synth_frame("corridor", 23, 0)) == (2, 0, 0)
 
 
 def test_cupboards_against_a_wall_are_not_cut_into_people() -> None:
@@ -64,14 +72,14 @@ def test_cupboards_against_a_wall_are_not_cut_into_people() -> None:
 def test_a_person_crossing_side_on_is_found_with_side_on_width() -> None:
     crossing = person(1, -1.0, 3.0, Activity.WALK, to=(2.0, 3.0))
     frame = render([crossing], 1.0, 0.0)[0]
-    assert scores(frame) == (0, 0, 1)  # 0.2 m wide across the view: under min_width_m
-    assert scores(frame, side_on_width_m=0.15) == (1, 0, 0)
+    assert scores(frame, **PAPER) == (0, 0, 1)  # 0.2 m wide across the view: < min_width_m
+    assert scores(frame) == (1, 0, 0)
 
 
 def test_a_person_cut_by_the_image_side_is_found_with_border_width() -> None:
     frame = render([person(1, -1.4, 2.5)], 1.0, 0.0)[0]
-    assert scores(frame) == (0, 0, 1)
-    assert scores(frame, border_width=True) == (1, 0, 0)
+    assert scores(frame, **PAPER) == (0, 0, 1)
+    assert scores(frame) == (1, 0, 0)
 
 
 def test_a_cupboard_seen_edge_on_at_the_image_side_is_no_person_cut_by_it() -> None:
@@ -84,7 +92,7 @@ def test_a_cupboard_seen_edge_on_at_the_image_side_is_no_person_cut_by_it() -> N
 def test_a_short_person_seated_behind_a_desk_is_found_with_seated_pass(camera_m: float) -> None:
     seated = person(1, 0.0, 2.9, Activity.SIT, height=1.55)  # head top ~1.15 m
     frame = render([seated], camera_m, -10.0, extra=table(0.0, 2.5, 1.8, 0.7, 0.75))[0]
-    assert scores(frame) == (0, 0, 1)
+    assert scores(frame, **PAPER) == (0, 0, 1)
     assert scores(frame, seated_pass=True) == (1, 0, 0)
 
 
@@ -97,3 +105,14 @@ def test_the_options_are_listed() -> None:
     listing = describe_detectors()
     for name in ("side_on_width_m", "border_width", "seated_pass", "desk_height_m"):
         assert name in listing
+
+
+def test_the_body_cuts_are_the_defaults_and_the_listing_names_the_papers_settings() -> None:
+    p = make_detector("ppm").params
+    assert (p.cut_walls, p.border_width, p.side_on_width_m, p.seated_pass) == (
+        True,
+        True,
+        0.15,
+        False,
+    )
+    assert "cut_walls=false, border_width=false, side_on_width_m=0" in describe_detectors()

@@ -47,8 +47,8 @@ def test_people_against_a_wall_are_found_by_ppm_cutting_walls(frames: list) -> N
         assert np.all(np.abs(found[:, 2] - WALL_Y) > 0.15)  # in front of the wall, not on it
 
 
-def test_by_default_ppm_merges_them_with_the_wall_as_in_the_paper(frames: list) -> None:
-    paper = make_detector("ppm")
+def test_the_papers_ppm_merges_them_with_the_wall(frames: list) -> None:
+    paper = make_detector("ppm", cut_walls=False)
     for frame in frames:
         truth = frame_truth(frame)
         assert truth is not None

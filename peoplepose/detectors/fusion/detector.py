@@ -43,7 +43,7 @@ from peoplepose.detectors.fusion.tracking import Tracker, TrackerConfig
 from peoplepose.detectors.hog import HogDetector
 from peoplepose.detectors.multimask import MultimaskDetector
 from peoplepose.detectors.poses import missing_stream, unavailable
-from peoplepose.detectors.ppm import SIDE_ON_WIDTH_M, PpmDetector
+from peoplepose.detectors.ppm import PpmDetector
 from peoplepose.detectors.tabletop import TabletopDetector
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
@@ -128,10 +128,8 @@ class FusionDetector:
             step = max(1, base.params.step_px // p.depth_step_px)
             scaled = base.params.min_bin_points * (step / base.params.step_px) ** 2
             ppm = replace(base.params, step_px=step, min_bin_points=scaled, **depth)
-            if p.ppm_body_cuts:
-                ppm = replace(
-                    ppm, cut_walls=True, border_width=True, side_on_width_m=SIDE_ON_WIDTH_M
-                )
+            if not p.ppm_body_cuts:
+                ppm = replace(ppm, cut_walls=False, border_width=False, side_on_width_m=0.0)
             return load_source(name, ppm)
         if name == "tabletop":
             return load_source(name, replace(base.params, **depth))

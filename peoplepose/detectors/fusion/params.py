@@ -91,8 +91,8 @@ class FusionParams(BodyBoxParams):
     depth_step_px: int = param(2, "tabletop and ppm run on every n-th depth pixel", 1, 8)
     ppm_body_cuts: bool = param(
         True,
-        "its ppm cuts people from walls and keeps bodies seen side-on or cut by the image side"
-        " (ppm's cut_walls, border_width and side_on_width_m = a side-on chest's depth)",
+        "its ppm keeps ppm's body cuts (cut_walls, border_width, side_on_width_m: people cut"
+        " from walls, bodies seen side-on or cut by the image side); False: the paper's ppm",
     )
     floor_from_tf: bool = param(
         True,

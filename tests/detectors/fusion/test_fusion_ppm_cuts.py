@@ -23,7 +23,7 @@ def test_a_person_by_a_corridor_wall_is_found_with_the_body_cuts_and_missed_with
     assert found == {True: (2, 0, 0), False: (1, 0, 1)}
 
 
-def test_fusion_hands_its_ppm_the_body_cuts_only_when_asked() -> None:
+def test_fusion_keeps_its_ppm_body_cuts_unless_asked_for_the_papers_ppm() -> None:
     on = make_detector("fusion").detectors["ppm"].params
     off = make_detector("fusion", ppm_body_cuts=False).detectors["ppm"].params
     assert (on.cut_walls, on.border_width, on.side_on_width_m > 0) == (True, True, True)
