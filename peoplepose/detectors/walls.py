@@ -135,5 +135,7 @@ def wall_lean(heights: F32, ahead: F32, on_wall: npt.NDArray[np.bool_]) -> F32:
     x, y = heights[on_wall].astype(np.float64), ahead[on_wall].astype(np.float64)
     if len(x) < 2 or float(np.ptp(x)) < MIN_LEAN_SPAN_M:
         return np.zeros_like(heights)
-    slope, intercept = np.polyfit(x, y, 1)
-    return np.asarray(intercept + slope * heights, np.float32)
+    x_mean, y_mean = float(x.mean()), float(y.mean())
+    x -= x_mean
+    slope = float(np.sum(x * (y - y_mean)) / np.sum(x * x))  # least squares, without BLAS
+    return np.asarray(y_mean + slope * (heights - x_mean), np.float32)

@@ -28,9 +28,16 @@ SCHEMA = {
 }
 
 
+# the paper's ppm finds nobody in these small lab frames, so some frames have nobody drawn (its
+# border_width, a default, takes the cupboard cut by the image side for a person in every one)
+PAPER_PPM = "[detectors.ppm]\ncut_walls = false\nborder_width = false\nside_on_width_m = 0.0\n"
+
+
 def run_cli(source: Path, out: Path) -> Path:
+    config = source.with_name("paper_ppm.toml")
+    config.write_text(PAPER_PPM)
     args = ["run", str(source), "--out", str(out), "--jobs", "1", "--quiet", "--no-scene"]
-    assert main([*args, "--detectors", ",".join(METHODS)]) == 0
+    assert main([*args, "--detectors", ",".join(METHODS), "--config", str(config)]) == 0
     return out / f"{source.stem}.mcap"
 
 

@@ -49,8 +49,16 @@ SCENE_PARTS = [
 ]
 
 
+# the paper's ppm finds nobody in these small lab frames, so some frames have nobody (its
+# border_width, a default, takes the cupboard cut by the image side for a person in every one)
+PAPER_PPM = "[detectors.ppm]\ncut_walls = false\nborder_width = false\nside_on_width_m = 0.0\n"
+
+
 def run_cli(inputs: list[Path], out: Path, methods: tuple[str, ...], *extra: str) -> None:
+    config = out.with_name(f"{out.name}_paper_ppm.toml")
+    config.write_text(PAPER_PPM)
     args = ["run", *map(str, inputs), "--out", str(out), "--jobs", "1", "--quiet"]
+    args += ["--config", str(config)]
     assert main([*args, "--detectors", ",".join(methods), *extra]) == 0
 
 
