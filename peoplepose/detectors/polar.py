@@ -19,7 +19,7 @@ from peoplepose.frame import CameraModel, Frame
 
 F32 = npt.NDArray[np.float32]
 Coefficients = tuple[F32, F32, F32]
-Binned = tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], F32]
+Binned = tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], F32, F32]
 
 
 def axis_coefficients(frame: Frame, plane: GroundPlane, step: int) -> Coefficients:
@@ -73,10 +73,10 @@ class PolarCells:
 
     def cells(self, z: F32, rays: Rays, offset: float) -> Binned:
         """Flat indices of the sampled pixels (depth ``z``) inside the polar grid, their flat
-        cells, and their heights above the floor (``offset``: camera height)."""
+        cells, their heights above the floor (``offset``: camera height) and their ranges on it."""
         span = self.grid.max_range_m - self.grid.min_range_m + 1e-9
-        ri = z * rays.radial
-        ri -= np.float32(self.grid.min_range_m)
+        ranges = z * rays.radial
+        ri = ranges - np.float32(self.grid.min_range_m)
         ri *= np.float32(self.grid.range_bins / span)
         height = z * rays.coefficients[1]
         height += np.float32(offset)
@@ -85,4 +85,4 @@ class PolarCells:
         pixels = np.flatnonzero(inside)
         cells = ri.reshape(-1)[pixels].astype(np.intp) * self.grid.angle_bins
         cells += rays.angle.reshape(-1)[pixels].astype(np.intp)
-        return pixels, cells, height.reshape(-1)[pixels]
+        return pixels, cells, height.reshape(-1)[pixels], ranges.reshape(-1)[pixels]

@@ -24,7 +24,7 @@ from peoplepose.detectors.ground import FloorSettings
 from peoplepose.detectors.heads import HeadSplit
 from peoplepose.detectors.humans import BodyBoxParams, body_limit, dims_text
 from peoplepose.detectors.params import param
-from peoplepose.detectors.polar import PolarCells
+from peoplepose.detectors.polar import Binned, PolarCells
 from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
 from peoplepose.detectors.profile import HeadAndShoulders
 from peoplepose.detectors.stats import column_percentiles
@@ -41,7 +41,8 @@ SIDE_ON_WIDTH_M = 0.15
 
 @dataclass(frozen=True)
 class PpmParams(BodyBoxParams):
-    """Parameters of the polar-perspective map (paper values as defaults)."""
+    """Parameters of the polar-perspective map: the paper's values, but for its body cuts
+    (``cut_walls``, ``border_width``, ``side_on_width_m``): False, False and 0 are the paper's."""
 
     step_px: int = param(2, "reproject every n-th pixel in both directions", 1, 16)
     fov_deg: float = param(60.0, "angular field of view of the polar grid", 1.0, 180.0)
@@ -61,10 +62,10 @@ class PpmParams(BodyBoxParams):
         2.3, "points higher than this above the floor are not binned (the ceiling)", -5.0, 50.0
     )
     cut_walls: bool = param(
-        False,
+        True,
         "cut groups bigger than a person that reach wall_height_m or the image's top row down"
         " to what stands in front of that (or of the ceiling), kept with a head-and-shoulders"
-        " profile, so a person against a wall is not merged with it; off: the paper's groups",
+        " profile, so a person against a wall is not merged with it; False: the paper's groups",
     )
     wall_height_m: float = param(
         2.2,
@@ -75,7 +76,7 @@ class PpmParams(BodyBoxParams):
     )
     min_width_m: float = body_limit(0.3, "narrowest person box")
     side_on_width_m: float = param(
-        0.0,
+        SIDE_ON_WIDTH_M,
         "narrowest box of a person seen side-on, kept when at least min_width_m thick (the"
         " shoulders then run along the view): the chest's depth, 0.18-0.28 m (anthropometry),"
         " less the sampled front surface's trim; 0: off, the paper's min_width_m only",
@@ -86,10 +87,10 @@ class PpmParams(BodyBoxParams):
     min_height_m: float = body_limit(1.2, "lowest person box (top above the floor)")
     max_height_m: float = body_limit(2.1, "tallest person box")
     border_width: bool = param(
-        False,
+        True,
         "a box reaching the image's left or right edge and at most min_width_m thick is a"
         " person cut by it (a slice of a body, no deeper than a body is wide): its width is not"
-        " checked against min_width_m; off: the paper's",
+        " checked against min_width_m; False: the paper's",
     )
     seated_pass: bool = param(
         False,
@@ -167,32 +168,38 @@ class PpmDetector(FloorHoldingDetector):
         frame: Frame,
         sampled: tuple[npt.NDArray[np.float32], tuple[F32, F32, F32]],
         plane: geo.GroundPlane,
-        binned: tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], F32],
+        binned: Binned,
         seated: bool,
     ) -> list[PeoplePose]:
         """The people of one polar map (``sampled``: depth and axis coefficients; ``binned``:
-        the pixels in the grid, their cells and heights): of every point in the height band,
-        or (``seated``) of the points above desk height only, the groups with a seated
+        the pixels in the grid, their cells, heights and ranges): of every point in the height
+        band, or (``seated``) of the points above desk height only, the groups with a seated
         person's head."""
         p = self.params
         z, coeff = sampled
         low = p.desk_height_m if seated else p.min_point_height_m
         in_band = (binned[2] >= low) & (binned[2] <= p.max_point_height_m)
         pixels, cells, heights = binned[0][in_band], binned[1][in_band], binned[2][in_band]
-        counts = np.bincount(cells, minlength=p.range_bins * p.angle_bins)
-        occupied = counts > p.min_bin_points / p.step_px**2
+        threshold = p.min_bin_points / p.step_px**2
+        occupied = np.bincount(cells, minlength=p.range_bins * p.angle_bins) > threshold
         walls = np.zeros_like(occupied)
+        keep = np.ones(len(cells), np.bool_)
         if p.cut_walls and not seated:
             backdrop = (heights >= p.wall_height_m) | (pixels < z.shape[1])
             person = (p.max_width_m, p.max_thickness_m)
             # the ceiling over a person's head is behind them too
-            above = binned[1][binned[2] > p.max_point_height_m]
-            occupied, walls = without_walls(self.grid, occupied, cells[backdrop], person, above)
+            over = binned[2] > p.max_point_height_m
+            points = (cells, binned[3][in_band], heights)
+            keep, walls = without_walls(
+                self.grid, occupied, points, backdrop, person, binned[1][over]
+            )
+            counts = np.bincount(cells[keep], minlength=p.range_bins * p.angle_bins)
+            occupied = counts > threshold
         labels, kept, _ = geo.components(self.grid.dilated(occupied))
         # reverse map: every sampled pixel takes the component of its (undilated) cell
         cell_label = np.where(occupied, labels.reshape(-1), 0)
         cut = set(np.unique(cell_label[walls & occupied]).tolist())
-        groups = members_by_label(pixels, cell_label[cells])
+        groups = members_by_label(pixels, np.where(keep, cell_label[cells], 0))
         seen = cache(lambda: column_range(pixels, z.shape[1]))  # worked out once, if asked
         flat_z = z.reshape(-1)
         flat_coeff = [c.reshape(-1) for c in coeff]
