@@ -4,19 +4,26 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import numpy as np
+
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion.domain import FrameDomain, domain_weight, human_blob
 from peoplepose.detectors.fusion.groups import Group, Hit
 from peoplepose.detectors.fusion.params import FusionParams
-from peoplepose.detectors.fusion.shape import BodyLimits, outline
+from peoplepose.detectors.fusion.shape import PERSON, BodyLimits, outline
+from peoplepose.detectors.heads import HeadSplit, floor_coordinates
 from peoplepose.frame import Frame
 
 DEPTH_SOURCES = ("tabletop", "ppm")
 
 
-def body_limits(p: FusionParams) -> BodyLimits:
-    """The outline of a person by fusion's parameters (a top as high as a human blob's)."""
-    return BodyLimits(p.head_min_m, p.head_max_m, p.min_height_m, p.max_height_m, p.shoulder_ratio)
+def body_limits(p: FusionParams, hidden_shoulders: bool | None = None) -> BodyLimits:
+    """The outline of a person by fusion's parameters (a top as high as a human blob's);
+    ``hidden_shoulders`` overrides the parameter of that name."""
+    hidden = p.hidden_shoulders if hidden_shoulders is None else hidden_shoulders
+    return BodyLimits(
+        p.head_min_m, p.head_max_m, p.min_height_m, p.max_height_m, p.shoulder_ratio, hidden
+    )
 
 
 def group_shape(
@@ -24,14 +31,22 @@ def group_shape(
 ) -> str:
     """The group's body shape from its depth blobs' outlines (``BodyLimits.verdict``). A blob
     cut by the top or a side of the depth in view can still show a head (cut at the brow),
-    but its flat top may be the cut's: a cut can take the head out of view."""
+    but its flat top may be the cut's: a cut can take the head out of view. Within
+    tabletop's clamp, where its silence tells, shoulders hidden by something nearer do not
+    count (``hidden_shoulders``), and a group tabletop missed whose ppm blob is cut by a
+    side of the depth in view is a person when that blob holds a head (``side_cut_heads``)."""
     if not p.body_outline or plane is None or not _telling(group, domain, p):
         return ""
     depth = [h for h in group.hits if h.source in DEPTH_SOURCES]
     outlines = [(outline(h.pose, frame, plane), _cut(h, domain, p)) for h in depth]
-    return body_limits(p).verdict(
+    looked = float(group.position()[2]) <= domain.clamp_m - p.clamp_margin_m
+    verdict = body_limits(p, p.hidden_shoulders and looked).verdict(
         [o for o, _ in outlines if o], [o for o, cut in outlines if o and not cut]
     )
+    if verdict or not (p.side_cut_heads and looked) or "tabletop" in group.sources:
+        return verdict
+    ppm = [h for h in depth if h.source == "ppm"]
+    return PERSON if any(_head_at_side(h, frame, domain, plane, p) for h in ppm) else ""
 
 
 def as_person(hit: Hit, domain: FrameDomain, p: FusionParams) -> Hit:
@@ -41,6 +56,24 @@ def as_person(hit: Hit, domain: FrameDomain, p: FusionParams) -> Hit:
         return hit
     weight = p.rel_tabletop * domain_weight("tabletop", hit.pose, domain, p, person=True)
     return replace(hit, weight=weight)
+
+
+def _head_at_side(
+    hit: Hit, frame: Frame, domain: FrameDomain, plane: geo.GroundPlane, p: FusionParams
+) -> bool:
+    """True when a depth hit cut by the left or right side of the depth in view holds a head
+    in its height map (``heads.py``: a maximum at a person's height with the shoulders below
+    it all round). The side takes part of the head and the shoulders out of view, so its
+    outline cannot show their widths, and tabletop drops the part (smaller than its smallest
+    blob, or merged with the neighbour it touches)."""
+    if not domain.cut_side(hit.pose.bbox, p) or hit.pose.user is None:
+        return False
+    if hit.pose.mask_pixels == 0:
+        return False
+    ys, xs = np.nonzero(hit.pose.user)
+    points = geo.pixels_to_points(frame, xs + hit.pose.offset_x, ys + hit.pose.offset_y)
+    points = points[np.isfinite(points).all(axis=1)]
+    return len(HeadSplit().heads(*floor_coordinates(points, plane))) > 0
 
 
 def _cut(hit: Hit, domain: FrameDomain, p: FusionParams) -> bool:

@@ -55,6 +55,16 @@ class FusionParams(BodyBoxParams):
     shoulder_ratio: float = param(
         0.9, "shoulders at least this x the head wide (side-on: chest 0.2-0.28 m deep)", 0, 5
     )
+    hidden_shoulders: bool = param(
+        True,
+        "a head-wide top at a person's height is a person's outline where something over a"
+        " body's depth (0.3 m) nearer stands beside its shoulders: a person behind another",
+    )
+    side_cut_heads: bool = param(
+        True,
+        "a depth blob cut by the image side with a head in its height map (heads.py) has a"
+        " person's outline: the side hides its shoulders' width (off: judged by the outline)",
+    )
     flat_top_weight: float = param(
         1.0,
         "weight of a group whose tops are wider than a head (1: off; dark hair has no depth)",

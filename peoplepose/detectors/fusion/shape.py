@@ -25,6 +25,9 @@ MAX_POINTS = 3000  # points sampled from a mask: widths to a centimetre need no 
 MIN_SLICE_POINTS = 12  # a slice with fewer points has no width to measure
 LAYER_M = 0.025  # the head slice is measured in layers this thick (a sixth of a head's height)
 MIN_LAYER_POINTS = 5  # a layer with fewer points has no width to measure
+NEARER_M = 0.3  # in front of a body: nearer than its front-to-back depth (chest 0.2-0.3 m)
+BESIDE_PX = 6  # beside a body: the pixels a Kinect loses at a silhouette's edge, and a sample
+HIDDEN_ROWS_FRAC = 1 / 3  # hidden below the head: one shoulder's rows of the body's rows
 
 
 @dataclass(frozen=True)
@@ -36,6 +39,7 @@ class Outline:
     head_m: float
     shoulders_m: float
     points: int
+    hidden: bool = False  # something nearer stands beside the body below the head
 
 
 def _width(lateral: F64) -> float:
@@ -79,7 +83,7 @@ def outline(
     valid = np.isfinite(points).all(axis=1)
     if valid.sum() < MIN_SLICE_POINTS:
         return None
-    points, columns = points[valid], columns[valid]
+    points, columns, rows = points[valid], columns[valid], (ys[::step] + pose.offset_y)[valid]
     _, heights = floor_coordinates(points, plane)
     # across the line of sight at the blob's depth: the pixels' columns, not each point's own
     # x, which the mixed depths at a silhouette's edge (flying pixels) push outwards
@@ -90,7 +94,34 @@ def outline(
     head = _layered_width(lateral, below, *head_m)
     lo, hi = shoulders_m
     shoulders = _width(lateral[(below >= lo) & (below <= hi)])
-    return Outline(top, head, shoulders, len(points))
+    body = below >= head_m[1]
+    hidden = _hidden(frame, rows[body], columns[body], float(np.median(points[:, 2])))
+    return Outline(top, head, shoulders, len(points), hidden)
+
+
+def _hidden(
+    frame: Frame, rows: npt.NDArray[np.intp], columns: npt.NDArray[np.intp], z: float
+) -> bool:
+    """True when, on at least ``HIDDEN_ROWS_FRAC`` of the image rows of a body's points
+    (``rows``, ``columns``; the body ``z`` metres away), something nearer by more than a body's
+    depth stands within ``BESIDE_PX`` pixels of its left or right end: a person crossing
+    behind another, whose shoulders' width the outline cannot see."""
+    if len(rows) == 0:
+        return False
+    lines, inverse = np.unique(rows, return_inverse=True)
+    left = np.full(len(lines), np.iinfo(np.intp).max, np.intp)
+    right = np.full(len(lines), -1, np.intp)
+    np.minimum.at(left, inverse, columns)
+    np.maximum.at(right, inverse, columns)
+    depth = geo.depth_of(frame)
+    width = depth.shape[1]
+    offsets = np.arange(1, BESIDE_PX + 1)
+    probes = np.concatenate([left[:, None] - offsets, right[:, None] + offsets], axis=1)
+    inside = (probes >= 0) & (probes < width)
+    seen = depth[lines[:, None], np.clip(probes, 0, width - 1)]
+    with np.errstate(invalid="ignore"):
+        nearer = inside & (seen < z - NEARER_M)
+    return bool(nearer.any(axis=1).mean() >= HIDDEN_ROWS_FRAC)
 
 
 @dataclass(frozen=True)
@@ -102,15 +133,19 @@ class BodyLimits:
     top_min_m: float
     top_max_m: float
     shoulder_ratio: float
+    hidden_shoulders: bool = False  # a head-wide top counts without shoulders hidden from view
 
     def person(self, shape: Outline) -> bool:
         """True when ``shape`` is a head above shoulders at a person's height: the head as
         wide as a head is from the front or the side, the shoulders no narrower than
-        ``shoulder_ratio`` of it, the top at a seated or standing person's height."""
+        ``shoulder_ratio`` of it (with ``hidden_shoulders``, unless something nearer hides
+        them), the top at a seated or standing person's height."""
         if not self.top_min_m <= shape.top_m <= self.top_max_m:
             return False
         if not self.head_min_m <= shape.head_m <= self.head_max_m:  # False for NaN too
             return False
+        if shape.hidden and self.hidden_shoulders:
+            return True
         return bool(shape.shoulders_m >= self.shoulder_ratio * shape.head_m)
 
     def flat(self, shape: Outline) -> bool:
