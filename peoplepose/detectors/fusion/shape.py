@@ -84,7 +84,7 @@ def outline(
     valid = finite_rows(points)
     if valid.sum() < MIN_SLICE_POINTS:
         return None
-    points, columns, rows = points[valid], columns[valid], (ys[::step] + pose.offset_y)[valid]
+    points, columns, rows = points[valid], columns[valid], (ys + pose.offset_y)[valid]
     _, heights = floor_coordinates(points, plane)
     # across the line of sight at the blob's depth: the pixels' columns, not each point's own
     # x, which the mixed depths at a silhouette's edge (flying pixels) push outwards
