@@ -12,6 +12,7 @@ it was obtained: ``tf``, ``fitted``, ``carried`` or ``none``.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Any
 
@@ -26,7 +27,9 @@ from peoplepose.detectors.ground import (
     lower_points,
 )
 from peoplepose.detectors.params import param
+from peoplepose.detectors.poses import missing_stream, unavailable
 from peoplepose.frame import FloorPlane, Frame
+from peoplepose.people import PeoplePose, PeoplePoseList
 
 TF = "tf"
 FITTED = "fitted"
@@ -144,9 +147,12 @@ def hold_floor_param() -> Any:
     )
 
 
-class FloorHoldingDetector:
-    """Base of the depth detectors that hold a floor over a recording's frames (their parameters
-    declare it with the ``*_param()`` fields above)."""
+class FloorHoldingDetector(ABC):
+    """Base of the depth detectors that find people on a floor they hold over a recording's
+    frames (their parameters declare it with the ``*_param()`` fields above)."""
+
+    name: str
+    requires = frozenset({"depth"})
 
     def __init__(
         self,
@@ -161,6 +167,22 @@ class FloorHoldingDetector:
     def reset(self) -> None:
         """Start a new recording: forget the carried floor."""
         self.floors.reset()
+
+    def detect(self, frame: Frame) -> PeoplePoseList:
+        """The people on the frame's floor, the list saying how that floor was obtained."""
+        if missing_stream(frame, self.requires):
+            return unavailable(self.name, frame)
+        floor = self.frame_floor(frame)
+        out = PeoplePoseList(
+            self.name, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id, floor=floor.source
+        )
+        out.poses += self.people_on(frame, floor.or_camera_axes(self.fallback_camera_height_m))
+        return out
+
+    @abstractmethod
+    def people_on(self, frame: Frame, plane: GroundPlane) -> list[PeoplePose]:
+        """The people of a frame that has the streams in ``requires``, found on ``plane`` (the
+        frame's floor, or the camera-axes fallback when it has none)."""
 
     def frame_floor(self, frame: Frame) -> Floor:
         """This frame's floor (from tf, fitted, carried or none) and how it was obtained."""

@@ -23,11 +23,11 @@ from peoplepose.detectors.ground import FloorSettings
 from peoplepose.detectors.heads import HeadSplit
 from peoplepose.detectors.humans import BodyBoxParams, body_limit, dims_text
 from peoplepose.detectors.params import param
-from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
+from peoplepose.detectors.poses import fmt, pose_from_mask
 from peoplepose.detectors.profile import HeadAndShoulders
 from peoplepose.detectors.walls import PolarGrid, without_walls
 from peoplepose.frame import Frame
-from peoplepose.people import PeoplePose, PeoplePoseList
+from peoplepose.people import PeoplePose
 
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
@@ -114,7 +114,6 @@ class PpmDetector(FloorHoldingDetector):
     """Points on the floor in a polar grid; dense cells grouped; human-sized groups kept."""
 
     name = "ppm"
-    requires = frozenset({"depth"})
 
     def __init__(self, params: PpmParams | None = None) -> None:
         self.params = params or PpmParams()
@@ -135,27 +134,20 @@ class PpmDetector(FloorHoldingDetector):
             return Floor(None, NONE)
         return super().frame_floor(frame)
 
-    def detect(self, frame: Frame) -> PeoplePoseList:
+    def people_on(self, frame: Frame, plane: geo.GroundPlane) -> list[PeoplePose]:
         """The human-sized groups of dense polar cells."""
-        if missing_stream(frame, self.requires):
-            return unavailable(self.name, frame)
         p = self.params
-        floor = self.frame_floor(frame)
-        out = PeoplePoseList(
-            self.name, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id, floor=floor.source
-        )
-        plane = floor.or_camera_axes(p.fallback_camera_height_m)
         z = geo.depth_of(frame)[:: p.step_px, :: p.step_px]
         coeff = axis_coefficients(frame, plane, p.step_px)
         binned = self._cells(z, coeff, plane.offset)
-        out.poses += self._people(frame, (z, coeff), plane, binned, seated=False)
+        people = self._people(frame, (z, coeff), plane, binned, seated=False)
         if p.seated_pass:
-            found = np.array([pose.position for pose in out.poses]).reshape(-1, 3)
+            found = np.array([pose.position for pose in people]).reshape(-1, 3)
             for pose in self._people(frame, (z, coeff), plane, binned, seated=True):
                 gaps = np.linalg.norm(found - np.asarray(pose.position), axis=1)
                 if not np.any(gaps < p.max_width_m):  # not a part of someone found
-                    out.poses.append(pose)
-        return out
+                    people.append(pose)
+        return people
 
     def _people(
         self,

@@ -20,9 +20,9 @@ from peoplepose.detectors.ground import FloorSettings
 from peoplepose.detectors.heads import HeadSplit, floor_coordinates
 from peoplepose.detectors.humans import BodyBoxParams, dims_text
 from peoplepose.detectors.params import param
-from peoplepose.detectors.poses import fmt, missing_stream, pose_from_mask, unavailable
+from peoplepose.detectors.poses import fmt, pose_from_mask
 from peoplepose.frame import Frame
-from peoplepose.people import PeoplePose, PeoplePoseList
+from peoplepose.people import PeoplePose
 
 REFERENCE_PIXELS = 640 * 480
 STATURE_M = 1.75  # an adult's mean stature (anthropometry): the cut keeps what is above it
@@ -82,7 +82,6 @@ class TabletopDetector(FloorHoldingDetector):
     """Depth clamp, ground-plane removal, depth-Canny cuts, big connected components."""
 
     name = "tabletop"
-    requires = frozenset({"depth"})
 
     def __init__(self, params: TabletopParams | None = None) -> None:
         self.params = params or TabletopParams()
@@ -90,17 +89,10 @@ class TabletopDetector(FloorHoldingDetector):
         settings = FloorSettings(p.plane_distance_m, p.ground_lower_frac, p.ground_step_px)
         super().__init__(settings, p.hold_floor, p.fallback_camera_height_m, p.floor_from_tf)
 
-    def detect(self, frame: Frame) -> PeoplePoseList:
+    def people_on(self, frame: Frame, plane: geo.GroundPlane) -> list[PeoplePose]:
         """The blobs of the frame inside the depth clamp that stand on the floor."""
-        if missing_stream(frame, self.requires):
-            return unavailable(self.name, frame)
         p = self.params
-        floor = self.frame_floor(frame)
-        out = PeoplePoseList(
-            self.name, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id, floor=floor.source
-        )
         depth = geo.depth_of(frame)
-        plane = floor.or_camera_axes(p.fallback_camera_height_m)
         heights = plane.height_image(frame)
         with np.errstate(invalid="ignore"):
             keep = (depth >= p.min_depth_m) & (depth <= p.max_depth_m)
@@ -112,14 +104,15 @@ class TabletopDetector(FloorHoldingDetector):
         if self._cut(plane):  # a blob keeps the body above the cut, not a whole body
             scale *= max(0.0, 1.0 - p.table_cut_m / STATURE_M)
         labels, kept, stats = geo.components(keep, max(1, round(p.min_blob_px * scale)))
+        people = []
         for label in kept:
             x, y, w, h = (int(v) for v in stats[label, :4])
             crop = labels[y : y + h, x : x + w] == label
             for part, box in self._parts(frame, crop, (x, y, w, h), plane):
                 pose = self._pose(frame, part, box, plane)
                 if pose is not None:
-                    out.poses.append(pose)
-        return out
+                    people.append(pose)
+        return people
 
     def _parts(
         self, frame: Frame, crop: Mask, box: Box, plane: geo.GroundPlane
