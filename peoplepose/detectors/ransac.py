@@ -10,8 +10,11 @@ import numpy.typing as npt
 F64 = npt.NDArray[np.float64]
 
 BATCH = 50
+"""Hypotheses drawn and scored at once."""
 SCORE_POINTS = 1000
+"""Hypotheses are scored on a strided subset of at most this many points."""
 REFINE_ROUNDS = 2
+"""Least-squares refinements of the winning plane on its inliers among all points."""
 
 
 @dataclass(frozen=True)
@@ -64,10 +67,9 @@ def ransac_plane(
     """The plane with most inliers among those within ``max_tilt_deg`` of ``up`` and at least
     ``min_offset_m`` from the origin, or None.
 
-    Hypotheses from random triples (fixed ``seed``: reproducible) are drawn in batches of 50,
-    filtered by orientation, and scored on a strided subset of at most 1000 points; drawing
-    stops once the best explains ``early_frac`` of that subset. The winner is refined twice
-    by least squares on its inliers among all points.
+    Hypotheses from random triples (fixed ``seed``: reproducible) are drawn ``BATCH`` at a
+    time, filtered by orientation, and scored on ``SCORE_POINTS``; drawing stops once the best
+    explains ``early_frac`` of that subset. The winner is refined ``REFINE_ROUNDS`` times.
     """
     pts = np.asarray(points, np.float64)
     if len(pts) < 3:

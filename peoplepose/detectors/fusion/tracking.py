@@ -12,19 +12,22 @@ from peoplepose.assignment import match
 F64 = npt.NDArray[np.float64]
 
 H = np.hstack([np.eye(3), np.zeros((3, 3))])
+ACCEL_SIGMA = 2.0
+"""Standard deviation of a person's acceleration (m/s^2): the constant-velocity model's noise."""
+MEASURE_SIGMA_M = 0.08
+"""The least standard deviation a measured position is given (m)."""
+MAX_SPEED = 3.0
+"""The fastest a track may move (m/s; walking is about 1.4)."""
 
 
 @dataclass(frozen=True)
 class TrackerConfig:
-    """How tracks start and end (the gate, hits and timeout of the detector's parameters, e.g.
-    fusion's ``track_gate_m``, ``confirm_hits``, ``timeout_s``) and how they move."""
+    """How tracks start and end: the gate, hits and timeout of the detector's parameters (e.g.
+    fusion's ``track_gate_m``, ``confirm_hits``, ``timeout_s``)."""
 
     gate_m: float
     confirm_hits: int
     timeout_s: float
-    accel_sigma: float = 2.0
-    measure_sigma_m: float = 0.08
-    max_speed: float = 3.0
 
 
 @dataclass
@@ -45,23 +48,23 @@ class Track:
         """The estimated position, metres."""
         return self.state[:3]
 
-    def predict(self, dt: float, accel_sigma: float) -> None:
+    def predict(self, dt: float) -> None:
         """Advance the state by ``dt`` seconds at constant velocity."""
         f = np.eye(6)
         f[:3, 3:] = dt * np.eye(3)
         g = np.vstack([0.5 * dt**2 * np.eye(3), dt * np.eye(3)])
         self.state = f @ self.state
-        self.cov = f @ self.cov @ f.T + accel_sigma**2 * (g @ g.T)
+        self.cov = f @ self.cov @ f.T + ACCEL_SIGMA**2 * (g @ g.T)
 
-    def correct(self, z: F64, sigma_m: float, max_speed: float) -> None:
-        """Fuse a measured position with standard deviation ``sigma_m``."""
+    def correct(self, z: F64, sigma_m: float) -> None:
+        """Fuse a measured position with standard deviation ``sigma_m``; cap the speed."""
         s = H @ self.cov @ H.T + sigma_m**2 * np.eye(3)
         gain = self.cov @ H.T @ np.linalg.inv(s)
         self.state = self.state + gain @ (z - H @ self.state)
         self.cov = (np.eye(6) - gain @ H) @ self.cov
         speed = float(np.linalg.norm(self.state[3:]))
-        if speed > max_speed:
-            self.state[3:] *= max_speed / speed
+        if speed > MAX_SPEED:
+            self.state[3:] *= MAX_SPEED / speed
 
 
 @dataclass
@@ -80,7 +83,7 @@ class Tracker:
     def predict(self, dt: float) -> None:
         """Advance every track by ``dt`` seconds."""
         for track in self.tracks:
-            track.predict(dt, self.config.accel_sigma)
+            track.predict(dt)
             track.unseen_s += dt
 
     def associate(self, positions: F64) -> dict[int, int]:
@@ -101,7 +104,7 @@ class Tracker:
                 track = self._start(z, float(sigmas[row]))
             else:
                 track = self.tracks[index]
-                track.correct(z, max(float(sigmas[row]), c.measure_sigma_m), c.max_speed)
+                track.correct(z, max(float(sigmas[row]), MEASURE_SIGMA_M))
                 track.hits += 1
                 track.misses = 0
                 track.unseen_s = 0.0
@@ -125,7 +128,7 @@ class Tracker:
 
     def _start(self, z: F64, sigma_m: float) -> Track:
         c = self.config
-        var_p = max(sigma_m, c.measure_sigma_m) ** 2
+        var_p = max(sigma_m, MEASURE_SIGMA_M) ** 2
         cov = np.diag([var_p] * 3 + [1.0] * 3)
         track = Track(self.next_id, np.r_[z, np.zeros(3)], cov)
         track.confirmed = c.confirm_hits <= 1

@@ -26,20 +26,21 @@ GROUP_EPS = 0.2
 GROUP_THRESHOLD = 2
 MAX_LEVELS = 64
 HEIGHT_SAMPLES = 5
+MIN_FILL, MAX_FILL = 0.5, 1.2
+"""The least and most of a window's height a person standing in it fills."""
+DEPTH_MARGIN = 0.1
+"""The frame's depth range is widened by this share on each side."""
 I64 = npt.NDArray[np.int64]
 F64 = npt.NDArray[np.float64]
 
 
 @dataclass(frozen=True)
 class StandingPrior:
-    """Who can stand in the image: heights (m), the share of a window a person fills, slack."""
+    """Who can stand in the image: heights (m) and the slack of the rows (window heights)."""
 
     min_person_m: float
     max_person_m: float
     slack_frac: float
-    min_fill: float = 0.5
-    max_fill: float = 1.2
-    depth_margin: float = 0.1
 
 
 @dataclass(frozen=True)
@@ -71,16 +72,16 @@ def standing_bands(
     prior: StandingPrior,
 ) -> list[Band | None]:
     """Per pyramid level, the window-top rows (resized image) of a person standing on
-    ``plane`` within ``depth_range`` (metres, widened by the margin); None: nobody fits."""
+    ``plane`` within ``depth_range`` (metres, widened by ``DEPTH_MARGIN``); None: nobody fits."""
     _, forward, up = plane.axes()
     heights = np.linspace(prior.min_person_m, prior.max_person_m, HEIGHT_SAMPLES)
-    near = depth_range[0] / (1.0 + prior.depth_margin)
-    far = depth_range[1] * (1.0 + prior.depth_margin)
+    near = depth_range[0] / (1.0 + DEPTH_MARGIN)
+    far = depth_range[1] * (1.0 + DEPTH_MARGIN)
     bands: list[Band | None] = []
     for s in scales:
         window = WINDOW[1] * s / resize  # window height in original pixels
-        d_lo = np.maximum(fy * heights / (prior.max_fill * window), near)
-        d_hi = np.minimum(fy * heights / (prior.min_fill * window), far)
+        d_lo = np.maximum(fy * heights / (MAX_FILL * window), near)
+        d_hi = np.minimum(fy * heights / (MIN_FILL * window), far)
         fits = d_lo <= d_hi
         if not fits.any():
             bands.append(None)
