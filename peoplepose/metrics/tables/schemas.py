@@ -22,157 +22,111 @@ ALL = "ALL"
 Row = dict[str, Any]
 
 
-def _schema(name: str, fields: Sequence[tuple[str, pa.DataType, bool]]) -> pa.Schema:
+def _required(kind: pa.DataType, *names: str) -> list[pa.Field]:
+    """Columns of type ``kind`` that are never null."""
+    return [pa.field(name, kind, nullable=False) for name in names]
+
+
+def _nullable(kind: pa.DataType, *names: str) -> list[pa.Field]:
+    """Columns of type ``kind`` that are null where they do not apply."""
+    return [pa.field(name, kind, nullable=True) for name in names]
+
+
+def _schema(name: str, *columns: list[pa.Field]) -> pa.Schema:
+    """Table ``name``'s schema: the columns in order, the table name and schema version."""
     metadata = {VERSION_KEY: SCHEMA_VERSION.encode(), TABLE_KEY: name.encode()}
-    return pa.schema([pa.field(n, t, nullable=null) for n, t, null in fields], metadata=metadata)
+    return pa.schema([field for group in columns for field in group], metadata=metadata)
 
 
-_KEY = [
-    ("recording", pa.string(), False),
-    ("frame_index", pa.int64(), False),
-    ("stamp_ns", pa.int64(), False),
-]
+_KEY = _required(pa.string(), "recording") + _required(pa.int64(), "frame_index", "stamp_ns")
 
-DETECTIONS_SCHEMA = _schema(
+
+def _per_frame(name: str, *columns: list[pa.Field]) -> pa.Schema:
+    """The schema of a table of frames' rows: the frame's key (``_KEY``) first."""
+    return _schema(name, _KEY, *columns)
+
+
+DETECTIONS_SCHEMA = _per_frame(
     "detections",
-    [
-        *_KEY,
-        ("method", pa.string(), False),
-        ("person_index", pa.int32(), False),
-        ("x", pa.float64(), False),
-        ("y", pa.float64(), False),
-        ("z", pa.float64(), False),
-        ("confidence", pa.float32(), False),
-        ("bbox_x", pa.int32(), False),
-        ("bbox_y", pa.int32(), False),
-        ("bbox_w", pa.int32(), False),
-        ("bbox_h", pa.int32(), False),
-        ("mask_pixels", pa.int64(), False),
-        ("std_dev", pa.float32(), False),
-        ("track_id", pa.string(), True),
-        ("person_name", pa.string(), False),
-        ("attributes", pa.string(), False),
-    ],
+    _required(pa.string(), "method"),
+    _required(pa.int32(), "person_index"),
+    _required(pa.float64(), "x", "y", "z"),
+    _required(pa.float32(), "confidence"),
+    _required(pa.int32(), "bbox_x", "bbox_y", "bbox_w", "bbox_h"),
+    _required(pa.int64(), "mask_pixels"),
+    _required(pa.float32(), "std_dev"),
+    _nullable(pa.string(), "track_id"),
+    _required(pa.string(), "person_name", "attributes"),
 )
 
-FRAMES_SCHEMA = _schema(
+FRAMES_SCHEMA = _per_frame(
     "frames",
-    [
-        *_KEY,
-        ("method", pa.string(), False),
-        ("n_detections", pa.int32(), True),
-        ("n_truth", pa.int32(), True),
-        ("tp", pa.int32(), True),
-        ("fp", pa.int32(), True),
-        ("fn", pa.int32(), True),
-        ("tn", pa.int32(), True),
-        ("runtime_ms", pa.float64(), False),
-        ("available", pa.bool_(), False),
-        ("truth_source", pa.string(), True),
-        ("error_sum_m", pa.float64(), True),
-        ("status", pa.string(), False),
-        ("error", pa.string(), True),
-        ("floor", pa.string(), True),
-    ],
+    _required(pa.string(), "method"),
+    _nullable(pa.int32(), "n_detections", "n_truth", "tp", "fp", "fn", "tn"),
+    _required(pa.float64(), "runtime_ms"),
+    _required(pa.bool_(), "available"),
+    _nullable(pa.string(), "truth_source"),
+    _nullable(pa.float64(), "error_sum_m"),
+    _required(pa.string(), "status"),
+    _nullable(pa.string(), "error", "floor"),
 )
 
-TRUTH_SCHEMA = _schema(
+TRUTH_SCHEMA = _per_frame(
     "truth",
-    [
-        *_KEY,
-        ("truth_id", pa.int64(), False),
-        ("x", pa.float64(), False),
-        ("y", pa.float64(), False),
-        ("z", pa.float64(), False),
-        ("source", pa.string(), False),
-    ],
+    _required(pa.int64(), "truth_id"),
+    _required(pa.float64(), "x", "y", "z"),
+    _required(pa.string(), "source"),
 )
 
 SUMMARY_SCHEMA = _schema(
     "summary",
-    [
-        ("recording", pa.string(), False),
-        ("method", pa.string(), False),
-        ("frames", pa.int64(), False),
-        ("tp", pa.int64(), True),
-        ("tn", pa.int64(), True),
-        ("fp", pa.int64(), True),
-        ("fn", pa.int64(), True),
-        ("accuracy", pa.float64(), True),
-        ("hit_rate", pa.float64(), True),
-        ("precision", pa.float64(), True),
-        ("recall", pa.float64(), True),
-        ("f1", pa.float64(), True),
-        ("mean_error_m", pa.float64(), True),
-        ("fps", pa.float64(), True),
-        ("status", pa.string(), False),
-        ("error", pa.string(), True),
-        ("truth_source", pa.string(), True),
-        ("frames_scored", pa.int64(), False),
-        ("frames_run", pa.int64(), False),
-        ("runtime_ms", pa.float64(), False),
-        ("error_sum_m", pa.float64(), False),
-        ("gate_m", pa.float64(), True),
-        ("mota", pa.float64(), True),
-        ("motp_m", pa.float64(), True),
-        ("id_switches", pa.int64(), True),
-        ("idf1", pa.float64(), True),
-        ("people", pa.int64(), False),
-        ("frames_with_people", pa.int64(), False),
-        ("people_per_frame", pa.float64(), True),
-        ("people_max", pa.int64(), True),
-        ("mean_confidence", pa.float64(), True),
-        ("confirmed", pa.int64(), False),
-        ("agreement", pa.float64(), True),
-    ],
+    _required(pa.string(), "recording", "method"),
+    _required(pa.int64(), "frames"),
+    _nullable(pa.int64(), "tp", "tn", "fp", "fn"),
+    _nullable(pa.float64(), "accuracy", "hit_rate", "precision", "recall", "f1"),
+    _nullable(pa.float64(), "mean_error_m", "fps"),
+    _required(pa.string(), "status"),
+    _nullable(pa.string(), "error", "truth_source"),
+    _required(pa.int64(), "frames_scored", "frames_run"),
+    _required(pa.float64(), "runtime_ms", "error_sum_m"),
+    _nullable(pa.float64(), "gate_m", "mota", "motp_m"),
+    _nullable(pa.int64(), "id_switches"),
+    _nullable(pa.float64(), "idf1"),
+    _required(pa.int64(), "people", "frames_with_people"),
+    _nullable(pa.float64(), "people_per_frame"),
+    _nullable(pa.int64(), "people_max"),
+    _nullable(pa.float64(), "mean_confidence"),
+    _required(pa.int64(), "confirmed"),
+    _nullable(pa.float64(), "agreement"),
 )
 
-MATCHES_SCHEMA = _schema(
+MATCHES_SCHEMA = _per_frame(
     "matches",
-    [
-        *_KEY,
-        ("method", pa.string(), False),
-        ("outcome", pa.string(), False),
-        ("person_index", pa.int32(), True),
-        ("truth_id", pa.int64(), True),
-        ("distance_m", pa.float64(), True),
-        ("confidence", pa.float32(), True),
-        ("x", pa.float64(), True),
-        ("y", pa.float64(), True),
-        ("z", pa.float64(), True),
-        ("truth_x", pa.float64(), True),
-        ("truth_y", pa.float64(), True),
-        ("truth_z", pa.float64(), True),
-    ],
+    _required(pa.string(), "method", "outcome"),
+    _nullable(pa.int32(), "person_index"),
+    _nullable(pa.int64(), "truth_id"),
+    _nullable(pa.float64(), "distance_m"),
+    _nullable(pa.float32(), "confidence"),
+    _nullable(pa.float64(), "x", "y", "z", "truth_x", "truth_y", "truth_z"),
 )
 
 AGREEMENT_SCHEMA = _schema(
     "agreement",
-    [
-        ("recording", pa.string(), False),
-        ("method", pa.string(), False),
-        ("other", pa.string(), False),
-        ("detections", pa.int64(), False),
-        ("confirmed", pa.int64(), False),
-        ("share", pa.float64(), True),
-    ],
+    _required(pa.string(), "recording", "method", "other"),
+    _required(pa.int64(), "detections", "confirmed"),
+    _nullable(pa.float64(), "share"),
 )
 
 REVIEW_SCHEMA = _schema(
     "review",
-    [
-        ("recording", pa.string(), False),
-        ("rank", pa.int32(), False),
-        *_KEY[1:],
-        ("score", pa.float64(), False),
-        ("reasons", pa.string(), False),
-        ("fusion_people", pa.int32(), True),
-        ("others_people", pa.float64(), True),
-        ("detections", pa.int32(), False),
-        ("unconfirmed", pa.int32(), False),
-        ("tracks_born", pa.int32(), False),
-        ("tracks_ended", pa.int32(), False),
-    ],
+    _KEY[:1],
+    _required(pa.int32(), "rank"),
+    _KEY[1:],
+    _required(pa.float64(), "score"),
+    _required(pa.string(), "reasons"),
+    _nullable(pa.int32(), "fusion_people"),
+    _nullable(pa.float64(), "others_people"),
+    _required(pa.int32(), "detections", "unconfirmed", "tracks_born", "tracks_ended"),
 )
 
 TABLE_SCHEMAS = {
