@@ -42,6 +42,8 @@ MARKER_ADD, MARKER_DELETE_ALL = 0, 3
 
 Vector = tuple[float, float, float]
 Rgba = tuple[float, float, float, float]
+Placement = tuple[Vector, tuple[float, ...]]
+"""Where a marker stands and how it is turned (a position and an x, y, z, w quaternion)."""
 
 
 class Body(NamedTuple):
@@ -182,7 +184,7 @@ def marker_array_msg(people: PeoplePoseList) -> Any:
         number: int,
         kind: int,
         action: int,
-        pose: Any,
+        placement: Placement,
         scale: Vector,
         rgba: Rgba,
         text: str = "",
@@ -193,7 +195,7 @@ def marker_array_msg(people: PeoplePoseList) -> Any:
             id=number,
             type=kind,
             action=action,
-            pose=pose,
+            pose=_pose(types, *placement),
             scale=types["geometry_msgs/msg/Vector3"](x=scale[0], y=scale[1], z=scale[2]),
             color=types["std_msgs/msg/ColorRGBA"](r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3]),
             lifetime=forever,
@@ -205,12 +207,10 @@ def marker_array_msg(people: PeoplePoseList) -> Any:
             mesh_use_embedded_materials=False,
         )
 
-    markers = [
-        marker("", 0, 0, MARKER_DELETE_ALL, _pose(types, (0, 0, 0), IDENTITY), (0, 0, 0), WHITE)
-    ]
+    markers = [marker("", 0, 0, MARKER_DELETE_ALL, ((0, 0, 0), IDENTITY), (0, 0, 0), WHITE)]
     for body in bodies(people):
         size = (DIAMETER_M, DIAMETER_M, body.height_m)
-        pose = _pose(types, body.centre, UPRIGHT)
+        pose = (body.centre, UPRIGHT)
         markers.append(
             marker(
                 body.namespace, body.marker_id, MARKER_CYLINDER, MARKER_ADD, pose, size, body.colour
@@ -222,7 +222,7 @@ def marker_array_msg(people: PeoplePoseList) -> Any:
                 body.marker_id,
                 MARKER_TEXT,
                 MARKER_ADD,
-                _pose(types, body.label_at, IDENTITY),
+                (body.label_at, IDENTITY),
                 (0.0, 0.0, LABEL_M),
                 WHITE,
                 body.label,
