@@ -11,8 +11,6 @@ import numpy.typing as npt
 from peoplepose.detectors import geometry as geo
 from peoplepose.frame import Frame
 
-Mask = npt.NDArray[np.bool_]
-
 # metres around the face the body may occupy: sideways, above the face centre, below it
 REACH_SIDE_M = 0.8
 REACH_UP_M = 0.3
@@ -23,7 +21,7 @@ REACH_DOWN_M = 2.0
 class BodyMask:
     """A body mask cropped to ``bbox = (x, y, w, h)`` and the median 3-D point of its pixels."""
 
-    crop: Mask
+    crop: geo.Mask
     bbox: tuple[int, int, int, int]
     position: npt.NDArray[np.float64]
 

@@ -23,60 +23,66 @@ from peoplepose.io.messages.foxglove import IMAGE_ANNOTATIONS, JSON
 JSON_SCHEMA_ENCODING = "jsonschema"
 SCHEMA_ENCODING = {protobuf.MESSAGE_ENCODING: protobuf.SCHEMA_ENCODING, JSON: JSON_SCHEMA_ENCODING}
 """The MCAP schema encoding that goes with each message encoding written here."""
-TIME = ".google.protobuf.Timestamp"
 POINTS_TYPES = ("UNKNOWN", "POINTS", "LINE_LOOP", "LINE_STRIP", "LINE_LIST")
 
 _F = descriptor_pb2.FieldDescriptorProto
-COLOR, POINT2 = ".foxglove.Color", ".foxglove.Point2"
-KEY_VALUE = ".foxglove.KeyValuePair"
-_Field = tuple[str, int, int, bool, str]
+_Type = tuple[int, bool, str]  # protobuf field type, repeated, message or enum type name
+_Field = tuple[str, int, int, bool, str]  # name and number, then its _Type
 
 
-def _annotation(*fields: tuple[str, int, bool, str]) -> tuple[_Field, ...]:
-    """An annotation's fields (name, type, repeated, message or enum type name), numbered in
-    order after its ``timestamp`` (1) and followed by its ``metadata``."""
-    rows = [("timestamp", _F.TYPE_MESSAGE, False, TIME), *fields]
-    rows.append(("metadata", _F.TYPE_MESSAGE, True, KEY_VALUE))
-    return tuple(
-        (name, n, kind, many, type_name) for n, (name, kind, many, type_name) in enumerate(rows, 1)
-    )
+def _message_type(name: str) -> _Type:
+    """A field holding one message of type ``name`` (a full name, from the dot)."""
+    return (_F.TYPE_MESSAGE, False, name)
+
+
+def _many(kind: _Type) -> _Type:
+    """A repeated field of ``kind``."""
+    return (kind[0], True, kind[2])
+
+
+DOUBLE: _Type = (_F.TYPE_DOUBLE, False, "")
+STRING: _Type = (_F.TYPE_STRING, False, "")
+TIME = _message_type(".google.protobuf.Timestamp")
+COLOR = _message_type(".foxglove.Color")
+POINT2 = _message_type(".foxglove.Point2")
+KEY_VALUE = _message_type(".foxglove.KeyValuePair")
+
+
+def _fields(**kinds: _Type) -> tuple[_Field, ...]:
+    """A message's fields in their order (the keywords'), numbered from 1."""
+    return tuple((name, n, *kind) for n, (name, kind) in enumerate(kinds.items(), 1))
+
+
+def _annotation(**kinds: _Type) -> tuple[_Field, ...]:
+    """An annotation's fields: its ``timestamp``, ``kinds``, then its ``metadata``."""
+    return _fields(timestamp=TIME, **kinds, metadata=_many(KEY_VALUE))
 
 
 # message -> its fields: (name, number, type, repeated, message or enum type name)
 _MESSAGES: dict[str, tuple[_Field, ...]] = {
-    "Color": tuple((c, n, _F.TYPE_DOUBLE, False, "") for n, c in enumerate("rgba", 1)),
-    "KeyValuePair": tuple(
-        (k, n, _F.TYPE_STRING, False, "") for n, k in enumerate(("key", "value"), 1)
-    ),
-    "Point2": (("x", 1, _F.TYPE_DOUBLE, False, ""), ("y", 2, _F.TYPE_DOUBLE, False, "")),
+    "Color": _fields(r=DOUBLE, g=DOUBLE, b=DOUBLE, a=DOUBLE),
+    "KeyValuePair": _fields(key=STRING, value=STRING),
+    "Point2": _fields(x=DOUBLE, y=DOUBLE),
     "CircleAnnotation": _annotation(
-        ("position", _F.TYPE_MESSAGE, False, POINT2),
-        ("diameter", _F.TYPE_DOUBLE, False, ""),
-        ("thickness", _F.TYPE_DOUBLE, False, ""),
-        ("fill_color", _F.TYPE_MESSAGE, False, COLOR),
-        ("outline_color", _F.TYPE_MESSAGE, False, COLOR),
+        position=POINT2, diameter=DOUBLE, thickness=DOUBLE, fill_color=COLOR, outline_color=COLOR
     ),
     "PointsAnnotation": _annotation(
-        ("type", _F.TYPE_ENUM, False, ".foxglove.PointsAnnotation.Type"),
-        ("points", _F.TYPE_MESSAGE, True, POINT2),
-        ("outline_color", _F.TYPE_MESSAGE, False, COLOR),
-        ("outline_colors", _F.TYPE_MESSAGE, True, COLOR),
-        ("fill_color", _F.TYPE_MESSAGE, False, COLOR),
-        ("thickness", _F.TYPE_DOUBLE, False, ""),
+        type=(_F.TYPE_ENUM, False, ".foxglove.PointsAnnotation.Type"),
+        points=_many(POINT2),
+        outline_color=COLOR,
+        outline_colors=_many(COLOR),
+        fill_color=COLOR,
+        thickness=DOUBLE,
     ),
     "TextAnnotation": _annotation(
-        ("position", _F.TYPE_MESSAGE, False, POINT2),
-        ("text", _F.TYPE_STRING, False, ""),
-        ("font_size", _F.TYPE_DOUBLE, False, ""),
-        ("text_color", _F.TYPE_MESSAGE, False, COLOR),
-        ("background_color", _F.TYPE_MESSAGE, False, COLOR),
+        position=POINT2, text=STRING, font_size=DOUBLE, text_color=COLOR, background_color=COLOR
     ),
-    "ImageAnnotations": (
-        ("timestamp", 5, _F.TYPE_MESSAGE, False, TIME),
-        ("circles", 1, _F.TYPE_MESSAGE, True, ".foxglove.CircleAnnotation"),
-        ("points", 2, _F.TYPE_MESSAGE, True, ".foxglove.PointsAnnotation"),
-        ("texts", 3, _F.TYPE_MESSAGE, True, ".foxglove.TextAnnotation"),
-        ("metadata", 4, _F.TYPE_MESSAGE, True, KEY_VALUE),
+    "ImageAnnotations": (  # numbered as in the .proto, not in order
+        ("timestamp", 5, *TIME),
+        ("circles", 1, *_many(_message_type(".foxglove.CircleAnnotation"))),
+        ("points", 2, *_many(_message_type(".foxglove.PointsAnnotation"))),
+        ("texts", 3, *_many(_message_type(".foxglove.TextAnnotation"))),
+        ("metadata", 4, *_many(KEY_VALUE)),
     ),
 }
 
