@@ -20,6 +20,7 @@ import numpy.typing as npt
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion.depth import full_size
 from peoplepose.detectors.fusion.params import FusionParams
+from peoplepose.detectors.fusion.shape import layered_width
 from peoplepose.detectors.heads import floor_coordinates
 from peoplepose.detectors.poses import fmt, pose_from_mask
 from peoplepose.frame import Frame
@@ -29,8 +30,7 @@ SEATED = "seated"  # the source name of these proposals in fusion's groups
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
 I64 = npt.NDArray[np.intp]
-LAYER_M = 0.025  # the head slice is measured in layers this thick (a ninth of a head's height)
-MIN_LAYER_PX = 3  # a layer with fewer pixels has no width to measure
+MIN_LAYER_PX = 3  # a layer (shape.LAYER_M thick) with fewer pixels has no width to measure
 MIN_SLICE_PX = 8  # a shoulder slice with fewer pixels has no width to measure
 SURFACE_M = 0.15  # depth within this of the blob's is the same body (a head is 0.2 m deep)
 HEAD_SLICE_M = (0.05, 0.15)  # below the top: the head at its widest (brow to mouth)
@@ -143,7 +143,7 @@ def _seated(
     z = float(np.median(points[:, 2]))
     lateral = ((xs - cam.cx) / cam.fx * z).astype(np.float64)
     below = top - heights
-    head = _layered_width(lateral, below, *HEAD_SLICE_M) + loss_m
+    head = layered_width(lateral, below, *HEAD_SLICE_M, MIN_LAYER_PX) + loss_m
     if not limits.head_min_m <= head <= limits.head_max_m:
         return None
     if float(np.ptp(lateral)) + loss_m > limits.max_width_m:
@@ -160,17 +160,6 @@ def _seated(
         return top if shoulders >= limits.shoulder_ratio * head else None
     under = _beyond(depth, _column_ends(xs, ys, top=False), 1, z, reach)
     return top if np.mean(under != FARTHER) >= HIDDEN_FRAC else None
-
-
-def _layered_width(lateral: F64, below: F64, top: float, bottom: float) -> float:
-    """The median width of the ``LAYER_M`` layers between ``top`` and ``bottom`` metres under
-    the blob's top (NaN for fewer than two measured layers)."""
-    widths = []
-    for start in np.arange(top, bottom - 1e-9, LAYER_M):
-        layer = lateral[(below >= start) & (below < start + LAYER_M)]
-        if len(layer) >= MIN_LAYER_PX:
-            widths.append(float(np.ptp(layer)))
-    return float(np.median(widths)) if len(widths) >= 2 else float("nan")
 
 
 def _column_ends(xs: I64, ys: I64, top: bool) -> tuple[I64, I64]:

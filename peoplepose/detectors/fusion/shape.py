@@ -51,14 +51,17 @@ def _width(lateral: F64) -> float:
     return float(hi - lo)
 
 
-def _layered_width(lateral: F64, below: F64, top: float, bottom: float) -> float:
+def layered_width(
+    lateral: F64, below: F64, top: float, bottom: float, min_points: int = MIN_LAYER_POINTS
+) -> float:
     """The median width of the ``LAYER_M`` layers between ``top`` and ``bottom`` metres
-    under the blob's top: a head is that wide through its height, where a pole with a coat
-    hanging on it is wide only where the coat starts."""
+    under the blob's top (layers of fewer than ``min_points`` unmeasured; NaN for fewer than
+    two measured): a head is that wide through its height, where a pole with a coat hanging on
+    it is wide only where the coat starts."""
     widths = []
     for start in np.arange(top, bottom - 1e-9, LAYER_M):
         layer = lateral[(below >= start) & (below < start + LAYER_M)]
-        if len(layer) >= MIN_LAYER_POINTS:
+        if len(layer) >= min_points:
             widths.append(float(np.ptp(layer)))
     return float(np.median(widths)) if len(widths) >= 2 else float("nan")
 
@@ -92,7 +95,7 @@ def outline(
     lateral = ((columns - cam.cx) / cam.fx * float(np.median(points[:, 2]))).astype(np.float64)
     top = percentile(heights, 99.0)
     below = top - heights
-    head = _layered_width(lateral, below, *head_m)
+    head = layered_width(lateral, below, *head_m)
     lo, hi = shoulders_m
     shoulders = _width(lateral[(below >= lo) & (below <= hi)])
     body = below >= head_m[1]
