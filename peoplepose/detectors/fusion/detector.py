@@ -34,7 +34,7 @@ from peoplepose.detectors.fusion.domain import (
     silence_weight,
 )
 from peoplepose.detectors.fusion.groups import Group, Hit, group_hits
-from peoplepose.detectors.fusion.outlines import as_person, group_shape
+from peoplepose.detectors.fusion.outlines import as_blob, as_person, group_shape, low_wide_top
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.rgb import face_in_box, hog_in_box
 from peoplepose.detectors.fusion.seated import SEATED, seated_found
@@ -197,6 +197,8 @@ class FusionDetector:
         for group, shape in zip(groups, shapes, strict=True):
             if shape == PERSON:  # a tabletop blob with a person's outline is human-sized
                 group.hits = [as_person(h, domain, p) for h in group.hits]
+            elif not shape and low_wide_top(frame, group, domain, floor.plane, p):
+                group.hits = [as_blob(h, domain, p) for h in group.hits]
         confidences = [
             self._confidence(g, looked, domain, s) for g, s in zip(groups, shapes, strict=True)
         ]

@@ -49,6 +49,33 @@ def group_shape(
     return PERSON if any(_head_at_side(h, frame, domain, plane, p) for h in ppm) else ""
 
 
+def low_wide_top(
+    frame: Frame, group: Group, domain: FrameDomain, plane: geo.GroundPlane | None, p: FusionParams
+) -> bool:
+    """True when tabletop alone of the depth detectors saw the group (``low_wide_tops``) and
+    each of its blobs not cut by the top or a side of the depth in view tops out no higher
+    than a seated head (``seated_top_max_m``) with a top wider than any head
+    (``head_max_m``): a person that low (seated, crouching) shows a head over its shoulders;
+    the small robot's 0.28 m head and a chair's back do not."""
+    if not p.low_wide_tops or plane is None:
+        return False
+    depth = [h for h in group.hits if h.source in DEPTH_SOURCES]
+    if not depth or any(h.source != "tabletop" for h in depth):
+        return False
+    whole = [outline(h.pose, frame, plane) for h in depth if not _cut(h, domain, p)]
+    return bool(whole) and all(
+        o is not None and o.top_m <= p.seated_top_max_m and o.head_m > p.head_max_m for o in whole
+    )
+
+
+def as_blob(hit: Hit, domain: FrameDomain, p: FusionParams) -> Hit:
+    """A tabletop hit with a human box weighed as a blob without one (x ``shape_weight``);
+    other hits as they are."""
+    if hit.source != "tabletop" or not human_blob(hit.pose, domain, p):
+        return hit
+    return replace(hit, weight=hit.weight * p.shape_weight)
+
+
 def as_person(hit: Hit, domain: FrameDomain, p: FusionParams) -> Hit:
     """A tabletop hit weighed as a human-sized blob (its group has a person's outline, a finer
     check than the blob's box); other hits as they are."""

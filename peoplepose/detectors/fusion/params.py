@@ -81,6 +81,13 @@ class FusionParams(BodyBoxParams):
         "a depth blob cut by the image side with a head in its height map (heads.py) has a"
         " person's outline: the side hides its shoulders' width (off: judged by the outline)",
     )
+    low_wide_tops: bool = param(
+        True,
+        "a group tabletop alone of the depth ones saw, whose whole blobs top out at a seated"
+        " head's height (seated_top_max_m) or lower with a top wider than a head (head_max_m),"
+        " weighs as a blob without a human box (shape_weight): a person that low shows a head"
+        " over its shoulders, the small robot's 0.28 m head does not",
+    )
     flat_top_weight: float = param(
         1.0,
         "weight of a group whose tops are wider than a head (1: off; dark hair has no depth)",
