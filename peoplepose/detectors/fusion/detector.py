@@ -34,11 +34,11 @@ from peoplepose.detectors.fusion.domain import (
     silence_weight,
 )
 from peoplepose.detectors.fusion.groups import Group, Hit, group_hits
-from peoplepose.detectors.fusion.outlines import as_blob, as_person, group_shape, low_wide_top
+from peoplepose.detectors.fusion.outlines import as_person, group_shape, pedestal
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.rgb import face_in_box, hog_in_box
 from peoplepose.detectors.fusion.seated import SEATED, seated_found
-from peoplepose.detectors.fusion.shape import FLAT, PERSON
+from peoplepose.detectors.fusion.shape import FLAT, PEDESTAL, PERSON
 from peoplepose.detectors.fusion.tracked import coasted_pose, depth_supports, group_pose
 from peoplepose.detectors.fusion.tracking import Tracker, TrackerConfig
 from peoplepose.detectors.hog import HogDetector
@@ -194,11 +194,13 @@ class FusionDetector:
         order = [n for n in self.sources if n not in RGB_SOURCES] + [SEATED, *RGB_SOURCES]
         groups = group_hits([hits[n] for n in order if n in hits], p.group_gate_m)
         shapes = [group_shape(frame, g, domain, floor.plane, p) for g in groups]
+        shapes = [
+            s or (PEDESTAL if pedestal(frame, g, domain, floor.plane, p) else "")
+            for g, s in zip(groups, shapes, strict=True)
+        ]
         for group, shape in zip(groups, shapes, strict=True):
             if shape == PERSON:  # a tabletop blob with a person's outline is human-sized
                 group.hits = [as_person(h, domain, p) for h in group.hits]
-            elif not shape and low_wide_top(frame, group, domain, floor.plane, p):
-                group.hits = [as_blob(h, domain, p) for h in group.hits]
         confidences = [
             self._confidence(g, looked, domain, s) for g, s in zip(groups, shapes, strict=True)
         ]
@@ -335,10 +337,12 @@ class FusionDetector:
         """Noisy-OR support, lowered by in-domain sources that looked and saw nothing. With a
         person's outline (``shape``) tabletop's silence does not count (its blob there was
         merged with what stands near, or cut apart: not empty); a group without a head
-        (``FLAT``) counts by ``flat_top_weight``."""
+        (``FLAT``) counts by ``flat_top_weight``, one with a pedestal's (``PEDESTAL``) by
+        ``pedestal_weight``."""
         p = self.params
         person = shape == PERSON
-        confidence = group.support() * (p.flat_top_weight if shape == FLAT else 1.0)
+        weight = {FLAT: p.flat_top_weight, PEDESTAL: p.pedestal_weight}.get(shape, 1.0)
+        confidence = group.support() * weight
         box = group.best().pose.bbox
         z = float(group.position()[2])
         seated = SEATED in group.sources  # not standing in full view: out of the depth ones' domain

@@ -49,31 +49,35 @@ def group_shape(
     return PERSON if any(_head_at_side(h, frame, domain, plane, p) for h in ppm) else ""
 
 
-def low_wide_top(
+def pedestal(
     frame: Frame, group: Group, domain: FrameDomain, plane: geo.GroundPlane | None, p: FusionParams
 ) -> bool:
-    """True when tabletop alone of the depth detectors saw the group (``low_wide_tops``) and
-    each of its blobs not cut by the top or a side of the depth in view tops out no higher
-    than a seated head (``seated_top_max_m``) with a top wider than any head
-    (``head_max_m``): a person that low (seated, crouching) shows a head over its shoulders;
-    the small robot's 0.28 m head and a chair's back do not."""
-    if not p.low_wide_tops or plane is None:
+    """True when every depth blob of the group not cut by the top or a side of the depth in
+    view tops out no higher than a seated head (``seated_top_max_m``), with a top wider than
+    any head (``head_max_m``) and a trunk narrower than ``trunk_ratio`` x its shoulders: a
+    person that low (seated, crouching) has a trunk, with the arms beside it, about as wide as
+    the shoulders; the small robot's column under its 0.4 m head box is 0.24 m."""
+    if p.pedestal_weight >= 1 or plane is None:
         return False
-    depth = [h for h in group.hits if h.source in DEPTH_SOURCES]
-    if not depth or any(h.source != "tabletop" for h in depth):
+    whole = [h for h in group.hits if h.source in DEPTH_SOURCES and not _cut(h, domain, p)]
+    if not whole or any(_top_m(h) > p.seated_top_max_m for h in whole):
         return False
-    whole = [outline(h.pose, frame, plane) for h in depth if not _cut(h, domain, p)]
-    return bool(whole) and all(
-        o is not None and o.top_m <= p.seated_top_max_m and o.head_m > p.head_max_m for o in whole
+    shapes = [outline(h.pose, frame, plane) for h in whole]
+    return all(
+        o is not None
+        and o.top_m <= p.seated_top_max_m
+        and o.head_m > p.head_max_m
+        and o.trunk_m < p.trunk_ratio * o.shoulders_m
+        for o in shapes
     )
 
 
-def as_blob(hit: Hit, domain: FrameDomain, p: FusionParams) -> Hit:
-    """A tabletop hit with a human box weighed as a blob without one (x ``shape_weight``);
-    other hits as they are."""
-    if hit.source != "tabletop" or not human_blob(hit.pose, domain, p):
-        return hit
-    return replace(hit, weight=hit.weight * p.shape_weight)
+def _top_m(hit: Hit) -> float:
+    """The height of a depth hit's top over the floor by its attributes (0 when unknown)."""
+    try:
+        return float(hit.pose.attributes.get("height_m", 0.0))
+    except ValueError:
+        return 0.0
 
 
 def as_person(hit: Hit, domain: FrameDomain, p: FusionParams) -> Hit:

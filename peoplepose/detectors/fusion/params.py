@@ -81,12 +81,21 @@ class FusionParams(BodyBoxParams):
         "a depth blob cut by the image side with a head in its height map (heads.py) has a"
         " person's outline: the side hides its shoulders' width (off: judged by the outline)",
     )
-    low_wide_tops: bool = param(
-        True,
-        "a group tabletop alone of the depth ones saw, whose whole blobs top out at a seated"
-        " head's height (seated_top_max_m) or lower with a top wider than a head (head_max_m),"
-        " weighs as a blob without a human box (shape_weight): a person that low shows a head"
-        " over its shoulders, the small robot's 0.28 m head does not",
+    pedestal_weight: float = param(
+        0.5,
+        "weight of a group whose whole depth blobs top out at a seated head's height"
+        " (seated_top_max_m) or lower, wider than a head (head_max_m) at the top and narrower"
+        " than trunk_ratio x the shoulders below them (the small robot; 1: off)",
+        0,
+        1,
+    )
+    trunk_ratio: float = param(
+        2 / 3,
+        "a person's trunk 0.5-0.7 m under the top, with the arms beside it, is at least this x"
+        " the shoulders wide (waist and arms 0.4 m under 0.45 m shoulders; side-on both are the"
+        " chest's depth)",
+        0,
+        5,
     )
     flat_top_weight: float = param(
         1.0,

@@ -22,6 +22,7 @@ from peoplepose.people import PeoplePose
 F64 = npt.NDArray[np.float64]
 PERSON = "person"  # a head above shoulders at a person's height
 FLAT = "flat"  # a top wider than a head and than what is below it: no head
+PEDESTAL = "pedestal"  # low, a top wider than a head, a trunk narrower than the shoulders
 MAX_POINTS = 3000  # points sampled from a mask: widths to a centimetre need no more
 MIN_SLICE_POINTS = 12  # a slice with fewer points has no width to measure
 LAYER_M = 0.025  # the head slice is measured in layers this thick (a sixth of a head's height)
@@ -41,6 +42,7 @@ class Outline:
     shoulders_m: float
     points: int
     hidden: bool = False  # something nearer stands beside the body below the head
+    trunk_m: float = float("nan")  # width of the trunk slice, below the shoulders
 
 
 def _width(lateral: F64) -> float:
@@ -72,11 +74,13 @@ def outline(
     plane: GroundPlane,
     head_m: tuple[float, float] = (0.05, 0.15),
     shoulders_m: tuple[float, float] = (0.25, 0.45),
+    trunk_m: tuple[float, float] = (0.5, 0.7),
 ) -> Outline | None:
     """The outline of a detection's mask points, None when its mask has no depth.
 
     ``head_m``: the slice (metres below the top) that holds the head at its widest;
-    ``shoulders_m``: the slice that holds the shoulders.
+    ``shoulders_m``: the slice that holds the shoulders; ``trunk_m``: the slice under them
+    (chest to waist standing, the trunk seated), with the arms hanging beside it.
     """
     if pose.user is None or pose.mask_pixels == 0:
         return None
@@ -98,9 +102,10 @@ def outline(
     head = layered_width(lateral, below, *head_m)
     lo, hi = shoulders_m
     shoulders = _width(lateral[(below >= lo) & (below <= hi)])
+    trunk = _width(lateral[(below >= trunk_m[0]) & (below <= trunk_m[1])])
     body = below >= head_m[1]
     hidden = _hidden(frame, rows[body], columns[body], float(np.median(points[:, 2])))
-    return Outline(top, head, shoulders, len(points), hidden)
+    return Outline(top, head, shoulders, len(points), hidden, trunk)
 
 
 def _hidden(

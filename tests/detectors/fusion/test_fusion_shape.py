@@ -14,7 +14,7 @@ from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion import FusionDetector
 from peoplepose.detectors.fusion.domain import FrameDomain
 from peoplepose.detectors.fusion.groups import Group, Hit
-from peoplepose.detectors.fusion.outlines import body_limits, low_wide_top
+from peoplepose.detectors.fusion.outlines import body_limits, pedestal
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.shape import BodyLimits, Outline, outline
 from peoplepose.detectors.heads import floor_coordinates
@@ -122,26 +122,26 @@ def test_the_flat_top_option_drops_a_cupboard_both_depth_detectors_report() -> N
     assert _found([frame], FusionParams(flat_top_weight=0.5), where) == 0
 
 
-def _tabletop_only(frame: Frame, pose: PeoplePose) -> bool:
-    """``low_wide_top`` of a group holding one tabletop hit of ``pose``, by default parameters."""
+def _pedestal(frame: Frame, pose: PeoplePose) -> bool:
+    """``pedestal`` of a group holding one tabletop hit of ``pose``, by default parameters."""
     plane = geo.ground_plane(frame)
     assert plane is not None
     domain = FrameDomain.of(frame, 5.0, plane)
     group = Group([Hit("tabletop", pose, 0.8, np.asarray(pose.position))])
-    return low_wide_top(frame, group, domain, plane, FusionParams())
+    return pedestal(frame, group, domain, plane, FusionParams())
 
 
-def test_a_low_blob_topped_wider_than_a_head_alone_in_tabletop_is_not_reported() -> None:
-    # the small robot (1.2 m, a 0.28 m head): only tabletop of the depth ones reports it
+def test_a_low_blob_topped_wider_than_a_head_on_a_narrow_column_is_not_reported() -> None:
+    # the small robot (1.2 m: a 0.28 m head, a 0.4 m head box on a 0.24 m column)
     frame = _scene(robot(*SPOT, 1.2))
     where = np.array([0.28, 0.1, 3.46])
     pose, _ = _blob(frame)
-    assert _tabletop_only(frame, pose)
-    assert _found([frame], FusionParams(low_wide_tops=False), where) == 1
+    assert _pedestal(frame, pose)
+    assert _found([frame], FusionParams(pedestal_weight=1.0), where) == 1
     assert _found([frame], FusionParams(), where) == 0
     # a person seated or standing there shows a head over the shoulders
     for activity in (Activity.SIT, Activity.STAND):
         frame = _scene(activity=activity)
         pose, _ = _blob(frame)
-        assert not _tabletop_only(frame, pose)
+        assert not _pedestal(frame, pose)
         assert _found([frame], FusionParams(), np.array(pose.position)) == 1
