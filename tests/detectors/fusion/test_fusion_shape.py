@@ -131,15 +131,25 @@ def _pedestal(frame: Frame, pose: PeoplePose) -> bool:
     return pedestal(frame, group, domain, plane, FusionParams())
 
 
-def test_a_low_blob_topped_wider_than_a_head_on_a_narrow_column_is_not_reported() -> None:
-    # the small robot (1.2 m: a 0.28 m head, a 0.4 m head box on a 0.24 m column)
-    frame = _scene(robot(*SPOT, 1.2))
-    where = np.array([0.28, 0.1, 3.46])
+@pytest.mark.parametrize(
+    ("height_m", "sources"), [(1.2, "tabletop"), (1.4, "tabletop,ppm")], ids=["1.2 m", "1.4 m"]
+)
+def test_a_low_blob_topped_wider_than_a_head_on_a_narrow_column_is_not_reported(
+    height_m: float, sources: str
+) -> None:
+    # the small robot: a 0.28 m head, a 0.4 m head box on a 0.24 m column
+    frame = _scene(robot(*SPOT, height_m))
     pose, _ = _blob(frame)
     assert _pedestal(frame, pose)
-    assert _found([frame], FusionParams(pedestal_weight=1.0), where) == 1
+    where = np.array([SPOT[0], 0.0, SPOT[1]])
+    off = FusionDetector(FusionParams(pedestal_weight=1.0)).detect(frame)
+    assert [p.attributes["sources"] for p in off.poses] == [sources]
+    assert np.linalg.norm(off.positions().reshape(-1, 3)[0] - where) < 0.5
+    frame.cache.clear()
     assert _found([frame], FusionParams(), where) == 0
-    # a person seated or standing there shows a head over the shoulders
+
+
+def test_a_person_seated_or_standing_low_in_view_has_no_pedestal() -> None:
     for activity in (Activity.SIT, Activity.STAND):
         frame = _scene(activity=activity)
         pose, _ = _blob(frame)
