@@ -183,7 +183,7 @@ class PpmDetector(FloorHoldingDetector):
             over = binned[2] > p.max_point_height_m
             points = (cells, binned[3][in_band], heights)
             keep, walls = without_walls(
-                self.grid, occupied, points, backdrop, person, binned[1][over]
+                self.grid, occupied, points, backdrop, person, binned[1][over], (pixels, z.shape)
             )
             counts = np.bincount(cells[keep], minlength=p.range_bins * p.angle_bins)
             occupied = counts > threshold

@@ -11,6 +11,7 @@ ahead of the wall). What stays of a cut group is a person only with a person's s
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import cv2
@@ -25,6 +26,9 @@ F32 = npt.NDArray[np.float32]
 # z^2 x (half its disparity step of 1/8 px, the rounding, + three sigmas of its 0.063 px noise)
 # / (focal 525 px x baseline 0.075 m) of it, Khoshelham & Elberink 2012: 0.16 m at 5 m
 DEPTH_SPREAD_PER_M2 = (0.125 / 2 + 3 * 0.063) / (525.0 * 0.075)
+# the median of a point's 3x3 sampled neighbours (each sample >= 2 px apart, so its noise its
+# own): the rounding stays, the noise's sigma shrinks to sqrt(pi / 2 / 9) = 0.42 of one reading's
+MEDIAN_SPREAD_PER_M2 = (0.125 / 2 + 3 * 0.063 * np.sqrt(np.pi / 18)) / (525.0 * 0.075)
 MIN_LEAN_SPAN_M = 1.0  # the heights a wall's lean is fitted over span a person's body at least
 
 
@@ -71,6 +75,7 @@ def without_walls(
     backdrop: npt.NDArray[np.bool_],
     person_m: tuple[float, float],
     above: npt.NDArray[np.intp],
+    image: tuple[npt.NDArray[np.intp], tuple[int, int]] | None = None,
 ) -> tuple[npt.NDArray[np.bool_], Cells]:
     """Per binned point, False when it is a wall's; and the cells of the groups cut.
 
@@ -110,10 +115,32 @@ def without_walls(
     ahead = wall_at - ranges
     with np.errstate(invalid="ignore"):
         ahead -= wall_lean(heights, ahead, walls[cells] & (np.abs(ahead) < spread))
-        before_wall = ahead > spread
+        if image is None:
+            before_wall = ahead > spread
+        else:
+            smooth = neighbour_medians(ahead, *image)
+            before_wall = smooth > wall_at**2 * MEDIAN_SPREAD_PER_M2
     keep = np.where(np.isfinite(wall_at), before_wall, in_front[cells])
     keep |= ~walls[cells]
     return keep, walls
+
+
+def neighbour_medians(
+    values: F32, pixels: npt.NDArray[np.intp], shape: tuple[int, int]
+) -> F32:
+    """Per point, the median of ``values`` over its 3x3 neighbours in the (sampled) image
+    (``pixels``: the points' flat indices in an image of ``shape``; NaN ones left out)."""
+    h, w = shape
+    padded = np.full((h + 2, w + 2), np.nan, np.float32)
+    rows, cols = pixels // w + 1, pixels % w + 1
+    padded[rows, cols] = values
+    near = np.stack(
+        [padded[rows + dr, cols + dc] for dr in (-1, 0, 1) for dc in (-1, 0, 1)], axis=1
+    )
+    with warnings.catch_warnings():  # a point without a value has an all-NaN neighbourhood
+        warnings.simplefilter("ignore", RuntimeWarning)
+        out: F32 = np.nanmedian(near, axis=1).astype(np.float32)
+    return out
 
 
 def column_medians(columns: npt.NDArray[np.intp], values: F32, count: int) -> F32:

@@ -76,3 +76,20 @@ def test_a_person_4_8_m_away_a_few_cm_in_front_of_a_wall_5_m_away_is_found() -> 
         found = make_detector("ppm", cut_walls=True).detect(frame).positions()
         score = score_frame(truth.positions, found, 0.5)
         assert (score.tp, score.fp, score.fn) == (1, 0, 0)
+
+
+def test_a_person_6_m_away_a_few_cm_in_front_of_a_wall_is_found() -> None:
+    # at 6 m one reading's spread (0.23 m) is a body's depth: only the median of a point's
+    # neighbours, whose noise is 0.42 of a reading's, leaves the body's front standing
+    far_wall = 6.3
+    for gap, height, pitch in ((0.05, 1.0, 0.0), (0.08, 2.2, -20.0)):
+        spec = person(1, -0.4, far_wall - 0.3)
+        for _ in range(3):
+            y = spec.a[1] + (far_wall - gap - _back_y(spec))
+            spec = replace(spec, a=(-0.4, y), b=(-0.4, y))
+        frame = render([spec], height, pitch, room_m=(6.0, far_wall))[0]
+        truth = frame_truth(frame)
+        assert truth is not None and len(truth.positions) == 1
+        found = make_detector("ppm", cut_walls=True).detect(frame).positions()
+        score = score_frame(truth.positions, found, 0.5)
+        assert (score.tp, score.fp, score.fn) == (1, 0, 0)
