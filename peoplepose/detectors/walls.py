@@ -119,7 +119,8 @@ def without_walls(
             before_wall = ahead > spread
         else:
             smooth = neighbour_medians(ahead, *image)
-            before_wall = smooth > wall_at**2 * MEDIAN_SPREAD_PER_M2
+            step = column_steps(wall_range)[cells % grid.angle_bins]
+            before_wall = smooth > wall_at**2 * MEDIAN_SPREAD_PER_M2 + step
     keep = np.where(np.isfinite(wall_at), before_wall, in_front[cells])
     keep |= ~walls[cells]
     return keep, walls
@@ -141,6 +142,21 @@ def neighbour_medians(
         warnings.simplefilter("ignore", RuntimeWarning)
         out: F32 = np.nanmedian(near, axis=1).astype(np.float32)
     return out
+
+
+def column_steps(wall_range: F32, window: int = 7) -> F32:
+    """Per angle column, how much the wall's range changes a column: the median change over
+    ``window`` columns around it (robust to a column's rounding; 0 where unknown). A point's
+    neighbours span about a column each side, and at a grazing angle (a corridor's side wall)
+    the range changes by ~0.1 m a column."""
+    half = window // 2
+    padded = np.r_[np.full(half + 1, np.nan), wall_range, np.full(half + 1, np.nan)]
+    centred = (padded[2:] - padded[:-2]) / 2  # the change a column, centred on each column
+    near = np.lib.stride_tricks.sliding_window_view(centred.astype(np.float32), window)
+    with warnings.catch_warnings():  # a column without neighbouring walls: nothing to add
+        warnings.simplefilter("ignore", RuntimeWarning)
+        step = np.abs(np.nanmedian(near, axis=1))
+    return np.nan_to_num(step, nan=0.0).astype(np.float32)
 
 
 def column_medians(columns: npt.NDArray[np.intp], values: F32, count: int) -> F32:
