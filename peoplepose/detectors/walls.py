@@ -105,6 +105,7 @@ def without_walls(
     walls = (big & touched)[flat] & occupied
     on_wall = backdrop & walls[cells]
     wall_range = column_medians(cells[on_wall] % grid.angle_bins, ranges[on_wall], grid.angle_bins)
+    wall_range = bridged(wall_range, np.radians(grid.fov_deg) / grid.angle_bins, person_m[0])
     rows = np.arange(grid.range_bins)[:, None]
     ceiling = np.zeros_like(occupied)
     ceiling[above] = True
@@ -141,6 +142,23 @@ def neighbour_medians(
     with warnings.catch_warnings():  # a point without a value has an all-NaN neighbourhood
         warnings.simplefilter("ignore", RuntimeWarning)
         out: F32 = np.nanmedian(near, axis=1).astype(np.float32)
+    return out
+
+
+def bridged(wall_range: F32, column_rad: float, width_m: float) -> F32:
+    """The wall's range with gaps of columns without backdrop readings (dropouts along the top
+    row, a head in front of it) interpolated between the columns either side, where the gap
+    is at most ``width_m`` (a person's) wide at that range: a flat wall goes on behind it."""
+    known = np.flatnonzero(np.isfinite(wall_range))
+    if len(known) < 2:
+        return wall_range
+    out = wall_range.copy()
+    gaps = np.flatnonzero(np.diff(known) > 1)
+    for left, right in zip(known[gaps], known[gaps + 1], strict=True):
+        near = float(min(wall_range[left], wall_range[right]))
+        if (right - left) * column_rad * near <= width_m:
+            between = np.arange(left + 1, right)
+            out[between] = np.interp(between, (left, right), wall_range[[left, right]])
     return out
 
 
