@@ -5,7 +5,9 @@ occupied cells too big for one person, the points higher than anyone (or seen at
 top edge: a surface that goes on above the view) are a backdrop; in each angle column they
 give the wall's range, and only the group's points in front of it by more than the sensor's
 depth spread stay (point by point: a cell is 7.5 cm deep, a body's front only 0.2-0.45 m
-ahead of the wall). What stays of a cut group is a person only with a person's shape
+ahead of the wall; judged by the median of a point's 3x3 sampled neighbours, whose noise is
+0.42 of one reading's, so a body 6 m away, where one reading spreads 0.23 m, keeps its
+front). What stays of a cut group is a person only with a person's shape
 (``profile.HeadAndShoulders``), which the detector checks.
 """
 
@@ -84,11 +86,15 @@ def without_walls(
     widest and thickest person box; ``above``: flat cells of points over the binned band
     (the ceiling). Only groups bigger than a person are cut. In each angle column the wall's
     range is the median range of its backdrop points (not the ceiling's: over a person in the
-    wall's group it is at the person's range), leaning with height as its points say
-    (``wall_lean``); a point of the group within the sensor's depth spread of it, or behind
-    it, is the wall's: a body 0.2-0.35 m deep a few cm in front of it keeps its front. In a
-    column without such points, the cells in front of the ceiling stay, the rest of the wall
-    goes.
+    wall's group it is at the person's range), bridged over gaps of columns without them up
+    to a person's width (``bridged``), leaning with height as its points say (``wall_lean``);
+    a point of the group within the sensor's depth spread of it, or behind it, is the wall's:
+    a body 0.2-0.35 m deep a few cm in front of it keeps its front. With ``image`` (the
+    points' flat pixels in the sampled image and its shape) a point is judged by the median
+    of its 3x3 neighbours' lead over the wall against that median's spread
+    (``MEDIAN_SPREAD_PER_M2``) plus the wall's change of range a column (``column_steps``: a
+    grazing wall's); without it by its own lead against one reading's spread. In a column
+    without a wall range, the cells in front of the ceiling stay, the rest of the wall goes.
     """
     cells, ranges, heights = points
     high = np.zeros_like(occupied)
@@ -127,9 +133,7 @@ def without_walls(
     return keep, walls
 
 
-def neighbour_medians(
-    values: F32, pixels: npt.NDArray[np.intp], shape: tuple[int, int]
-) -> F32:
+def neighbour_medians(values: F32, pixels: npt.NDArray[np.intp], shape: tuple[int, int]) -> F32:
     """Per point, the median of ``values`` over its 3x3 neighbours in the (sampled) image
     (``pixels``: the points' flat indices in an image of ``shape``; NaN ones left out)."""
     h, w = shape
@@ -174,7 +178,8 @@ def column_steps(wall_range: F32, window: int = 7) -> F32:
     with warnings.catch_warnings():  # a column without neighbouring walls: nothing to add
         warnings.simplefilter("ignore", RuntimeWarning)
         step = np.abs(np.nanmedian(near, axis=1))
-    return np.nan_to_num(step, nan=0.0).astype(np.float32)
+    out: F32 = np.nan_to_num(step, nan=0.0).astype(np.float32)
+    return out
 
 
 def column_medians(columns: npt.NDArray[np.intp], values: F32, count: int) -> F32:
