@@ -125,27 +125,32 @@ def without_walls(
         if image is None:
             before_wall = ahead > spread
         else:
-            smooth = neighbour_medians(ahead, *image)
             step = column_steps(wall_range)[cells % grid.angle_bins]
-            before_wall = smooth > wall_at**2 * MEDIAN_SPREAD_PER_M2 + step
+            limits = wall_at**2 * MEDIAN_SPREAD_PER_M2 + step
+            before_wall = neighbours_ahead(ahead, limits, *image)
     keep = np.where(np.isfinite(wall_at), before_wall, in_front[cells])
     keep |= ~walls[cells]
     return keep, walls
 
 
-def neighbour_medians(values: F32, pixels: npt.NDArray[np.intp], shape: tuple[int, int]) -> F32:
-    """Per point, the median of ``values`` over its 3x3 neighbours in the (sampled) image
+def neighbours_ahead(
+    values: F32, limits: F32, pixels: npt.NDArray[np.intp], shape: tuple[int, int]
+) -> npt.NDArray[np.bool_]:
+    """Per point, True when the median of ``values`` over its 3x3 neighbours in the (sampled)
+    image exceeds the point's ``limits``: more than half of its neighbours with a value do
     (``pixels``: the points' flat indices in an image of ``shape``; NaN ones left out)."""
     h, w = shape
     padded = np.full((h + 2, w + 2), np.nan, np.float32)
     rows, cols = pixels // w + 1, pixels % w + 1
     padded[rows, cols] = values
-    near = np.stack(
-        [padded[rows + dr, cols + dc] for dr in (-1, 0, 1) for dc in (-1, 0, 1)], axis=1
-    )
-    with warnings.catch_warnings():  # a point without a value has an all-NaN neighbourhood
-        warnings.simplefilter("ignore", RuntimeWarning)
-        out: F32 = np.nanmedian(near, axis=1).astype(np.float32)
+    above = np.zeros(len(pixels), np.int8)
+    valid = np.zeros(len(pixels), np.int8)
+    for dr in (-1, 0, 1):
+        for dc in (-1, 0, 1):
+            near = padded[rows + dr, cols + dc]
+            above += near > limits
+            valid += np.isfinite(near)
+    out: npt.NDArray[np.bool_] = 2 * above > valid
     return out
 
 

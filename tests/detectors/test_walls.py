@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from peoplepose.detectors.walls import bridged, column_steps, neighbour_medians
+from peoplepose.detectors.walls import bridged, column_steps, neighbours_ahead
 
 NAN = np.nan
 
@@ -34,11 +34,13 @@ def test_the_neighbours_median_ignores_one_stray_reading_and_keeps_an_edge() -> 
     image[:, 3:] = 0.3  # a body's front 0.3 m ahead of the wall, right of column 3
     image[1, 1] = 0.3  # one stray reading of the wall
     pixels = np.arange(image.size)
-    smooth = neighbour_medians(image.reshape(-1), pixels, shape).reshape(shape)
-    assert smooth[1, 1] == 0.0
-    inner = smooth[1:3]  # rows whose neighbours are all inside the image
-    assert np.all(inner[:, 3:] == np.float32(0.3)) and np.all(inner[:, :3] == 0.0)
+    limits = np.full(image.size, 0.15, np.float32)
+    ahead = neighbours_ahead(image.reshape(-1), limits, pixels, shape).reshape(shape)
+    assert not ahead[1, 1]
+    inner = ahead[1:3]  # rows whose neighbours are all inside the image
+    assert np.all(inner[:, 3:]) and not np.any(inner[:, :3])
     # points with no value (NaN) are left out of their neighbours' medians
     image[0, :] = NAN
-    smooth = neighbour_medians(image.reshape(-1), pixels, shape).reshape(shape)
-    assert smooth[1, 4] == np.float32(0.3) and smooth[1, 0] == 0.0
+    ahead = neighbours_ahead(image.reshape(-1), limits, pixels, shape).reshape(shape)
+    assert ahead[1, 4] and not ahead[1, 0]
+    assert not neighbours_ahead(image.reshape(-1), limits + 0.2, pixels, shape).any()
