@@ -14,7 +14,10 @@ Besides F1 (precision / recall), the issue's target measures:
 - groups: the share of people walking abreast (tagged ``group``) that are paired, and the
   neighbour pairs reported as one: two people of a group with consecutive slots, not both
   paired, with exactly one detection within the gate of either of them, and that detection
-  nearer their midpoint than either person.
+  nearer their midpoint than either person;
+- of those people walking abreast, the share found among the ones at least half in view
+  (``visible_fraction`` >= ``IN_VIEW_FRACTION``): the rest are slices of a body cut by the
+  image border or hidden behind a neighbour, mostly out of any detector's reach.
 
 multimask reports the label multimask itself: an oracle of the truth, shown for reference.
 
@@ -57,6 +60,7 @@ SPLITS = {"tune": "0-9", "val": "100-109"}
 QUICK_SEEDS = {"tune": "0-2", "val": "100-102"}
 FRAMES, QUICK_FRAMES, FPS = 3, 2, 10.0
 GATE_M = 0.5
+IN_VIEW_FRACTION = 0.5  # half a body in view: its head or its torso, not an arm and a leg
 Params = Mapping[str, Mapping[str, Any]]
 
 
@@ -69,13 +73,22 @@ class Tally:
     standing: int = 0
     group_found: int = 0
     group_people: int = 0
+    group_in_view_found: int = 0
+    group_in_view: int = 0
     merged_pairs: int = 0
     pairs: int = 0
 
     def merge(self, other: Tally) -> None:
         """Add another tally to this one."""
         self.totals.merge(other.totals)
-        for name in ("standing_found", "standing", "group_found", "group_people"):
+        for name in (
+            "standing_found",
+            "standing",
+            "group_found",
+            "group_people",
+            "group_in_view_found",
+            "group_in_view",
+        ):
             setattr(self, name, getattr(self, name) + getattr(other, name))
         self.merged_pairs += other.merged_pairs
         self.pairs += other.pairs
@@ -96,6 +109,8 @@ class Tally:
             "standing": self.standing,
             "group_found": self.group_found,
             "group_people": self.group_people,
+            "group_in_view_found": self.group_in_view_found,
+            "group_in_view": self.group_in_view,
             "merged_pairs": self.merged_pairs,
             "neighbour_pairs": self.pairs,
         }
@@ -142,6 +157,9 @@ def score_one(tally: Tally, frame: Frame, detections: np.ndarray) -> None:
         if GROUP in person.attributes:
             tally.group_people += 1
             tally.group_found += k in found
+            if float(person.attributes.get("visible_fraction", "1")) >= IN_VIEW_FRACTION:
+                tally.group_in_view += 1
+                tally.group_in_view_found += k in found
     for i, j in _neighbours(frame):
         tally.pairs += 1
         tally.merged_pairs += _merged(truth.positions, found, detections, i, j)
@@ -257,11 +275,17 @@ def quality_table(title: str, rows: dict[str, dict[str, Tally]], names: Sequence
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     groups = {k: v for k, v in rows.items() if any(t.group_people for t in v.values())}
     if groups:
-        lines += ["", f"### {title}: people walking abreast found; neighbour pairs as one", ""]
+        lines += [
+            "",
+            f"### {title}: people walking abreast found, and of those at least half in"
+            " view; neighbour pairs as one",
+            "",
+        ]
         lines += ["| set | " + " | ".join(heads) + " |", "|---" * (len(names) + 1) + "|"]
         for label, tallies in groups.items():
             cells = [
-                f"{_ratio(tallies[n].group_found, tallies[n].group_people)};"
+                f"{_ratio(tallies[n].group_found, tallies[n].group_people)}"
+                f", in view {_ratio(tallies[n].group_in_view_found, tallies[n].group_in_view)};"
                 f" {tallies[n].merged_pairs}/{tallies[n].pairs}"
                 for n in names
             ]

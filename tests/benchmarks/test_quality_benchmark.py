@@ -23,8 +23,9 @@ def quality() -> ModuleType:
     return load_benchmark("quality")
 
 
-def _group_frame(xs: list[float]) -> Frame:
-    """A depth-less frame whose truth is a group abreast at x = xs, 3 m away."""
+def _group_frame(xs: list[float], visible: list[float] | None = None) -> Frame:
+    """A depth-less frame whose truth is a group abreast at x = xs, 3 m away (``visible``:
+    each one's visible fraction, all in full view by default)."""
     poses = [
         PeoplePose(
             position=(x, 0.0, 3.0),
@@ -33,9 +34,10 @@ def _group_frame(xs: list[float]) -> Frame:
                 GROUP: "1",
                 GROUP_SLOT: str(k),
                 STANDING_VISIBLE: "1",
+                "visible_fraction": f"{v:.3f}",
             },
         )
-        for k, x in enumerate(xs)
+        for k, (x, v) in enumerate(zip(xs, visible or [1.0] * len(xs), strict=True))
     ]
     camera = CameraModel.kinect_default(64, 48)
     return Frame(None, None, camera, ground_truth=PeoplePoseList("ground_truth", poses))
@@ -60,10 +62,24 @@ def test_a_detection_on_one_person_with_the_other_missed_is_no_merge(quality: Mo
     assert (tally.pairs, tally.merged_pairs, tally.group_found) == (2, 0, 3)
 
 
+def test_people_mostly_out_of_view_are_counted_apart(quality: ModuleType) -> None:
+    frame = _group_frame([-0.6, 0.0, 0.6], visible=[0.2, 1.0, 0.5])
+    tally = quality.Tally()
+    quality.score_one(tally, frame, np.array([[0.0, 0.0, 3.0], [0.6, 0.0, 3.0]]))
+    assert (tally.group_people, tally.group_found) == (3, 2)
+    assert (tally.group_in_view, tally.group_in_view_found) == (2, 2)
+    quality.score_one(tally, frame, np.array([[-0.6, 0.0, 3.0], [0.0, 0.0, 3.0]]))
+    assert (tally.group_in_view, tally.group_in_view_found) == (4, 3)
+    row = tally.as_dict()
+    assert (row["group_in_view"], row["group_in_view_found"]) == (4, 3)
+
+
 def test_the_label_oracle_finds_every_person_of_a_rendered_group(quality: ModuleType) -> None:
     frames = [f.to_frame() for f in render_frames("groups", 2, 0, width=320, height=240)]
     tally = quality.score_frames(frames, ["multimask"], stills=False)["multimask"]
     assert tally.group_people >= 6 and tally.group_found == tally.group_people
+    assert 0 < tally.group_in_view <= tally.group_people
+    assert tally.group_in_view_found == tally.group_in_view
     assert tally.merged_pairs == 0 and tally.pairs >= 4
     assert tally.totals.fp == 0 and tally.totals.fn == 0
 
