@@ -33,12 +33,13 @@ from peoplepose.detectors.fusion.domain import (
     lowest_m,
     silence_weight,
 )
-from peoplepose.detectors.fusion.groups import Group, Hit, group_hits
+from peoplepose.detectors.fusion.groups import Group, Hit, group_hits, suppress
 from peoplepose.detectors.fusion.outlines import as_person, group_shape
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.rgb import face_in_box, hog_in_box
 from peoplepose.detectors.fusion.seated import SEATED, seated_found
 from peoplepose.detectors.fusion.shape import FLAT, PERSON
+from peoplepose.detectors.fusion.sides import SIDE, SliceLimits, side_found
 from peoplepose.detectors.fusion.tracked import coasted_pose, depth_supports, group_pose
 from peoplepose.detectors.fusion.tracking import Tracker, TrackerConfig
 from peoplepose.detectors.hog import HogDetector
@@ -184,15 +185,26 @@ class FusionDetector:
         if p.seated_heads and floor.plane is not None:
             seated = seated_found(frame, small, floor.plane, p, self._canny)
             hits[SEATED] = self._hits(SEATED, seated, domain)
-        proposals = group_hits([hits[n] for n in hits], p.group_gate_m)
+        table = self.detectors.get("tabletop")
+        if p.side_slices and floor.plane is not None and isinstance(table, TabletopDetector):
+            limits = SliceLimits(
+                p.side_reach_m,
+                p.side_top_min_m,
+                p.max_height_m,
+                p.max_thickness_m,
+                table.params.max_depth_m - p.clamp_margin_m,
+            )
+            side = side_found(frame, small, floor.plane, table.params, limits, p.depth_step_px)
+            hits[SIDE] = self._beside(self._hits(SIDE, side, domain), hits, floor.plane)
+        proposals = group_hits([hits[n] for n in hits], p.group_gate_m, alone=(SIDE,))
         if frame.rgb is not None:
             for name in (n for n in self.sources if n in RGB_SOURCES):
                 ambiguous = self._ambiguous(name, proposals, domain)
                 hits[name], looked[name] = self._rgb(
                     name, frame, ambiguous, domain, self._full_frame(name)
                 )
-        order = [n for n in self.sources if n not in RGB_SOURCES] + [SEATED, *RGB_SOURCES]
-        groups = group_hits([hits[n] for n in order if n in hits], p.group_gate_m)
+        order = [n for n in self.sources if n not in RGB_SOURCES] + [SEATED, SIDE, *RGB_SOURCES]
+        groups = group_hits([hits[n] for n in order if n in hits], p.group_gate_m, alone=(SIDE,))
         shapes = [group_shape(frame, g, domain, floor.plane, p) for g in groups]
         for group, shape in zip(groups, shapes, strict=True):
             if shape == PERSON:  # a tabletop blob with a person's outline is human-sized
@@ -233,6 +245,26 @@ class FusionDetector:
             for h, low in zip(ppm, lowest, strict=True)
             if low <= self.params.floating_m or not piece(h)
         ]
+
+    def _beside(
+        self, side: list[Hit], hits: dict[str, list[Hit]], plane: geo.GroundPlane
+    ) -> list[Hit]:
+        """The side slices not within ``side_gate_m`` over the floor of another depth hit
+        that groups keep (those are pieces of a body already proposed; a source's hit closer
+        to a heavier one of its own than ``group_gate_m`` is dropped by the groups)."""
+        up = np.asarray(plane.normal, np.float64)
+        gate = self.params.group_gate_m
+        others = [h.position for hs in hits.values() for h in suppress(hs, gate)]
+        if not others:
+            return side
+        centres = np.array(others)
+
+        def apart(hit: Hit) -> bool:
+            gaps = centres - hit.position
+            gaps -= np.outer(gaps @ up, up)  # over the floor
+            return bool(np.linalg.norm(gaps, axis=1).min() > self.params.side_gate_m)
+
+        return [h for h in side if apart(h)]
 
     def _full_frame(self, name: str) -> bool:
         """True on the frames ``name`` runs on the whole image: the first after ``reset()``,
@@ -339,7 +371,8 @@ class FusionDetector:
         confidence = group.support() * (p.flat_top_weight if shape == FLAT else 1.0)
         box = group.best().pose.bbox
         z = float(group.position()[2])
-        seated = SEATED in group.sources  # not standing in full view: out of the depth ones' domain
+        # seated, or a slice at a side of the view: out of the depth ones' domain
+        seated = SEATED in group.sources or SIDE in group.sources
         for name in self.sources:
             if name in group.sources or p.veto(name) == 0 or (person and name == "tabletop"):
                 continue

@@ -141,6 +141,9 @@ def domain_weight(
         near = 1.0 if z <= domain.tabletop_near_m(p) else p.far_weight
         shape = 1.0 if person or human_blob(pose, domain, p) else p.shape_weight
         return domain.floor_weight(p) * near * shape
+    if source == "side":  # tabletop's pieces: cleanly cut from the background as near
+        near = 1.0 if z <= domain.tabletop_near_m(p) else p.far_weight
+        return domain.floor_weight(p) * near
     if source in ("ppm", "seated"):
         return domain.floor_weight(p)
     if source == "face":

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -71,8 +72,11 @@ def suppress(hits: list[Hit], gate_m: float) -> list[Hit]:
     return kept
 
 
-def group_hits(hits_by_source: list[list[Hit]], gate_m: float) -> list[Group]:
-    """Groups of detections: each source's hits join the nearest groups by gated Hungarian."""
+def group_hits(
+    hits_by_source: list[list[Hit]], gate_m: float, alone: Collection[str] = ()
+) -> list[Group]:
+    """Groups of detections: each source's hits join the nearest groups by gated Hungarian;
+    the hits of a source in ``alone`` start groups of their own (later sources join them)."""
     groups: list[Group] = []
     for source_hits in hits_by_source:
         hits = suppress(source_hits, gate_m)
@@ -80,7 +84,7 @@ def group_hits(hits_by_source: list[list[Hit]], gate_m: float) -> list[Group]:
             continue
         positions = np.array([h.position for h in hits])
         assigned: dict[int, int] = {}
-        if groups:
+        if groups and hits[0].source not in alone:
             centres = np.array([g.position() for g in groups])
             result = match(centres, positions, gate_m)
             assigned = {int(d): int(g) for g, d in result.pairs}

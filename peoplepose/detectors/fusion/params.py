@@ -156,6 +156,34 @@ class FusionParams(BodyBoxParams):
         0.0,
         20.0,
     )
+    side_slices: bool = param(
+        True,
+        "propose people cut by a side of the view, head and torso beyond it: depth blobs under"
+        " tabletop's min_blob_px at the side, gathered over the floor (sides.py); tabletop's"
+        " and ppm's silence does not count on them (out of domain)",
+    )
+    rel_side: float = param(0.75, "precision of a body's slice at a side of the view", 0.0, 1.0)
+    side_reach_m: float = param(
+        0.5,
+        "side_slices: pieces of one slice are this close over the floor: a body's width at"
+        " the shoulders and arms, 0.4-0.5 m (anthropometry)",
+        0.0,
+        2.0,
+    )
+    side_top_min_m: float = param(
+        1.0,
+        "side_slices: lowest top of a slice over the floor: a hanging arm's top is the"
+        " shoulder, 0.8 of the stature (1.2 m for a 1.5 m adult), less the depth edges' loss",
+        0.0,
+        3.0,
+    )
+    side_gate_m: float = param(
+        0.25,
+        "side_slices: a slice this close over the floor to a tabletop or ppm detection is a"
+        " piece of that body: half a body's width (0.2-0.25 m)",
+        0.0,
+        2.0,
+    )
     ppm_body_cuts: bool = param(
         True,
         "its ppm keeps ppm's body cuts (cut_walls, border_width, side_on_width_m: people cut"
