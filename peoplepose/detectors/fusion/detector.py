@@ -182,9 +182,6 @@ class FusionDetector:
             hits[name] = self._hits(name, result, domain)
         if "ppm" in hits and "tabletop" in hits and floor.plane is not None:
             hits["ppm"] = self._without_pieces(frame, hits["ppm"], hits["tabletop"], floor.plane)
-        if p.seated_heads and floor.plane is not None:
-            seated = seated_found(frame, small, floor.plane, p, self._canny)
-            hits[SEATED] = self._hits(SEATED, seated, domain)
         table = self.detectors.get("tabletop")
         if p.side_slices and floor.plane is not None and isinstance(table, TabletopDetector):
             limits = SliceLimits(
@@ -196,6 +193,9 @@ class FusionDetector:
             )
             side = side_found(frame, small, floor.plane, table.params, limits, p.depth_step_px)
             hits[SIDE] = self._beside(self._hits(SIDE, side, domain), hits, floor.plane)
+        if p.seated_heads and floor.plane is not None:
+            seated = seated_found(frame, small, floor.plane, p, self._canny)
+            hits[SEATED] = self._hits(SEATED, seated, domain)
         proposals = group_hits([hits[n] for n in hits], p.group_gate_m, alone=(SIDE,))
         if frame.rgb is not None:
             for name in (n for n in self.sources if n in RGB_SOURCES):
@@ -203,7 +203,7 @@ class FusionDetector:
                 hits[name], looked[name] = self._rgb(
                     name, frame, ambiguous, domain, self._full_frame(name)
                 )
-        order = [n for n in self.sources if n not in RGB_SOURCES] + [SEATED, SIDE, *RGB_SOURCES]
+        order = [n for n in self.sources if n not in RGB_SOURCES] + [SIDE, SEATED, *RGB_SOURCES]
         groups = group_hits([hits[n] for n in order if n in hits], p.group_gate_m, alone=(SIDE,))
         shapes = [group_shape(frame, g, domain, floor.plane, p) for g in groups]
         for group, shape in zip(groups, shapes, strict=True):
@@ -249,12 +249,14 @@ class FusionDetector:
     def _beside(
         self, side: list[Hit], hits: dict[str, list[Hit]], plane: geo.GroundPlane
     ) -> list[Hit]:
-        """The side slices not within ``side_gate_m`` over the floor of another depth hit
+        """The side slices not within ``side_gate_m`` over the floor of a tabletop or ppm hit
         that groups keep (those are pieces of a body already proposed; a source's hit closer
-        to a heavier one of its own than ``group_gate_m`` is dropped by the groups)."""
+        to a heavier one of its own than ``group_gate_m`` is dropped by the groups). Seated
+        heads come after the slices and join their groups (an arm's top can look like one)."""
         up = np.asarray(plane.normal, np.float64)
         gate = self.params.group_gate_m
-        others = [h.position for hs in hits.values() for h in suppress(hs, gate)]
+        depth = [hs for n, hs in hits.items() if n in DEPTH_SOURCES]
+        others = [h.position for hs in depth for h in suppress(hs, gate)]
         if not others:
             return side
         centres = np.array(others)
