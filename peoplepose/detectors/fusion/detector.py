@@ -196,6 +196,8 @@ class FusionDetector:
         if p.seated_heads and floor.plane is not None:
             seated = seated_found(frame, small, floor.plane, p, self._canny)
             hits[SEATED] = self._hits(SEATED, seated, domain)
+        if SIDE in hits and SEATED in hits and floor.plane is not None:
+            hits[SIDE], hits[SEATED] = self._with_heads(hits[SIDE], hits[SEATED], floor.plane)
         proposals = group_hits([hits[n] for n in hits], p.group_gate_m, alone=(SIDE,))
         if frame.rgb is not None:
             for name in (n for n in self.sources if n in RGB_SOURCES):
@@ -267,6 +269,29 @@ class FusionDetector:
             return bool(np.linalg.norm(gaps, axis=1).min() > self.params.side_gate_m)
 
         return [h for h in side if apart(h)]
+
+    def _with_heads(
+        self, side: list[Hit], seated: list[Hit], plane: geo.GroundPlane
+    ) -> tuple[list[Hit], list[Hit]]:
+        """Side slices merged with the seated heads within ``side_reach_m`` of them over the
+        floor (an arm's top at the side can look like a seated head: a piece of the same body,
+        more than the group gate above the slice's middle), and the other heads."""
+        up = np.asarray(plane.normal, np.float64)
+        gate = self.params.side_reach_m
+        taken: set[int] = set()
+        merged = []
+        for hit in side:
+            parts = [hit]
+            for k, head in enumerate(seated):
+                gap = head.position - hit.position
+                if k not in taken and np.linalg.norm(gap - (gap @ up) * up) <= gate:
+                    parts.append(head)
+                    taken.add(k)
+            weights = np.array([h.weight for h in parts]) + 1e-6
+            position = (weights[:, None] * np.array([h.position for h in parts])).sum(0)
+            weight = 1.0 - float(np.prod([1.0 - min(h.weight, 1.0) for h in parts]))
+            merged.append(replace(hit, weight=weight, position=position / weights.sum()))
+        return merged, [h for k, h in enumerate(seated) if k not in taken]
 
     def _full_frame(self, name: str) -> bool:
         """True on the frames ``name`` runs on the whole image: the first after ``reset()``,

@@ -35,7 +35,7 @@ def _cut_person(frame: Frame) -> np.ndarray:
     truth = frame_truth(frame)
     assert truth is not None and frame.ground_truth is not None
     (k,) = [i for i, p in enumerate(frame.ground_truth.poses) if p.attributes[GROUP_SLOT] == "0"]
-    assert float(frame.ground_truth.poses[k].attributes["visible_fraction"]) < 0.3
+    assert float(frame.ground_truth.poses[k].attributes["visible_fraction"]) <= 0.31
     return np.asarray(truth.positions[k])
 
 
@@ -88,3 +88,18 @@ def test_hits_of_a_source_alone_start_their_own_groups() -> None:
     side = [Hit("side", PeoplePose((0.3, 0.0, 3.0)), 0.75, np.array([0.3, 0.0, 3.0]))]
     assert len(group_hits([near, side], 0.5)) == 1
     assert len(group_hits([near, side], 0.5, alone=("side",))) == 2
+
+
+def test_a_seated_head_on_the_slice_is_part_of_it_not_of_the_neighbour() -> None:
+    """Seed 11's first frame: the rightmost of six walking abreast 3.3 m away shows an arm and
+    a leg; the arm's top passes for a seated head, 0.1 m from the slice over the floor and
+    0.45 m from the neighbour's centre."""
+    frame = next(iter(render_frames("groups", 1, 11, 10.0))).to_frame()
+    cut = _cut_person(frame)
+    truth = frame_truth(frame)
+    assert truth is not None
+    k = int(np.flatnonzero((truth.positions == cut).all(axis=1))[0])
+    paired, found, people = _paired(frame, FusionParams())
+    assert paired == set(range(people)) and found == people
+    without, _, _ = _paired(frame, FusionParams(side_slices=False))
+    assert k not in without
