@@ -33,12 +33,13 @@ from peoplepose.detectors.fusion.domain import (
     lowest_m,
     silence_weight,
 )
-from peoplepose.detectors.fusion.groups import Group, Hit, group_hits
+from peoplepose.detectors.fusion.groups import Group, Hit, group_hits, suppress
 from peoplepose.detectors.fusion.outlines import as_person, group_shape, pedestal
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.rgb import face_in_box, hog_in_box
 from peoplepose.detectors.fusion.seated import SEATED, seated_found
 from peoplepose.detectors.fusion.shape import FLAT, PEDESTAL, PERSON
+from peoplepose.detectors.fusion.sides import SIDE, SliceLimits, side_found
 from peoplepose.detectors.fusion.tracked import coasted_pose, depth_supports, group_pose
 from peoplepose.detectors.fusion.tracking import Tracker, TrackerConfig
 from peoplepose.detectors.hog import HogDetector
@@ -181,18 +182,31 @@ class FusionDetector:
             hits[name] = self._hits(name, result, domain)
         if "ppm" in hits and "tabletop" in hits and floor.plane is not None:
             hits["ppm"] = self._without_pieces(frame, hits["ppm"], hits["tabletop"], floor.plane)
+        table = self.detectors.get("tabletop")
+        if p.side_slices and floor.plane is not None and isinstance(table, TabletopDetector):
+            limits = SliceLimits(
+                p.side_reach_m,
+                p.side_top_min_m,
+                p.max_height_m,
+                p.max_thickness_m,
+                table.params.max_depth_m - p.clamp_margin_m,
+            )
+            side = side_found(frame, small, floor.plane, table.params, limits, p.depth_step_px)
+            hits[SIDE] = self._beside(self._hits(SIDE, side, domain), hits, floor.plane)
         if p.seated_heads and floor.plane is not None:
             seated = seated_found(frame, small, floor.plane, p, self._canny)
             hits[SEATED] = self._hits(SEATED, seated, domain)
-        proposals = group_hits([hits[n] for n in hits], p.group_gate_m)
+        if SIDE in hits and SEATED in hits and floor.plane is not None:
+            hits[SIDE], hits[SEATED] = self._with_heads(hits[SIDE], hits[SEATED], floor.plane)
+        proposals = group_hits([hits[n] for n in hits], p.group_gate_m, alone=(SIDE,))
         if frame.rgb is not None:
             for name in (n for n in self.sources if n in RGB_SOURCES):
                 ambiguous = self._ambiguous(name, proposals, domain)
                 hits[name], looked[name] = self._rgb(
                     name, frame, ambiguous, domain, self._full_frame(name)
                 )
-        order = [n for n in self.sources if n not in RGB_SOURCES] + [SEATED, *RGB_SOURCES]
-        groups = group_hits([hits[n] for n in order if n in hits], p.group_gate_m)
+        order = [n for n in self.sources if n not in RGB_SOURCES] + [SIDE, SEATED, *RGB_SOURCES]
+        groups = group_hits([hits[n] for n in order if n in hits], p.group_gate_m, alone=(SIDE,))
         shapes = [group_shape(frame, g, domain, floor.plane, p) for g in groups]
         shapes = [
             s or (PEDESTAL if pedestal(frame, g, domain, floor.plane, p) else "")
@@ -237,6 +251,51 @@ class FusionDetector:
             for h, low in zip(ppm, lowest, strict=True)
             if low <= self.params.floating_m or not piece(h)
         ]
+
+    def _beside(
+        self, side: list[Hit], hits: dict[str, list[Hit]], plane: geo.GroundPlane
+    ) -> list[Hit]:
+        """The side slices not within ``side_gate_m`` over the floor of a tabletop or ppm hit
+        that groups keep (those are pieces of a body already proposed; a source's hit closer
+        to a heavier one of its own than ``group_gate_m`` is dropped by the groups). Seated
+        heads come after the slices and join their groups (an arm's top can look like one)."""
+        up = np.asarray(plane.normal, np.float64)
+        gate = self.params.group_gate_m
+        depth = [hs for n, hs in hits.items() if n in DEPTH_SOURCES]
+        others = [h.position for hs in depth for h in suppress(hs, gate)]
+        if not others:
+            return side
+        centres = np.array(others)
+
+        def apart(hit: Hit) -> bool:
+            gaps = centres - hit.position
+            gaps -= np.outer(gaps @ up, up)  # over the floor
+            return bool(np.linalg.norm(gaps, axis=1).min() > self.params.side_gate_m)
+
+        return [h for h in side if apart(h)]
+
+    def _with_heads(
+        self, side: list[Hit], seated: list[Hit], plane: geo.GroundPlane
+    ) -> tuple[list[Hit], list[Hit]]:
+        """Side slices merged with the seated heads within ``side_reach_m`` of them over the
+        floor (an arm's top at the side can look like a seated head: a piece of the same body,
+        more than the group gate above the slice's middle), and the other heads."""
+        up = np.asarray(plane.normal, np.float64)
+        gate = self.params.side_reach_m
+        taken: set[int] = set()
+        merged = []
+        for hit in side:
+            parts = [hit]
+            for k, head in enumerate(seated):
+                gap = head.position - hit.position
+                if k not in taken and np.linalg.norm(gap - (gap @ up) * up) <= gate:
+                    parts.append(head)
+                    taken.add(k)
+            weights = np.array([h.weight for h in parts]) + 1e-6
+            position = (weights[:, None] * np.array([h.position for h in parts])).sum(0)
+            weight = 1.0 - float(np.prod([1.0 - min(h.weight, 1.0) for h in parts]))
+            merged.append(replace(hit, weight=weight, position=position / weights.sum()))
+        return merged, [h for k, h in enumerate(seated) if k not in taken]
 
     def _full_frame(self, name: str) -> bool:
         """True on the frames ``name`` runs on the whole image: the first after ``reset()``,
@@ -345,7 +404,8 @@ class FusionDetector:
         confidence = group.support() * weight
         box = group.best().pose.bbox
         z = float(group.position()[2])
-        seated = SEATED in group.sources  # not standing in full view: out of the depth ones' domain
+        # seated, or a slice at a side of the view: out of the depth ones' domain
+        seated = SEATED in group.sources or SIDE in group.sources
         for name in self.sources:
             if name in group.sources or p.veto(name) == 0 or (person and name == "tabletop"):
                 continue
