@@ -139,6 +139,13 @@ class FusionParams(BodyBoxParams):
     seated_top_max_m: float = param(
         1.5, "seated_heads: highest seated head top (0.97 m sitting height on a 0.51 m seat)", 0, 3
     )
+    standing_behind: bool = param(
+        True,
+        "seated_heads also proposes people standing behind desks: blobs above desk_m topping"
+        " seated_top_max_m to max_height_m, with a head over wider shoulders, whose body below"
+        " is hidden by something nearer (a desk's front panel, a chair, a monitor) or without"
+        " depth; ppm finds such upper bodies too narrow and tabletop merges them with the desks",
+    )
     seated_shoulder_ratio: float = param(
         1.2,
         "seated_heads: shoulders in view are at least this x the head wide (front: 0.35-0.45 m"

@@ -8,6 +8,14 @@ head's height, its top slice is as wide as a head with nothing nearer above it, 
 head there are shoulders at least as wide, or something nearer or without depth (a monitor,
 the desk's far edge) hides the body. A blob reaching the top of the depth in view is cut
 there, its top no head's. Every bound comes from the human body or the sensor (FusionParams).
+
+People standing or walking behind a row of desks show the same: an upper body over the desk
+top, the legs hidden by the desk's front panel, a chair or a monitor. ppm sees only that part
+(too narrow for a person's box, or cut at the desk) and tabletop merges it with the desk. So,
+with ``standing_max_m`` above ``top_max_m``, a blob topping a standing head's height is one
+too, when the same head and shoulders show and under it the body is hidden by something
+nearer (or without depth) in most of its columns: a body going on below the desk tops in
+view is a standing person the depth detectors themselves see.
 """
 
 from __future__ import annotations
@@ -36,7 +44,15 @@ SURFACE_M = 0.15  # depth within this of the blob's is the same body (a head is 
 HEAD_SLICE_M = (0.05, 0.15)  # below the top: the head at its widest (brow to mouth)
 SHOULDER_SLICE_M = (0.25, 0.45)  # below the top: the shoulders (acromion 0.25-0.3 m down)
 HIDDEN_FRAC = 0.8  # of the head's bottom columns, this share must go on into a hidden body
+# of a standing body's bottom columns, at most this share may go on below it in view: legs in
+# view go on under a quarter or more of them (two legs of 0.12-0.15 m in the 0.55-0.7 m of a
+# body with the arms down, less their slanting edges)
+GOING_ON_FRAC = 0.2
+# and at least this share must end on something nearer or without depth: the hips (0.3-0.35
+# m of that width) hidden; the hands' and arms' columns may end over the background
+STANDING_HIDDEN_FRAC = 1 / 3
 OPEN_FRAC = 0.8  # of the head's top columns, this share must see past it (background)
+SIDE_PX = 2  # a blob this close to a side of the depth in view is cut by it (edge and erosion)
 SAME, FARTHER, NEARER, NO_DEPTH = range(4)  # what lies beyond a blob's edge in a column
 
 
@@ -54,6 +70,7 @@ class SeatedLimits:
     min_area_m2: float
     max_depth_m: float
     edge_loss_px: float
+    standing_max_m: float = 0.0  # highest top of a standing body hidden below (0: none)
 
 
 def seated_found(
@@ -72,6 +89,7 @@ def seated_found(
         p.seated_min_area_m2,
         p.seated_max_depth_m,
         edge_loss_px(p.depth_step_px),
+        p.max_height_m if p.standing_behind else 0.0,
     )
     found = seated_people(small, plane, geo.depth_canny(small, *canny), limits, frame.camera.fx)
     out = PeoplePoseList(SEATED, found, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
@@ -102,6 +120,7 @@ def seated_people(
     labels, kept, stats = geo.components(band, MIN_SLICE_PX)
     cam = frame.camera
     top_row = _first_row_with_depth(depth)
+    first, last = _columns_with_depth(depth)
     people = []
     for label in kept:
         x, y, w, h, area = (int(v) for v in stats[label])
@@ -113,11 +132,14 @@ def seated_people(
         z = float(np.median(points[:, 2]))
         if area * z * z / (cam.fx * cam.fy) < limits.min_area_m2:
             continue
-        person = _seated(frame, (xs, ys), points, plane, limits, limits.edge_loss_px * z / full_fx)
+        side = x <= first + SIDE_PX or x + w - 1 >= last - SIDE_PX
+        loss = limits.edge_loss_px * z / full_fx
+        person = _seated(frame, (xs, ys), points, plane, limits, loss, side)
         if person is None:
             continue
         crop = labels[y : y + h, x : x + w] == label
-        attributes = {"height_m": fmt(person), "seated": "true"}
+        seated = person <= limits.top_max_m
+        attributes = {"height_m": fmt(person), "seated": str(seated).lower()}
         people.append(
             pose_from_mask(frame, crop, np.median(points, axis=0), 1.0, attributes, (x, y, w, h))
         )
@@ -131,13 +153,17 @@ def _seated(
     plane: geo.GroundPlane,
     limits: SeatedLimits,
     loss_m: float,
+    side: bool = False,
 ) -> float | None:
-    """The top (metres over the floor) of a blob that is a seated person, else None; widths
-    get back ``loss_m``, what the edges and the erosion take off a silhouette."""
+    """The top (metres over the floor) of a blob that is a seated (or, with
+    ``limits.standing_max_m``, a standing) person, else None; widths get back ``loss_m``, what
+    the edges and the erosion take off a silhouette. A blob cut by the left or right side of
+    the depth in view (``side``) shows the side's widths, not a head's: no standing person."""
     xs, ys = pixels
     _, heights = floor_coordinates(points, plane)
     top = float(np.percentile(heights, 99.0))
-    if not limits.top_min_m <= top <= limits.top_max_m:
+    standing = limits.top_max_m < top <= limits.standing_max_m and not side
+    if not (limits.top_min_m <= top <= limits.top_max_m or standing):
         return None
     cam = frame.camera
     z = float(np.median(points[:, 2]))
@@ -155,10 +181,20 @@ def _seated(
         return None  # something nearer above: the top is an occlusion's edge, not a head
     lo, hi = SHOULDER_SLICE_M
     slice_px = lateral[(below >= lo) & (below <= hi)]
-    if len(slice_px) >= MIN_SLICE_PX:  # shoulders in view: wider than the head, or no head
-        shoulders = float(np.ptp(slice_px)) + loss_m
-        return top if shoulders >= limits.shoulder_ratio * head else None
-    under = _beyond(depth, _column_ends(xs, ys, top=False), 1, z, reach)
+    shown = len(slice_px) >= MIN_SLICE_PX
+    if shown and float(np.ptp(slice_px)) + loss_m < limits.shoulder_ratio * head:
+        return None  # shoulders in view: wider than the head, or no head
+    if shown and not standing:
+        return top
+    if standing and not shown:
+        return None
+    ends = _column_ends(xs, ys, top=False)
+    if standing:  # the legs hidden by what stands nearer, not going on in view
+        forward = float(np.median(floor_coordinates(points, plane)[0][:, 1]))
+        under = _beyond(_floor_ranges(frame, plane), ends, 1, forward, reach)
+        hidden = np.mean((under == NEARER) | (under == NO_DEPTH)) >= STANDING_HIDDEN_FRAC
+        return top if hidden and np.mean(under == SAME) <= GOING_ON_FRAC else None
+    under = _beyond(depth, ends, 1, z, reach)
     return top if np.mean(under != FARTHER) >= HIDDEN_FRAC else None
 
 
@@ -192,6 +228,22 @@ def _beyond(depth: F32, ends: tuple[I64, I64], step: int, z: float, reach: int) 
     kind[found & (value > z)] = FARTHER
     kind[found & (value < z)] = NEARER
     return np.asarray(kind, np.intp)
+
+
+def _floor_ranges(frame: Frame, plane: geo.GroundPlane) -> F32:
+    """Every pixel's distance along the floor's forward axis (HxW, NaN without depth): the
+    same down a standing body's height, where a camera pitched down reads its legs deeper."""
+    ray_x, ray_y = frame.camera.rays
+    fx, fy, fz = (np.float32(v) for v in plane.axes()[1])
+    slope = (ray_x[0] * fx)[None, :] + (ray_y[:, 0] * fy + fz)[:, None]
+    ranges: F32 = geo.depth_of(frame) * slope
+    return ranges
+
+
+def _columns_with_depth(depth: F32) -> tuple[int, int]:
+    """The first and last image columns holding a depth reading (the image's when none do)."""
+    cols = np.flatnonzero(np.isfinite(depth).any(axis=0))
+    return (int(cols[0]), int(cols[-1])) if len(cols) else (0, depth.shape[1] - 1)
 
 
 def _first_row_with_depth(depth: F32) -> int:

@@ -16,7 +16,7 @@ from peoplepose.detectors.fusion.seated import SEATED, seated_found
 from peoplepose.frame import Frame
 from peoplepose.synth import render_frames
 from peoplepose.synth.bodies import Activity, chair
-from peoplepose.synth.furniture import Pieces, coat_rack, office_desk, plant, robot
+from peoplepose.synth.furniture import Pieces, coat_rack, cupboard, office_desk, plant, robot
 
 DESKS_Y = 2.2  # the first desk row, metres from the camera; its seats are 0.6 m behind it
 
@@ -94,7 +94,37 @@ def test_empty_chairs_and_human_sized_objects_behind_desks_are_no_seated_people(
         assert _seated(frame) == []
 
 
+@pytest.mark.parametrize(("camera_m", "pitch_deg"), [(1.2, -5.0), (2.3, -20.0)])
+def test_people_standing_behind_desks_are_proposed_by_their_upper_bodies(
+    camera_m: float, pitch_deg: float
+) -> None:
+    # standing 0.3 m behind the second row's desks (they hide the legs), and one in the aisle
+    back = DESKS_Y + 2.0 + 0.65
+    people = [
+        person(1, -1.1, back, Activity.STAND, 1.7),
+        person(2, 0.9, back, Activity.STAND, 1.8),
+        person(3, 0.0, DESKS_Y + 1.0, Activity.STAND, 1.75),
+    ]
+    frame = render(people, camera_m, pitch_deg, extra=_desks())[0]
+    assert frame.labels is not None
+    found = np.array(_seated(frame)).reshape(-1, 3)
+    on = sorted(int(frame.labels[v, u]) for u, v in geo.points_to_pixels(frame, found))
+    assert on == [1, 2]  # the body in full view goes on below the desk tops: not proposed
+    assert _seated(frame, standing_behind=False) == []
+
+
+def test_objects_as_tall_as_people_behind_desks_are_no_standing_people() -> None:
+    rng = np.random.default_rng(1)
+    back = DESKS_Y + 2.0 + 0.65
+    extra = _desks() + coat_rack(-1.1, back, rng) + plant(0.9, back, 1.8)
+    extra += cupboard(2.5, back + 0.3, 0.6, 1.9)
+    for camera_m, pitch_deg in ((1.2, -5.0), (2.3, -20.0)):
+        frame = render([], camera_m, pitch_deg, extra=extra)[0]
+        assert _seated(frame) == []
+
+
 def test_the_seated_options_are_listed() -> None:
     listing = describe_detectors()
-    for name in ("seated_heads", "rel_seated", "desk_m", "seated_top_min_m", "seated_max_depth_m"):
+    names = ("seated_heads", "rel_seated", "desk_m", "seated_top_min_m", "seated_max_depth_m")
+    for name in (*names, "standing_behind"):
         assert name in listing
