@@ -142,9 +142,10 @@ class FusionParams(BodyBoxParams):
     standing_behind: bool = param(
         True,
         "seated_heads also proposes people standing behind desks: blobs above desk_m topping"
-        " seated_top_max_m to max_height_m, with a head over wider shoulders, whose body below"
-        " is hidden by something nearer (a desk's front panel, a chair, a monitor) or without"
-        " depth; ppm finds such upper bodies too narrow and tabletop merges them with the desks",
+        " seated_top_max_m to max_height_m, a head over shoulders seated_shoulder_ratio wider,"
+        " whose legs do not go on in view, hidden by something nearer (a desk's front panel, a"
+        " chair, a monitor) or without depth; ppm finds such upper bodies too narrow and"
+        " tabletop merges them with the desks",
     )
     seated_shoulder_ratio: float = param(
         1.2,

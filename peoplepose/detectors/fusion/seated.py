@@ -13,9 +13,11 @@ People standing or walking behind a row of desks show the same: an upper body ov
 top, the legs hidden by the desk's front panel, a chair or a monitor. ppm sees only that part
 (too narrow for a person's box, or cut at the desk) and tabletop merges it with the desk. So,
 with ``standing_max_m`` above ``top_max_m``, a blob topping a standing head's height is one
-too, when the same head and shoulders show and under it the body is hidden by something
-nearer (or without depth) in most of its columns: a body going on below the desk tops in
-view is a standing person the depth detectors themselves see.
+too, when the same head and shoulders show and under it the legs do not go on in view (few of
+its bottom columns go on at the body's range along the floor) and a third of its columns end
+on something nearer or without depth: a body going on below the desk tops in view is a
+standing person the depth detectors themselves see. A blob cut by a side of the depth in view
+shows the side's widths, not a head's (a cupboard's strip): no standing person.
 """
 
 from __future__ import annotations
@@ -160,7 +162,7 @@ def _seated(
     the edges and the erosion take off a silhouette. A blob cut by the left or right side of
     the depth in view (``side``) shows the side's widths, not a head's: no standing person."""
     xs, ys = pixels
-    _, heights = floor_coordinates(points, plane)
+    floor_xy, heights = floor_coordinates(points, plane)
     top = float(np.percentile(heights, 99.0))
     standing = limits.top_max_m < top <= limits.standing_max_m and not side
     if not (limits.top_min_m <= top <= limits.top_max_m or standing):
@@ -190,7 +192,7 @@ def _seated(
         return None
     ends = _column_ends(xs, ys, top=False)
     if standing:  # the legs hidden by what stands nearer, not going on in view
-        forward = float(np.median(floor_coordinates(points, plane)[0][:, 1]))
+        forward = float(np.median(floor_xy[:, 1]))
         under = _beyond(_floor_ranges(frame, plane), ends, 1, forward, reach)
         hidden = np.mean((under == NEARER) | (under == NO_DEPTH)) >= STANDING_HIDDEN_FRAC
         return top if hidden and np.mean(under == SAME) <= GOING_ON_FRAC else None
