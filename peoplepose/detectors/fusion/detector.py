@@ -30,6 +30,7 @@ from peoplepose.detectors.fusion.domain import (
     FrameDomain,
     covers,
     domain_weight,
+    human_blob,
     lowest_m,
     silence_weight,
 )
@@ -92,6 +93,19 @@ def grown(box: Box, margin: float, width: int, height: int) -> Box:
     x0, y0 = max(x - dx, 0), max(y - dy, 0)
     x1, y1 = min(x + w + dx, width), min(y + h + dy, height)
     return x0, y0, x1 - x0, y1 - y0
+
+
+def _not_stood_for(frame: Frame, seated: list[Hit], bodies: list[Hit]) -> list[Hit]:
+    """The seated-heads hits without the standing upper bodies that lie on the mask of one of
+    ``bodies`` (ppm's people, tabletop's human-sized blobs): a depth detector already stands
+    for that body on the floor, and the upper part alone (its legs seen below a nearer person,
+    who hides its middle) can sit more than the gate above it."""
+    return [
+        h
+        for h in seated
+        if h.pose.attributes.get("seated") != "false"
+        or not any(covers(d.pose, frame, h.position) for d in bodies)
+    ]
 
 
 def _contains(outer: Box, inner: Box) -> bool:
@@ -183,7 +197,10 @@ class FusionDetector:
             hits["ppm"] = self._without_pieces(frame, hits["ppm"], hits["tabletop"], floor.plane)
         if p.seated_heads and floor.plane is not None:
             seated = seated_found(frame, small, floor.plane, p, self._canny)
-            hits[SEATED] = self._hits(SEATED, seated, domain)
+            bodies = hits.get("ppm", []) + [
+                h for h in hits.get("tabletop", []) if human_blob(h.pose, domain, p)
+            ]
+            hits[SEATED] = _not_stood_for(frame, self._hits(SEATED, seated, domain), bodies)
         proposals = group_hits([hits[n] for n in hits], p.group_gate_m)
         if frame.rgb is not None:
             for name in (n for n in self.sources if n in RGB_SOURCES):

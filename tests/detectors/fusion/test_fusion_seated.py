@@ -128,3 +128,19 @@ def test_the_seated_options_are_listed() -> None:
     names = ("seated_heads", "rel_seated", "desk_m", "seated_top_min_m", "seated_max_depth_m")
     for name in (*names, "standing_behind"):
         assert name in listing
+
+
+def test_an_upper_body_a_ppm_person_stands_for_is_not_reported_again() -> None:
+    # the demo's crowd (seed 2), frame 4: a walker whose middle a nearer person hides shows
+    # its upper body over that person and its legs below; a depth detector stands for it
+    frame = list(render_frames("crowd", 5, 2, 30.0))[4].to_frame()
+    assert frame.ground_truth is not None
+    truth = np.array([p.position for p in frame.ground_truth.poses])
+    upper = [
+        np.asarray(p)
+        for p in _seated(frame)
+        if np.linalg.norm(truth - np.asarray(p), axis=1).min() > 0.5
+    ]
+    assert len(upper) == 1  # the seated pass alone proposes it, off every true person
+    found = FusionDetector().detect(frame)
+    assert all(np.linalg.norm(np.asarray(p.position) - upper[0]) > 0.25 for p in found.poses)
