@@ -10,7 +10,7 @@ from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion.domain import FrameDomain, domain_weight, human_blob
 from peoplepose.detectors.fusion.groups import Group, Hit
 from peoplepose.detectors.fusion.params import FusionParams
-from peoplepose.detectors.fusion.shape import PERSON, BodyLimits, outline
+from peoplepose.detectors.fusion.shape import PERSON, PLANE, BodyLimits, outline
 from peoplepose.detectors.heads import HeadSplit, floor_coordinates
 from peoplepose.frame import Frame
 
@@ -34,15 +34,32 @@ def group_shape(
     but its flat top may be the cut's: a cut can take the head out of view. Within
     tabletop's clamp, where its silence tells, shoulders hidden by something nearer do not
     count (``hidden_shoulders``), and a group tabletop missed whose ppm blob is cut by a
-    side of the depth in view is a person when that blob holds a head (``side_cut_heads``)."""
-    if not p.body_outline or plane is None or not _telling(group, domain, p):
+    side of the depth in view is a person when that blob holds a head (``side_cut_heads``).
+    With ``flat_front_weight`` below 1 every group is measured, and one without a person's
+    outline whose blobs have flat fronts and no heads is ``PLANE`` (``BodyLimits.plane``)."""
+    fronts = p.flat_front_weight < 1
+    if not p.body_outline or plane is None:
+        return ""
+    telling = _telling(group, domain, p)
+    if not (telling or fronts):
         return ""
     depth = [h for h in group.hits if h.source in DEPTH_SOURCES]
     outlines = [(outline(h.pose, frame, plane), _cut(h, domain, p)) for h in depth]
     looked = float(group.position()[2]) <= domain.clamp_m - p.clamp_margin_m
-    verdict = body_limits(p, p.hidden_shoulders and looked).verdict(
+    limits = body_limits(p, p.hidden_shoulders and looked)
+    verdict = limits.verdict(
         [o for o, _ in outlines if o], [o for o, cut in outlines if o and not cut]
     )
+    if verdict != PERSON and fronts:
+        measured = [
+            (o, domain.cut_top(h.pose.bbox, p))
+            for h, (o, _) in zip(depth, outlines, strict=True)
+            if o
+        ]
+        if limits.plane([o for o, _ in measured], [c for _, c in measured], p.flat_front_frac):
+            return PLANE
+    if not telling:
+        return ""
     if verdict or not (p.side_cut_heads and looked) or "tabletop" in group.sources:
         return verdict
     ppm = [h for h in depth if h.source == "ppm"]

@@ -87,6 +87,20 @@ class FusionParams(BodyBoxParams):
         0,
         1,
     )
+    flat_front_weight: float = param(
+        0.0,
+        "weight of a group whose depth blobs each have flat_front_frac of their points on one"
+        " vertical plane and no head (a cupboard's face, a wall strip between people; 1: off)",
+        0,
+        1,
+    )
+    flat_front_frac: float = param(
+        0.85,
+        "share of a blob's points within the sensor's depth spread of one vertical plane that"
+        " makes its front flat (a body's front has 0.2-0.3 m of relief: chest, head, arms)",
+        0,
+        1,
+    )
     floating_m: float = param(
         0.5, "a ppm cluster whose lowest points are this high does not stand on the floor", 0, 3
     )

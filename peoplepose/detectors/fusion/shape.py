@@ -16,12 +16,14 @@ from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.ground import GroundPlane
 from peoplepose.detectors.heads import floor_coordinates
 from peoplepose.detectors.stats import finite_rows, percentile, percentiles
+from peoplepose.detectors.walls import DEPTH_SPREAD_PER_M2
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose
 
 F64 = npt.NDArray[np.float64]
 PERSON = "person"  # a head above shoulders at a person's height
 FLAT = "flat"  # a top wider than a head and than what is below it: no head
+PLANE = "plane"  # a front in one vertical plane, without a head: a cabinet's face, a wall
 MAX_POINTS = 3000  # points sampled from a mask: widths to a centimetre need no more
 MIN_SLICE_POINTS = 12  # a slice with fewer points has no width to measure
 LAYER_M = 0.025  # the head slice is measured in layers this thick (a sixth of a head's height)
@@ -29,6 +31,9 @@ MIN_LAYER_POINTS = 5  # a layer with fewer points has no width to measure
 NEARER_M = 0.3  # in front of a body: nearer than its front-to-back depth (chest 0.2-0.3 m)
 BESIDE_PX = 6  # beside a body: the pixels a Kinect loses at a silhouette's edge, and a sample
 HIDDEN_ROWS_FRAC = 1 / 3  # hidden below the head: one shoulder's rows of the body's rows
+FRONT_POINTS = 400  # points a front's flatness is judged on: a share to a few percent
+FRONT_COARSE_DEG = 10.0  # bearings first tried for a flat front
+FRONT_STEP_DEG = 2.0  # then around the best: a metre-wide face within a centimetre
 
 
 @dataclass(frozen=True)
@@ -41,6 +46,7 @@ class Outline:
     shoulders_m: float
     points: int
     hidden: bool = False  # something nearer stands beside the body below the head
+    front_frac: float = float("nan")  # share of the points on one vertical plane (front_fraction)
 
 
 def _width(lateral: F64) -> float:
@@ -66,6 +72,35 @@ def layered_width(
     return float(np.median(widths)) if len(widths) >= 2 else float("nan")
 
 
+def _held(points: F64, bearings: F64, band: float) -> tuple[int, float]:
+    """The most of ``points`` (N x 2) within ``band`` across one of the vertical planes with
+    normals at ``bearings`` (radians), and that plane's bearing."""
+    across = np.sort(points @ np.stack([np.cos(bearings), np.sin(bearings)]), axis=0)
+    across -= across[0]
+    # the bearings' sorted offsets one after another, each past the last: one sorted array
+    stride = float(across[-1].max()) + band + 1.0
+    flat = (across + stride * np.arange(len(bearings))).T.ravel()
+    held = np.searchsorted(flat, flat + band, side="right") - np.arange(len(flat))
+    best = int(np.argmax(held))
+    return int(held[best]), float(bearings[best // len(points)])
+
+
+def front_fraction(ground: F64, z: float) -> float:
+    """The largest share of a blob's points (``ground``: floor coordinates, N x 2) within the
+    sensor's depth spread (``walls.DEPTH_SPREAD_PER_M2`` x z^2, half of it either side) of
+    one vertical plane: bearings every ``FRONT_COARSE_DEG``, then every ``FRONT_STEP_DEG``
+    around the best; NaN for too few points. A body's front has relief (a chest 0.2-0.3 m
+    deep, the head and arms before or behind it), a cabinet's face or a wall none."""
+    if len(ground) < MIN_SLICE_POINTS:
+        return float("nan")
+    points = ground[:: max(1, len(ground) // FRONT_POINTS)]
+    band = DEPTH_SPREAD_PER_M2 * z * z
+    _, coarse = _held(points, np.radians(np.arange(0.0, 180.0, FRONT_COARSE_DEG)), band)
+    fine = np.radians(np.arange(-FRONT_COARSE_DEG, FRONT_COARSE_DEG + 1e-9, FRONT_STEP_DEG))
+    held, _ = _held(points, coarse + fine, band)
+    return held / len(points)
+
+
 def outline(
     pose: PeoplePose,
     frame: Frame,
@@ -88,7 +123,7 @@ def outline(
     if valid.sum() < MIN_SLICE_POINTS:
         return None
     points, columns, rows = points[valid], columns[valid], (ys + pose.offset_y)[valid]
-    _, heights = floor_coordinates(points, plane)
+    ground, heights = floor_coordinates(points, plane)
     # across the line of sight at the blob's depth: the pixels' columns, not each point's own
     # x, which the mixed depths at a silhouette's edge (flying pixels) push outwards
     cam = frame.camera
@@ -99,8 +134,9 @@ def outline(
     lo, hi = shoulders_m
     shoulders = _width(lateral[(below >= lo) & (below <= hi)])
     body = below >= head_m[1]
-    hidden = _hidden(frame, rows[body], columns[body], float(np.median(points[:, 2])))
-    return Outline(top, head, shoulders, len(points), hidden)
+    z = float(np.median(points[:, 2]))
+    hidden = _hidden(frame, rows[body], columns[body], z)
+    return Outline(top, head, shoulders, len(points), hidden, front_fraction(ground, z))
 
 
 def _hidden(
@@ -160,6 +196,17 @@ class BodyLimits:
         return bool(
             shape.head_m > self.head_max_m
             and shape.head_m >= self.shoulder_ratio * shape.shoulders_m
+        )
+
+    def plane(self, shapes: list[Outline], topped: list[bool], min_frac: float) -> bool:
+        """True when one of a group's outlines has at least ``min_frac`` of its points on one
+        vertical plane (``front_fraction``; the other sources' blobs of it may take in some
+        floor or a neighbour) and none not cut at the top (``topped``) has a head (its top
+        slice is wider than any head): a cabinet's face or a wall strip between people. A
+        person's front is not that flat; a cut at the top can take the head out of view, so
+        a blob cut there is judged by its front alone."""
+        return any(s.front_frac >= min_frac for s in shapes) and all(
+            cut or s.head_m > self.head_max_m for s, cut in zip(shapes, topped, strict=True)
         )
 
     def verdict(self, shapes: list[Outline], whole: list[Outline]) -> str:

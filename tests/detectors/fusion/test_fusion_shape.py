@@ -6,6 +6,8 @@ plant, a cupboard, a small robot), rendered by the synth package, do not.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from family_scenes import person, render
@@ -14,7 +16,7 @@ from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion import FusionDetector
 from peoplepose.detectors.fusion.outlines import body_limits
 from peoplepose.detectors.fusion.params import FusionParams
-from peoplepose.detectors.fusion.shape import BodyLimits, Outline, outline
+from peoplepose.detectors.fusion.shape import BodyLimits, Outline, front_fraction, outline
 from peoplepose.detectors.heads import floor_coordinates
 from peoplepose.detectors.poses import pose_from_mask
 from peoplepose.frame import Frame
@@ -47,7 +49,8 @@ def _blob(frame: Frame, reach_m: float = 0.6) -> tuple[PeoplePose, Outline | Non
 
 
 def _scene(extra: Pieces | None = None, activity: Activity | None = None) -> Frame:
-    people = [] if activity is None else [person(1, SPOT[0], SPOT[1], activity, 1.72)]
+    across = (SPOT[0] + 1.0, SPOT[1]) if activity is Activity.WALK else None  # walks across
+    people = [] if activity is None else [person(1, SPOT[0], SPOT[1], activity, 1.72, across)]
     return render(people, CAMERA_M, -10.0, extra)[0]
 
 
@@ -116,5 +119,66 @@ def test_the_flat_top_option_drops_a_cupboard_both_depth_detectors_report() -> N
     where = np.array([0.3, -0.23, 3.24])  # the cupboard's front, as tabletop and ppm see it
     _, shape = _blob(frame)
     assert shape is not None and _limits().flat(shape)
-    assert _found([frame], FusionParams(), where) == 1  # off by default: real dark hair
-    assert _found([frame], FusionParams(flat_top_weight=0.5), where) == 0
+    without_front = FusionParams(flat_front_weight=1.0)  # the flat front drops it (below)
+    assert _found([frame], without_front, where) == 1  # off by default: real dark hair
+    assert _found([frame], replace(without_front, flat_top_weight=0.5), where) == 0
+
+
+FRONT = FusionParams().flat_front_frac
+
+
+@pytest.mark.parametrize("activity", [Activity.STAND, Activity.AWAY, Activity.WALK, Activity.SIT])
+def test_a_persons_front_is_not_flat(activity: Activity) -> None:
+    _, shape = _blob(_scene(activity=activity))
+    assert shape is not None
+    assert shape.front_frac < FRONT, shape
+
+
+@pytest.mark.parametrize("x", [0.3, 0.6])  # facing the camera, its side a little in view
+def test_a_cupboards_front_is_flat(x: float) -> None:
+    frame = render([], CAMERA_M, -10.0, cupboard(x, SPOT[1], 0.7, 1.8))[0]
+    plane = geo.ground_plane(frame)
+    assert plane is not None
+    points = frame.points().reshape(-1, 3)
+    valid = np.isfinite(points).all(axis=1)
+    xy, heights = floor_coordinates(np.where(valid[:, None], points, 0.0), plane)
+    near = valid & (np.hypot(xy[:, 0] - x, xy[:, 1] - SPOT[1]) <= 0.6) & (heights > 0.05)
+    pose = pose_from_mask(frame, near.reshape(frame.shape), (x, 0.0, SPOT[1]), 1.0)
+    shape = outline(pose, frame, plane)
+    assert shape is not None
+    assert shape.front_frac >= FRONT, shape
+    assert _limits().plane([shape], [False], FRONT), shape
+
+
+def test_front_fraction_of_a_plane_and_of_a_bodys_front() -> None:
+    across = np.linspace(-0.35, 0.35, 400)
+    wall = np.stack([across, 3.0 + 0.3 * across], axis=1)  # a vertical plane, at a slant
+    assert front_fraction(wall, 3.0) == pytest.approx(1.0)
+    # a chest seen from above: the front half of an ellipse 0.4 m wide and 0.25 m deep
+    angle = np.linspace(0.0, np.pi, 400)
+    chest = np.stack([0.2 * np.cos(angle), 3.0 - 0.125 * np.sin(angle)], axis=1)
+    assert front_fraction(chest, 3.0) < FRONT
+    assert np.isnan(front_fraction(wall[:5], 3.0))  # too few points to tell
+
+
+def test_a_plane_needs_a_flat_front_and_no_head_unless_cut_at_the_top() -> None:
+    limits = _limits()
+    face = Outline(top_m=1.8, head_m=0.7, shoulders_m=0.7, points=2000, front_frac=0.95)
+    assert limits.plane([face], [False], FRONT)
+    headed = replace(face, head_m=0.15)
+    assert not limits.plane([headed], [False], FRONT)  # a head on top: not a plane's
+    assert limits.plane([headed], [True], FRONT)  # cut at the top: the head may be the cut's
+    relief = replace(face, front_frac=0.5)
+    assert not limits.plane([relief], [False], FRONT)
+    assert limits.plane([relief, face], [False, False], FRONT)  # one source's blob suffices
+    assert not limits.plane([], [], FRONT)
+
+
+def test_the_flat_front_drops_a_cupboard_and_keeps_a_person() -> None:
+    frame = _scene(cupboard(*SPOT, 0.7, 1.8))
+    where = np.array([0.3, -0.23, 3.24])
+    assert _found([frame], FusionParams(), where) == 0
+    assert _found([frame], FusionParams(flat_front_weight=1.0), where) == 1
+    for activity in (Activity.STAND, Activity.AWAY, Activity.WALK):
+        frame = _scene(activity=activity)
+        assert _found([frame], FusionParams(), np.array([0.3, 0.0, 3.3])) == 1, activity
