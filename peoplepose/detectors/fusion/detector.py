@@ -38,7 +38,7 @@ from peoplepose.detectors.fusion.outlines import as_person, group_shape
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.rgb import face_in_box, hog_in_box
 from peoplepose.detectors.fusion.seated import SEATED, seated_found
-from peoplepose.detectors.fusion.shape import FLAT, PERSON, PLANE
+from peoplepose.detectors.fusion.shape import FLAT, PERSON, PLANE, POLE
 from peoplepose.detectors.fusion.tracked import coasted_pose, depth_supports, group_pose
 from peoplepose.detectors.fusion.tracking import Tracker, TrackerConfig
 from peoplepose.detectors.hog import HogDetector
@@ -334,10 +334,11 @@ class FusionDetector:
         person's outline (``shape``) tabletop's silence does not count (its blob there was
         merged with what stands near, or cut apart: not empty); a group without a head
         (``FLAT``) counts by ``flat_top_weight``, one with a flat front (``PLANE``) by
-        ``flat_front_weight``."""
+        ``flat_front_weight``, one on a pole's stem (``POLE``) by ``pole_weight``."""
         p = self.params
         person = shape == PERSON
-        shaped = {FLAT: p.flat_top_weight, PLANE: p.flat_front_weight}.get(shape, 1.0)
+        weights = {FLAT: p.flat_top_weight, PLANE: p.flat_front_weight, POLE: p.pole_weight}
+        shaped = weights.get(shape, 1.0)
         confidence = group.support() * shaped
         box = group.best().pose.bbox
         z = float(group.position()[2])

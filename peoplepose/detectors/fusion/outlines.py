@@ -10,7 +10,7 @@ from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion.domain import FrameDomain, domain_weight, human_blob
 from peoplepose.detectors.fusion.groups import Group, Hit
 from peoplepose.detectors.fusion.params import FusionParams
-from peoplepose.detectors.fusion.shape import PERSON, PLANE, BodyLimits, outline
+from peoplepose.detectors.fusion.shape import PERSON, PLANE, POLE, BodyLimits, outline
 from peoplepose.detectors.heads import HeadSplit, floor_coordinates
 from peoplepose.frame import Frame
 
@@ -35,9 +35,11 @@ def group_shape(
     tabletop's clamp, where its silence tells, shoulders hidden by something nearer do not
     count (``hidden_shoulders``), and a group tabletop missed whose ppm blob is cut by a
     side of the depth in view is a person when that blob holds a head (``side_cut_heads``).
-    With ``flat_front_weight`` below 1 every group is measured, and one without a person's
-    outline whose blobs have flat fronts and no heads is ``PLANE`` (``BodyLimits.plane``)."""
-    fronts = p.flat_front_weight < 1
+    With ``flat_front_weight`` or ``pole_weight`` below 1 every group is measured: one whose
+    blobs stand on a pole's stem is ``POLE`` (``BodyLimits.pole``; a plant's crown can look
+    like a head), one without a person's outline whose blobs have flat fronts and no heads is
+    ``PLANE`` (``BodyLimits.plane``)."""
+    fronts = p.flat_front_weight < 1 or p.pole_weight < 1
     if not p.body_outline or plane is None:
         return ""
     telling = _telling(group, domain, p)
@@ -50,7 +52,9 @@ def group_shape(
     verdict = limits.verdict(
         [o for o, _ in outlines if o], [o for o, cut in outlines if o and not cut]
     )
-    if verdict != PERSON and fronts:
+    if p.pole_weight < 1 and limits.pole([o for o, _ in outlines if o], p.pole_max_m):
+        return POLE
+    if verdict != PERSON and p.flat_front_weight < 1:
         measured = [
             (o, domain.cut_top(h.pose.bbox, p))
             for h, (o, _) in zip(depth, outlines, strict=True)

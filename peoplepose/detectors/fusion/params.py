@@ -101,6 +101,20 @@ class FusionParams(BodyBoxParams):
         0,
         1,
     )
+    pole_weight: float = param(
+        0.0,
+        "weight of a group whose depth blobs stand on a stem narrower than pole_max_m between"
+        " 0.15 m over the floor and 0.8 m under their top (a coat stand, a plant; 1: off)",
+        0,
+        1,
+    )
+    pole_max_m: float = param(
+        0.04,
+        "widest stem of a pole: a person's narrowest, an ankle (0.06 m, 5th percentile), less a"
+        " depth sample either side at 5 m (0.01 m)",
+        0,
+        1,
+    )
     floating_m: float = param(
         0.5, "a ppm cluster whose lowest points are this high does not stand on the floor", 0, 3
     )

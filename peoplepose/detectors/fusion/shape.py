@@ -24,13 +24,21 @@ F64 = npt.NDArray[np.float64]
 PERSON = "person"  # a head above shoulders at a person's height
 FLAT = "flat"  # a top wider than a head and than what is below it: no head
 PLANE = "plane"  # a front in one vertical plane, without a head: a cabinet's face, a wall
+POLE = "pole"  # a stem thinner than any leg under it: a coat stand's pole, a plant's stalk
 MAX_POINTS = 3000  # points sampled from a mask: widths to a centimetre need no more
 MIN_SLICE_POINTS = 12  # a slice with fewer points has no width to measure
 LAYER_M = 0.025  # the head slice is measured in layers this thick (a sixth of a head's height)
 MIN_LAYER_POINTS = 5  # a layer with fewer points has no width to measure
 NEARER_M = 0.3  # in front of a body: nearer than its front-to-back depth (chest 0.2-0.3 m)
 BESIDE_PX = 6  # beside a body: the pixels a Kinect loses at a silhouette's edge, and a sample
+# beside a silhouette, past a Kinect's shadow (525 px x 0.075 m x (1/z - 1/z_behind): 7 px for
+# a body at 3 m before a wall at 6 m) and the edge it loses
+SHADOW_PX = 24
 HIDDEN_ROWS_FRAC = 1 / 3  # hidden below the head: one shoulder's rows of the body's rows
+STEM_FLOOR_M = 0.15  # a stem is measured from this high (over feet, a base, a pot's rim)...
+HIPS_M = 0.8  # ...to this far under the top: a standing adult's hips, a seated one's seat
+MIN_STEM_LAYERS = 4  # a stem measured in fewer layers (a tenth of a metre) is not measured
+STEM_QUANTILE = 10.0  # percentile of its layers' widths a stem is as narrow as (not one layer)
 FRONT_POINTS = 400  # points a front's flatness is judged on: a share to a few percent
 FRONT_COARSE_DEG = 10.0  # bearings first tried for a flat front
 FRONT_STEP_DEG = 2.0  # then around the best: a metre-wide face within a centimetre
@@ -47,6 +55,7 @@ class Outline:
     points: int
     hidden: bool = False  # something nearer stands beside the body below the head
     front_frac: float = float("nan")  # share of the points on one vertical plane (front_fraction)
+    stem_m: float = float("nan")  # how narrow it stands under the hips (stem_width)
 
 
 def _width(lateral: F64) -> float:
@@ -101,6 +110,22 @@ def front_fraction(ground: F64, z: float) -> float:
     return held / len(points)
 
 
+def stem_width(lateral: F64, heights: F64, top: float) -> float:
+    """How narrow a blob stands under its hips: the ``STEM_QUANTILE`` percentile of the widths
+    of its ``LAYER_M`` layers (of ``MIN_LAYER_POINTS`` or more) from ``STEM_FLOOR_M`` over the
+    floor to ``HIPS_M`` under its ``top``; NaN with fewer than ``MIN_STEM_LAYERS`` layers in
+    view (legs hidden by furniture). A person's legs are nowhere narrower than an ankle
+    (0.06-0.075 m)."""
+    widths = []
+    for start in np.arange(STEM_FLOOR_M, top - HIPS_M - 1e-9, LAYER_M):
+        layer = lateral[(heights >= start) & (heights < start + LAYER_M)]
+        if len(layer) >= MIN_LAYER_POINTS:
+            widths.append(float(np.ptp(layer)))
+    if len(widths) < MIN_STEM_LAYERS:
+        return float("nan")
+    return percentile(np.array(widths), STEM_QUANTILE)
+
+
 def outline(
     pose: PeoplePose,
     frame: Frame,
@@ -136,7 +161,38 @@ def outline(
     body = below >= head_m[1]
     z = float(np.median(points[:, 2]))
     hidden = _hidden(frame, rows[body], columns[body], z)
-    return Outline(top, head, shoulders, len(points), hidden, front_fraction(ground, z))
+    front = front_fraction(ground, z)
+    # a strip of a body left in view by something before it is as thin as a pole: only rows
+    # with the background beside both their ends tell a stem's width
+    clear = _against_background(frame, rows, columns, z)
+    stem = stem_width(lateral[clear], heights[clear], top)
+    return Outline(top, head, shoulders, len(points), hidden, front, stem)
+
+
+def _against_background(
+    frame: Frame, rows: npt.NDArray[np.intp], columns: npt.NDArray[np.intp], z: float
+) -> npt.NDArray[np.bool_]:
+    """Per point of a blob (``rows``, ``columns``; ``z`` metres away), True when the first
+    reading beyond both ends of its image row (within ``SHADOW_PX``, past the sensor's
+    shadow and lost edges) is farther than the blob by more than a body's depth
+    (``NEARER_M``): the row's width is the blob's own, not what something nearer, a
+    neighbour, a lack of readings or the image's side leaves of it."""
+    lines, inverse = np.unique(rows, return_inverse=True)
+    left = np.full(len(lines), np.iinfo(np.intp).max, np.intp)
+    right = np.full(len(lines), -1, np.intp)
+    np.minimum.at(left, inverse, columns)
+    np.maximum.at(right, inverse, columns)
+    depth = geo.depth_of(frame)
+    width = depth.shape[1]
+    offsets = np.arange(1, SHADOW_PX + 1)
+    clear = np.ones(len(lines), np.bool_)
+    for probes in (left[:, None] - offsets, right[:, None] + offsets):
+        inside = (probes >= 0) & (probes < width)
+        seen = np.where(inside, depth[lines[:, None], np.clip(probes, 0, width - 1)], np.nan)
+        read = np.isfinite(seen)
+        first = seen[np.arange(len(lines)), np.argmax(read, axis=1)]
+        clear &= read.any(axis=1) & (first > z + NEARER_M)
+    return clear[inverse]
 
 
 def _hidden(
@@ -208,6 +264,13 @@ class BodyLimits:
         return any(s.front_frac >= min_frac for s in shapes) and all(
             cut or s.head_m > self.head_max_m for s, cut in zip(shapes, topped, strict=True)
         )
+
+    def pole(self, shapes: list[Outline], max_m: float) -> bool:
+        """True when every one of a group's outlines (one or more) stands on a stem narrower
+        than ``max_m`` (``stem_width``): a coat stand's pole, a plant's stalk; never a
+        person's legs. One not measured (its legs out of view, or beside something nearer:
+        a mask that holds only part of them) leaves the group as it is."""
+        return bool(shapes) and all(s.stem_m < max_m for s in shapes)  # False for NaN
 
     def verdict(self, shapes: list[Outline], whole: list[Outline]) -> str:
         """``PERSON`` when one of a group's outlines is a person's, ``FLAT`` when all its

@@ -182,3 +182,51 @@ def test_the_flat_front_drops_a_cupboard_and_keeps_a_person() -> None:
     for activity in (Activity.STAND, Activity.AWAY, Activity.WALK):
         frame = _scene(activity=activity)
         assert _found([frame], FusionParams(), np.array([0.3, 0.0, 3.3])) == 1, activity
+
+
+POLE_M = FusionParams().pole_max_m
+
+
+@pytest.mark.parametrize("activity", [Activity.STAND, Activity.AWAY, Activity.WALK, Activity.SIT])
+def test_a_persons_legs_are_no_pole(activity: Activity) -> None:
+    _, shape = _blob(_scene(activity=activity))
+    assert shape is not None
+    assert not shape.stem_m < POLE_M, shape  # NaN (not in view) or a leg's width
+    assert not _limits().pole([shape], POLE_M)
+
+
+def test_a_coat_stand_stands_on_a_pole() -> None:
+    # (the points within 0.6 m of a plant's stalk take in the mixed depths at its edges, which
+    # tabletop's and ppm's blobs, cut at the depth edges, leave out: the plant is checked on
+    # the home family's blobs below)
+    _, shape = _blob(_scene(coat_rack(*SPOT, np.random.default_rng(0))))
+    assert shape is not None
+    assert shape.stem_m < POLE_M, shape
+    assert _limits().pole([shape], POLE_M)
+
+
+# home family, frame 0: seed 12, a coat stand ppm reports; seed 18, a plant ppm reports, its
+# crown a head over shoulders
+@pytest.mark.parametrize(
+    ("seed", "where"),
+    [(12, np.array([-0.43, -0.71, 3.18])), (18, np.array([2.12, -0.89, 4.28]))],
+)
+def test_the_pole_check_drops_a_coat_stand_and_a_plant_of_the_home_family(
+    seed: int, where: np.ndarray
+) -> None:
+    frame = next(iter(render_frames("home", 1, seed, 10.0))).to_frame()
+    assert _found([frame], FusionParams(pole_weight=1.0), where) == 1
+    assert _found([frame], FusionParams(), where) == 0
+
+
+def test_a_pole_needs_every_stem_measured_and_thin() -> None:
+    limits = _limits()
+    pole = Outline(top_m=1.8, head_m=0.1, shoulders_m=0.4, points=2000, stem_m=0.02)
+    legs = replace(pole, stem_m=0.12)
+    hidden = replace(pole, stem_m=float("nan"))  # legs behind furniture: not measured
+    assert limits.pole([pole], POLE_M)
+    assert limits.pole([pole, pole], POLE_M)
+    assert not limits.pole([pole, legs], POLE_M)
+    assert not limits.pole([pole, hidden], POLE_M)  # another source's blob holds more of it
+    assert not limits.pole([hidden], POLE_M)
+    assert not limits.pole([], POLE_M)
