@@ -35,33 +35,43 @@ def group_shape(
     tabletop's clamp, where its silence tells, shoulders hidden by something nearer do not
     count (``hidden_shoulders``), and a group tabletop missed whose ppm blob is cut by a
     side of the depth in view is a person when that blob holds a head (``side_cut_heads``).
-    With ``flat_front_weight`` or ``pole_weight`` below 1 every group is measured: one whose
-    blobs stand on a pole's stem is ``POLE`` (``BodyLimits.pole``; a plant's crown can look
-    like a head), one without a person's outline whose blobs have flat fronts and no heads is
-    ``PLANE`` (``BodyLimits.plane``)."""
-    fronts = p.flat_front_weight < 1 or p.pole_weight < 1
+    With ``flat_front_weight`` or ``pole_weight`` below 1 every group with the support to be
+    reported (``min_confidence``) is measured: one whose blobs stand on a pole's stem is
+    ``POLE`` (``BodyLimits.pole``; a plant's crown can look like a head), one without a
+    person's outline whose blobs have flat fronts and no heads is ``PLANE``
+    (``BodyLimits.plane``)."""
+    weighed = p.flat_front_weight < 1 or p.pole_weight < 1
     if not p.body_outline or plane is None:
         return ""
     telling = _telling(group, domain, p)
-    if not (telling or fronts):
+    # the weights only lower what this frame could report
+    weighed = weighed and group.support() >= p.min_confidence
+    if not (telling or weighed):
         return ""
     depth = [h for h in group.hits if h.source in DEPTH_SOURCES]
-    outlines = [(outline(h.pose, frame, plane), _cut(h, domain, p)) for h in depth]
+    poles = weighed and p.pole_weight < 1
+    outlines = [(outline(h.pose, frame, plane, stem=poles), _cut(h, domain, p)) for h in depth]
     looked = float(group.position()[2]) <= domain.clamp_m - p.clamp_margin_m
     limits = body_limits(p, p.hidden_shoulders and looked)
     verdict = limits.verdict(
         [o for o, _ in outlines if o], [o for o, cut in outlines if o and not cut]
     )
-    if p.pole_weight < 1 and limits.pole([o for o, _ in outlines if o], p.pole_max_m):
+    if poles and limits.pole([o for o, _ in outlines if o], p.pole_max_m):
         return POLE
-    if verdict != PERSON and p.flat_front_weight < 1:
+    if verdict != PERSON and weighed and p.flat_front_weight < 1:
         measured = [
-            (o, domain.cut_top(h.pose.bbox, p))
+            (h, o, domain.cut_top(h.pose.bbox, p))
             for h, (o, _) in zip(depth, outlines, strict=True)
             if o
         ]
-        if limits.plane([o for o, _ in measured], [c for _, c in measured], p.flat_front_frac):
-            return PLANE
+        topped = [cut for _, _, cut in measured]
+        headless = limits.plane(
+            [replace(o, front_frac=1.0) for _, o, _ in measured], topped, p.flat_front_frac
+        )
+        if headless:  # only then is the front worth measuring
+            faces = [outline(h.pose, frame, plane, front=True) for h, _, _ in measured]
+            if limits.plane([o for o in faces if o], topped, p.flat_front_frac):
+                return PLANE
     if not telling:
         return ""
     if verdict or not (p.side_cut_heads and looked) or "tabletop" in group.sources:

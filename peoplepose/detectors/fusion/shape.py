@@ -132,11 +132,14 @@ def outline(
     plane: GroundPlane,
     head_m: tuple[float, float] = (0.05, 0.15),
     shoulders_m: tuple[float, float] = (0.25, 0.45),
+    front: bool = False,
+    stem: bool = False,
 ) -> Outline | None:
     """The outline of a detection's mask points, None when its mask has no depth.
 
     ``head_m``: the slice (metres below the top) that holds the head at its widest;
-    ``shoulders_m``: the slice that holds the shoulders.
+    ``shoulders_m``: the slice that holds the shoulders; ``front``, ``stem``: also measure
+    ``front_frac`` and ``stem_m`` (NaN otherwise).
     """
     if pose.user is None or pose.mask_pixels == 0:
         return None
@@ -152,36 +155,41 @@ def outline(
     # across the line of sight at the blob's depth: the pixels' columns, not each point's own
     # x, which the mixed depths at a silhouette's edge (flying pixels) push outwards
     cam = frame.camera
-    lateral = ((columns - cam.cx) / cam.fx * float(np.median(points[:, 2]))).astype(np.float64)
+    z = float(np.median(points[:, 2]))
+    lateral = ((columns - cam.cx) / cam.fx * z).astype(np.float64)
     top = percentile(heights, 99.0)
     below = top - heights
     head = layered_width(lateral, below, *head_m)
     lo, hi = shoulders_m
     shoulders = _width(lateral[(below >= lo) & (below <= hi)])
     body = below >= head_m[1]
-    z = float(np.median(points[:, 2]))
     hidden = _hidden(frame, rows[body], columns[body], z)
-    front = front_fraction(ground, z)
-    # a strip of a body left in view by something before it is as thin as a pole: only rows
-    # with the background beside both their ends tell a stem's width
-    clear = _against_background(frame, rows, columns, z)
-    stem = stem_width(lateral[clear], heights[clear], top)
-    return Outline(top, head, shoulders, len(points), hidden, front, stem)
+    flatness = front_fraction(ground, z) if front else float("nan")
+    narrowest = float("nan")
+    if stem:
+        # a strip of a body left in view by something before it is as thin as a pole: only
+        # rows with the background beside both their ends tell a stem's width
+        legs = np.flatnonzero((heights >= STEM_FLOOR_M) & (below >= HIPS_M))
+        clear = legs[_against_background(frame, rows[legs], columns[legs], z)]
+        narrowest = stem_width(lateral[clear], heights[clear], top)
+    return Outline(top, head, shoulders, len(points), hidden, flatness, narrowest)
 
 
 def _against_background(
     frame: Frame, rows: npt.NDArray[np.intp], columns: npt.NDArray[np.intp], z: float
 ) -> npt.NDArray[np.bool_]:
-    """Per point of a blob (``rows``, ``columns``; ``z`` metres away), True when the first
-    reading beyond both ends of its image row (within ``SHADOW_PX``, past the sensor's
-    shadow and lost edges) is farther than the blob by more than a body's depth
+    """Per point of a blob (``rows``, ``columns``, in raster order; ``z`` metres away), True
+    when the first reading beyond both ends of its image row (within ``SHADOW_PX``, past the
+    sensor's shadow and lost edges) is farther than the blob by more than a body's depth
     (``NEARER_M``): the row's width is the blob's own, not what something nearer, a
     neighbour, a lack of readings or the image's side leaves of it."""
-    lines, inverse = np.unique(rows, return_inverse=True)
-    left = np.full(len(lines), np.iinfo(np.intp).max, np.intp)
-    right = np.full(len(lines), -1, np.intp)
-    np.minimum.at(left, inverse, columns)
-    np.maximum.at(right, inverse, columns)
+    if len(rows) == 0:
+        return np.zeros(0, np.bool_)
+    # the points come in raster order: a row's first is its left end, its last its right
+    starts = np.flatnonzero(np.diff(rows, prepend=rows[0] - 1))
+    lines, left = rows[starts], columns[starts]
+    right = columns[np.append(starts[1:], len(rows)) - 1]
+    inverse = np.repeat(np.arange(len(starts)), np.diff(np.append(starts, len(rows))))
     depth = geo.depth_of(frame)
     width = depth.shape[1]
     offsets = np.arange(1, SHADOW_PX + 1)
