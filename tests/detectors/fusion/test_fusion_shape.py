@@ -35,7 +35,7 @@ def _limits() -> BodyLimits:
 
 def _blob(frame: Frame, reach_m: float = 0.6) -> tuple[PeoplePose, Outline | None]:
     """The pixels whose points stand within ``reach_m`` of SPOT above the floor, as a
-    detection, and their outline."""
+    detection, and their outline (its front and stem measured too)."""
     plane = geo.ground_plane(frame)
     assert plane is not None
     points = frame.points().reshape(-1, 3)
@@ -45,7 +45,7 @@ def _blob(frame: Frame, reach_m: float = 0.6) -> tuple[PeoplePose, Outline | Non
     near = valid & (np.hypot(xy[:, 0] - SPOT[0], xy[:, 1] - SPOT[1]) <= reach_m)
     mask = (near & (heights > 0.05)).reshape(frame.shape)
     pose = pose_from_mask(frame, mask, (SPOT[0], 0.0, SPOT[1]), 1.0)
-    return pose, outline(pose, frame, plane)
+    return pose, outline(pose, frame, plane, front=True, stem=True)
 
 
 def _scene(extra: Pieces | None = None, activity: Activity | None = None) -> Frame:
@@ -144,7 +144,7 @@ def test_a_cupboards_front_is_flat(x: float) -> None:
     xy, heights = floor_coordinates(np.where(valid[:, None], points, 0.0), plane)
     near = valid & (np.hypot(xy[:, 0] - x, xy[:, 1] - SPOT[1]) <= 0.6) & (heights > 0.05)
     pose = pose_from_mask(frame, near.reshape(frame.shape), (x, 0.0, SPOT[1]), 1.0)
-    shape = outline(pose, frame, plane)
+    shape = outline(pose, frame, plane, front=True, stem=True)
     assert shape is not None
     assert shape.front_frac >= FRONT, shape
     assert _limits().plane([shape], [False], FRONT), shape
