@@ -39,7 +39,7 @@ from peoplepose.detectors.fusion.outlines import as_person, group_shape, pedesta
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.rgb import face_in_box, hog_in_box
 from peoplepose.detectors.fusion.seated import SEATED, seated_found
-from peoplepose.detectors.fusion.shape import FLAT, PEDESTAL, PERSON
+from peoplepose.detectors.fusion.shape import FLAT, PEDESTAL, PERSON, PLANE, POLE
 from peoplepose.detectors.fusion.sides import SIDE, SliceLimits, side_found
 from peoplepose.detectors.fusion.tracked import coasted_pose, depth_supports, group_pose
 from peoplepose.detectors.fusion.tracking import Tracker, TrackerConfig
@@ -414,11 +414,17 @@ class FusionDetector:
         person's outline (``shape``) tabletop's silence does not count (its blob there was
         merged with what stands near, or cut apart: not empty); a group without a head
         (``FLAT``) counts by ``flat_top_weight``, one with a pedestal's (``PEDESTAL``) by
-        ``pedestal_weight``."""
+        ``pedestal_weight``, one with a flat front (``PLANE``) by ``flat_front_weight``, one on
+        a pole's stem (``POLE``) by ``pole_weight``."""
         p = self.params
         person = shape == PERSON
-        weight = {FLAT: p.flat_top_weight, PEDESTAL: p.pedestal_weight}.get(shape, 1.0)
-        confidence = group.support() * weight
+        weights = {
+            FLAT: p.flat_top_weight,
+            PEDESTAL: p.pedestal_weight,
+            PLANE: p.flat_front_weight,
+            POLE: p.pole_weight,
+        }
+        confidence = group.support() * weights.get(shape, 1.0)
         box = group.best().pose.bbox
         z = float(group.position()[2])
         # seated, or a slice at a side of the view: out of the depth ones' domain

@@ -16,6 +16,7 @@ from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.ground import GroundPlane
 from peoplepose.detectors.heads import floor_coordinates
 from peoplepose.detectors.stats import finite_rows, percentile, percentiles
+from peoplepose.detectors.walls import DEPTH_SPREAD_PER_M2
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose
 
@@ -23,13 +24,25 @@ F64 = npt.NDArray[np.float64]
 PERSON = "person"  # a head above shoulders at a person's height
 FLAT = "flat"  # a top wider than a head and than what is below it: no head
 PEDESTAL = "pedestal"  # low, a top wider than a head, a trunk narrower than the shoulders
+PLANE = "plane"  # a front in one vertical plane, without a head: a cabinet's face, a wall
+POLE = "pole"  # a stem thinner than any leg under it: a coat stand's pole, a plant's stalk
 MAX_POINTS = 3000  # points sampled from a mask: widths to a centimetre need no more
 MIN_SLICE_POINTS = 12  # a slice with fewer points has no width to measure
 LAYER_M = 0.025  # the head slice is measured in layers this thick (a sixth of a head's height)
 MIN_LAYER_POINTS = 5  # a layer with fewer points has no width to measure
 NEARER_M = 0.3  # in front of a body: nearer than its front-to-back depth (chest 0.2-0.3 m)
 BESIDE_PX = 6  # beside a body: the pixels a Kinect loses at a silhouette's edge, and a sample
+# beside a silhouette, past a Kinect's shadow (525 px x 0.075 m x (1/z - 1/z_behind): 7 px for
+# a body at 3 m before a wall at 6 m) and the edge it loses
+SHADOW_PX = 24
 HIDDEN_ROWS_FRAC = 1 / 3  # hidden below the head: one shoulder's rows of the body's rows
+STEM_FLOOR_M = 0.15  # a stem is measured from this high (over feet, a base, a pot's rim)...
+HIPS_M = 0.8  # ...to this far under the top: a standing adult's hips, a seated one's seat
+MIN_STEM_LAYERS = 4  # a stem measured in fewer layers (a tenth of a metre) is not measured
+STEM_QUANTILE = 10.0  # percentile of its layers' widths a stem is as narrow as (not one layer)
+FRONT_POINTS = 400  # points a front's flatness is judged on: a share to a few percent
+FRONT_COARSE_DEG = 10.0  # bearings first tried for a flat front
+FRONT_STEP_DEG = 2.0  # then around the best: a metre-wide face within a centimetre
 
 
 @dataclass(frozen=True)
@@ -43,6 +56,8 @@ class Outline:
     points: int
     hidden: bool = False  # something nearer stands beside the body below the head
     trunk_m: float = float("nan")  # width of the trunk slice, below the shoulders
+    front_frac: float = float("nan")  # share of the points on one vertical plane (front_fraction)
+    stem_m: float = float("nan")  # how narrow it stands under the hips (stem_width)
 
 
 def _width(lateral: F64) -> float:
@@ -68,6 +83,51 @@ def layered_width(
     return float(np.median(widths)) if len(widths) >= 2 else float("nan")
 
 
+def _held(points: F64, bearings: F64, band: float) -> tuple[int, float]:
+    """The most of ``points`` (N x 2) within ``band`` across one of the vertical planes with
+    normals at ``bearings`` (radians), and that plane's bearing."""
+    across = np.sort(points @ np.stack([np.cos(bearings), np.sin(bearings)]), axis=0)
+    across -= across[0]
+    # the bearings' sorted offsets one after another, each past the last: one sorted array
+    stride = float(across[-1].max()) + band + 1.0
+    flat = (across + stride * np.arange(len(bearings))).T.ravel()
+    held = np.searchsorted(flat, flat + band, side="right") - np.arange(len(flat))
+    best = int(np.argmax(held))
+    return int(held[best]), float(bearings[best // len(points)])
+
+
+def front_fraction(ground: F64, z: float) -> float:
+    """The largest share of a blob's points (``ground``: floor coordinates, N x 2) within the
+    sensor's depth spread (``walls.DEPTH_SPREAD_PER_M2`` x z^2, half of it either side) of
+    one vertical plane: bearings every ``FRONT_COARSE_DEG``, then every ``FRONT_STEP_DEG``
+    around the best; NaN for too few points. A body's front has relief (a chest 0.2-0.3 m
+    deep, the head and arms before or behind it), a cabinet's face or a wall none."""
+    if len(ground) < MIN_SLICE_POINTS:
+        return float("nan")
+    points = ground[:: max(1, len(ground) // FRONT_POINTS)]
+    band = DEPTH_SPREAD_PER_M2 * z * z
+    _, coarse = _held(points, np.radians(np.arange(0.0, 180.0, FRONT_COARSE_DEG)), band)
+    fine = np.radians(np.arange(-FRONT_COARSE_DEG, FRONT_COARSE_DEG + 1e-9, FRONT_STEP_DEG))
+    held, _ = _held(points, coarse + fine, band)
+    return held / len(points)
+
+
+def stem_width(lateral: F64, heights: F64, top: float) -> float:
+    """How narrow a blob stands under its hips: the ``STEM_QUANTILE`` percentile of the widths
+    of its ``LAYER_M`` layers (of ``MIN_LAYER_POINTS`` or more) from ``STEM_FLOOR_M`` over the
+    floor to ``HIPS_M`` under its ``top``; NaN with fewer than ``MIN_STEM_LAYERS`` layers in
+    view (legs hidden by furniture). A person's legs are nowhere narrower than an ankle
+    (0.06-0.075 m)."""
+    widths = []
+    for start in np.arange(STEM_FLOOR_M, top - HIPS_M - 1e-9, LAYER_M):
+        layer = lateral[(heights >= start) & (heights < start + LAYER_M)]
+        if len(layer) >= MIN_LAYER_POINTS:
+            widths.append(float(np.ptp(layer)))
+    if len(widths) < MIN_STEM_LAYERS:
+        return float("nan")
+    return percentile(np.array(widths), STEM_QUANTILE)
+
+
 def outline(
     pose: PeoplePose,
     frame: Frame,
@@ -75,12 +135,15 @@ def outline(
     head_m: tuple[float, float] = (0.05, 0.15),
     shoulders_m: tuple[float, float] = (0.25, 0.45),
     trunk_m: tuple[float, float] = (0.5, 0.7),
+    front: bool = False,
+    stem: bool = False,
 ) -> Outline | None:
     """The outline of a detection's mask points, None when its mask has no depth.
 
     ``head_m``: the slice (metres below the top) that holds the head at its widest;
     ``shoulders_m``: the slice that holds the shoulders; ``trunk_m``: the slice under them
-    (chest to waist standing, the trunk seated), with the arms hanging beside it.
+    (chest to waist standing, the trunk seated), with the arms hanging beside it; ``front``,
+    ``stem``: also measure ``front_frac`` and ``stem_m`` (NaN otherwise).
     """
     if pose.user is None or pose.mask_pixels == 0:
         return None
@@ -92,11 +155,12 @@ def outline(
     if valid.sum() < MIN_SLICE_POINTS:
         return None
     points, columns, rows = points[valid], columns[valid], (ys + pose.offset_y)[valid]
-    _, heights = floor_coordinates(points, plane)
+    ground, heights = floor_coordinates(points, plane)
     # across the line of sight at the blob's depth: the pixels' columns, not each point's own
     # x, which the mixed depths at a silhouette's edge (flying pixels) push outwards
     cam = frame.camera
-    lateral = ((columns - cam.cx) / cam.fx * float(np.median(points[:, 2]))).astype(np.float64)
+    z = float(np.median(points[:, 2]))
+    lateral = ((columns - cam.cx) / cam.fx * z).astype(np.float64)
     top = percentile(heights, 99.0)
     below = top - heights
     head = layered_width(lateral, below, *head_m)
@@ -104,8 +168,44 @@ def outline(
     shoulders = _width(lateral[(below >= lo) & (below <= hi)])
     trunk = _width(lateral[(below >= trunk_m[0]) & (below <= trunk_m[1])])
     body = below >= head_m[1]
-    hidden = _hidden(frame, rows[body], columns[body], float(np.median(points[:, 2])))
-    return Outline(top, head, shoulders, len(points), hidden, trunk)
+    hidden = _hidden(frame, rows[body], columns[body], z)
+    flatness = front_fraction(ground, z) if front else float("nan")
+    narrowest = float("nan")
+    if stem:
+        # a strip of a body left in view by something before it is as thin as a pole: only
+        # rows with the background beside both their ends tell a stem's width
+        legs = np.flatnonzero((heights >= STEM_FLOOR_M) & (below >= HIPS_M))
+        clear = legs[_against_background(frame, rows[legs], columns[legs], z)]
+        narrowest = stem_width(lateral[clear], heights[clear], top)
+    return Outline(top, head, shoulders, len(points), hidden, trunk, flatness, narrowest)
+
+
+def _against_background(
+    frame: Frame, rows: npt.NDArray[np.intp], columns: npt.NDArray[np.intp], z: float
+) -> npt.NDArray[np.bool_]:
+    """Per point of a blob (``rows``, ``columns``, in raster order; ``z`` metres away), True
+    when the first reading beyond both ends of its image row (within ``SHADOW_PX``, past the
+    sensor's shadow and lost edges) is farther than the blob by more than a body's depth
+    (``NEARER_M``): the row's width is the blob's own, not what something nearer, a
+    neighbour, a lack of readings or the image's side leaves of it."""
+    if len(rows) == 0:
+        return np.zeros(0, np.bool_)
+    # the points come in raster order: a row's first is its left end, its last its right
+    starts = np.flatnonzero(np.diff(rows, prepend=rows[0] - 1))
+    lines, left = rows[starts], columns[starts]
+    right = columns[np.append(starts[1:], len(rows)) - 1]
+    inverse = np.repeat(np.arange(len(starts)), np.diff(np.append(starts, len(rows))))
+    depth = geo.depth_of(frame)
+    width = depth.shape[1]
+    offsets = np.arange(1, SHADOW_PX + 1)
+    clear = np.ones(len(lines), np.bool_)
+    for probes in (left[:, None] - offsets, right[:, None] + offsets):
+        inside = (probes >= 0) & (probes < width)
+        seen = np.where(inside, depth[lines[:, None], np.clip(probes, 0, width - 1)], np.nan)
+        read = np.isfinite(seen)
+        first = seen[np.arange(len(lines)), np.argmax(read, axis=1)]
+        clear &= read.any(axis=1) & (first > z + NEARER_M)
+    return clear[inverse]
 
 
 def _hidden(
@@ -166,6 +266,24 @@ class BodyLimits:
             shape.head_m > self.head_max_m
             and shape.head_m >= self.shoulder_ratio * shape.shoulders_m
         )
+
+    def plane(self, shapes: list[Outline], topped: list[bool], min_frac: float) -> bool:
+        """True when one of a group's outlines has at least ``min_frac`` of its points on one
+        vertical plane (``front_fraction``; the other sources' blobs of it may take in some
+        floor or a neighbour) and none not cut at the top (``topped``) has a head (its top
+        slice is wider than any head): a cabinet's face or a wall strip between people. A
+        person's front is not that flat; a cut at the top can take the head out of view, so
+        a blob cut there is judged by its front alone."""
+        return any(s.front_frac >= min_frac for s in shapes) and all(
+            cut or s.head_m > self.head_max_m for s, cut in zip(shapes, topped, strict=True)
+        )
+
+    def pole(self, shapes: list[Outline], max_m: float) -> bool:
+        """True when every one of a group's outlines (one or more) stands on a stem narrower
+        than ``max_m`` (``stem_width``): a coat stand's pole, a plant's stalk; never a
+        person's legs. One not measured (its legs out of view, or beside something nearer:
+        a mask that holds only part of them) leaves the group as it is."""
+        return bool(shapes) and all(s.stem_m < max_m for s in shapes)  # False for NaN
 
     def verdict(self, shapes: list[Outline], whole: list[Outline]) -> str:
         """``PERSON`` when one of a group's outlines is a person's, ``FLAT`` when all its
