@@ -66,6 +66,13 @@ def match(truth: npt.ArrayLike, detections: npt.ArrayLike, gate_m: float = DEFAU
     return Match(
         pairs=np.stack([rows, cols], axis=1).astype(np.int64).reshape(-1, 2),
         distances=distance[rows, cols].astype(np.float64),
-        unmatched_truth=np.setdiff1d(np.arange(len(t)), rows).astype(np.int64),
-        unmatched_det=np.setdiff1d(np.arange(len(d)), cols).astype(np.int64),
+        unmatched_truth=_rest(len(t), rows),
+        unmatched_det=_rest(len(d), cols),
     )
+
+
+def _rest(count: int, used: npt.NDArray[np.intp]) -> IntArray:
+    """The indices below ``count`` not in ``used``, ascending (``np.setdiff1d`` of a range)."""
+    free = np.ones(count, np.bool_)
+    free[used] = False
+    return np.flatnonzero(free).astype(np.int64)

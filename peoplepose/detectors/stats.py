@@ -5,7 +5,7 @@ and numpy's reductions along axis 0 of a tall (N, 3) array walk it row by row (t
 slower than one column at a time); the detectors call both dozens of times a frame on a few
 thousand points. These functions compute the same numbers, bit for bit, on float64 input:
 ``percentiles`` follows numpy's ``linear`` method step by step (the same partition, indexes
-and interpolation), the column functions take each column on its own.
+and interpolation), ``median`` numpy's median, the column functions take each column on its own.
 """
 
 from __future__ import annotations
@@ -27,6 +27,20 @@ def percentiles(values: npt.ArrayLike, qs: Sequence[float]) -> F64:
 def percentile(values: npt.ArrayLike, q: float) -> float:
     """``float(np.percentile(values, q))`` of 1-D float64 values (linear method)."""
     return float(percentiles(values, (q,))[0])
+
+
+def median(values: npt.ArrayLike) -> float:
+    """``float(np.median(values))`` of non-empty 1-D float64 values: numpy's partition at the
+    middle index (or the two middle ones, averaged as its mean does), NaN when one is NaN."""
+    part = np.array(values, np.float64)
+    half = len(part) // 2
+    if len(part) % 2:
+        part.partition((half, -1))
+        middle = float(part[half])
+    else:
+        part.partition((half - 1, half, -1))
+        middle = (float(part[half - 1]) + float(part[half])) / 2
+    return float("nan") if math.isnan(part[-1]) else middle
 
 
 def column_percentiles(points: npt.ArrayLike, qs: Sequence[float]) -> F64:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -111,20 +112,51 @@ def human_blob(pose: PeoplePose, domain: FrameDomain, p: FusionParams) -> bool:
     return p.human_sized(width, height, thickness)
 
 
+NEAREST_Q = 2.0
+"""The percentile of a blob's depths that is its nearest reading (flying pixels aside)."""
+TIE_M = 1e-3
+"""Readings this close to the near limit leave :func:`cut_near` to the exact percentile."""
+
+
+def _readings(pose: PeoplePose) -> npt.NDArray[np.float32] | None:
+    """A detection's depth readings under its mask; None without a mask or depth crop."""
+    if pose.user is None or pose.depth is None or pose.user.shape != pose.depth.shape:
+        return None
+    depth: npt.NDArray[np.float32] = pose.depth[
+        (pose.user > 0) & np.isfinite(pose.depth) & (pose.depth > 0)
+    ]
+    return depth
+
+
 def nearest_m(pose: PeoplePose) -> float:
     """Depth of a detection's nearest mask pixels (2nd percentile), metres; infinite when its
     mask or depth crop is missing or has no reading."""
-    if pose.user is None or pose.depth is None or pose.user.shape != pose.depth.shape:
+    depth = _readings(pose)
+    if depth is None or not depth.size:
         return float("inf")
-    depth = pose.depth[(pose.user > 0) & np.isfinite(pose.depth) & (pose.depth > 0)]
-    return float(np.percentile(depth, 2.0)) if depth.size else float("inf")
+    return float(np.percentile(depth, NEAREST_Q))
 
 
 def cut_near(pose: PeoplePose, p: FusionParams) -> bool:
     """True when a depth blob reaches the sensor's nearest reading (``near_range_m``): it goes
     on nearer, where the sensor sees nothing (an armrest or a sideboard by the camera), so
-    neither its size nor its shape is known."""
-    return nearest_m(pose) <= p.near_range_m + p.near_cut_m
+    neither its size nor its shape is known.
+
+    ``nearest_m(pose) <= limit``, mostly without sorting: the percentile interpolates between
+    the readings of rank ``floor`` and ``floor + 1`` of its index (numpy's rounding may move
+    that index by one), so counting the readings clear of the limit (by ``TIE_M``, far more
+    than rounding) decides unless one of those ranks is that close to it.
+    """
+    limit = p.near_range_m + p.near_cut_m
+    depth = _readings(pose)
+    if depth is None or not depth.size:
+        return False
+    rank = math.floor((depth.size - 1) * (NEAREST_Q / 100))
+    if np.count_nonzero(depth <= limit + TIE_M) <= max(rank - 1, 0):  # all ranks beyond it
+        return False
+    if np.count_nonzero(depth < limit - TIE_M) > rank + 2:  # all ranks within it
+        return True
+    return nearest_m(pose) <= limit
 
 
 def domain_weight(

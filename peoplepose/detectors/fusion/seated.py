@@ -23,6 +23,7 @@ from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.shape import layered_width
 from peoplepose.detectors.heads import floor_coordinates
 from peoplepose.detectors.poses import fmt, pose_from_mask
+from peoplepose.detectors.stats import median, percentile
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
 
@@ -110,7 +111,7 @@ def seated_people(
         ys, xs = np.nonzero(labels[y : y + h, x : x + w] == label)
         xs, ys = xs + x, ys + y
         points = geo.pixels_to_points(frame, xs, ys)
-        z = float(np.median(points[:, 2]))
+        z = median(points[:, 2])
         if area * z * z / (cam.fx * cam.fy) < limits.min_area_m2:
             continue
         person = _seated(frame, (xs, ys), points, plane, limits, limits.edge_loss_px * z / full_fx)
@@ -136,11 +137,11 @@ def _seated(
     get back ``loss_m``, what the edges and the erosion take off a silhouette."""
     xs, ys = pixels
     _, heights = floor_coordinates(points, plane)
-    top = float(np.percentile(heights, 99.0))
+    top = percentile(heights, 99.0)
     if not limits.top_min_m <= top <= limits.top_max_m:
         return None
     cam = frame.camera
-    z = float(np.median(points[:, 2]))
+    z = median(points[:, 2])
     lateral = ((xs - cam.cx) / cam.fx * z).astype(np.float64)
     below = top - heights
     head = layered_width(lateral, below, *HEAD_SLICE_M, MIN_LAYER_PX) + loss_m

@@ -15,7 +15,7 @@ import numpy.typing as npt
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.ground import GroundPlane
 from peoplepose.detectors.heads import floor_coordinates
-from peoplepose.detectors.stats import finite_rows, percentile, percentiles
+from peoplepose.detectors.stats import finite_rows, median, percentile, percentiles
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose
 
@@ -62,8 +62,8 @@ def layered_width(
     for start in np.arange(top, bottom - 1e-9, LAYER_M):
         layer = lateral[(below >= start) & (below < start + LAYER_M)]
         if len(layer) >= min_points:
-            widths.append(float(np.ptp(layer)))
-    return float(np.median(widths)) if len(widths) >= 2 else float("nan")
+            widths.append(float(layer.max() - layer.min()))
+    return median(widths) if len(widths) >= 2 else float("nan")
 
 
 def outline(
@@ -92,14 +92,15 @@ def outline(
     # across the line of sight at the blob's depth: the pixels' columns, not each point's own
     # x, which the mixed depths at a silhouette's edge (flying pixels) push outwards
     cam = frame.camera
-    lateral = ((columns - cam.cx) / cam.fx * float(np.median(points[:, 2]))).astype(np.float64)
+    z = median(points[:, 2])
+    lateral = ((columns - cam.cx) / cam.fx * z).astype(np.float64)
     top = percentile(heights, 99.0)
     below = top - heights
     head = layered_width(lateral, below, *head_m)
     lo, hi = shoulders_m
     shoulders = _width(lateral[(below >= lo) & (below <= hi)])
     body = below >= head_m[1]
-    hidden = _hidden(frame, rows[body], columns[body], float(np.median(points[:, 2])))
+    hidden = _hidden(frame, rows[body], columns[body], z)
     return Outline(top, head, shoulders, len(points), hidden)
 
 
