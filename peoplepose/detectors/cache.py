@@ -31,7 +31,8 @@ class FrameCache:
     depth-Canny non-edge area and its components, by thresholds; ``planes``: the ground plane
     fitted with each floor setting (None: no floor seen); ``floors``: by setting, the floor
     the first detector holding one over the recording settled on for this frame; ``tf_planes``:
-    by setting, the frame's floor from tf with its inliers counted.
+    by setting, the frame's floor from tf with its inliers counted; ``heights``: each pixel's
+    height over a plane, by the plane's normal and offset.
     """
 
     points: dict[int, npt.NDArray[np.float32]] = field(default_factory=dict)
@@ -40,6 +41,9 @@ class FrameCache:
     planes: dict[FloorSettings, GroundPlane | None] = field(default_factory=dict)
     floors: dict[FloorSettings, Floor] = field(default_factory=dict)
     tf_planes: dict[FloorSettings, GroundPlane] = field(default_factory=dict)
+    heights: dict[tuple[tuple[float, float, float], float], npt.NDArray[np.float32]] = field(
+        default_factory=dict
+    )
 
 
 def cache_of(frame: Frame) -> FrameCache:

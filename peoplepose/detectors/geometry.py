@@ -63,10 +63,13 @@ def sampled_points(frame: Frame, step: int = 1) -> F32:
 
 
 def pixels_to_points(frame: Frame, xs: npt.ArrayLike, ys: npt.ArrayLike) -> F64:
-    """Reproject pixel columns ``xs`` and rows ``ys`` to (N, 3) camera points (NaN: no depth)."""
+    """Reproject pixel columns ``xs`` and rows ``ys`` (inside the image) to (N, 3) camera points
+    (NaN: no depth); the depths are taken by flat index, a few times faster than by row and
+    column."""
     x = np.asarray(xs, dtype=np.intp)
     y = np.asarray(ys, dtype=np.intp)
-    z = depth_of(frame)[y, x].astype(np.float64)
+    depth = depth_of(frame)
+    z = depth.take(y * depth.shape[1] + x).astype(np.float64)
     cam = frame.camera
     points = np.empty((len(z), 3))
     np.multiply(np.divide(np.subtract(x, cam.cx), cam.fx), z, out=points[:, 0])

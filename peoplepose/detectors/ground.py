@@ -85,13 +85,19 @@ class GroundPlane:
         return heights
 
     def height_image(self, frame: Frame) -> F32:
-        """Height above the floor of every pixel (HxW float32, NaN without depth)."""
-        ray_x, ray_y = frame.camera.rays
-        nx, ny, nz = (np.float32(v) for v in self.normal)
-        slope = (ray_x[0] * nx)[None, :] + (ray_y[:, 0] * ny + nz)[:, None]
-        heights: F32 = depth_of(frame) * slope
-        heights += np.float32(self.offset)
-        return heights
+        """Height above the floor of every pixel (HxW float32, NaN without depth); cached per
+        frame and plane (read-only: every detector on the frame shares it)."""
+        cached = cache_of(frame).heights
+        key = (self.normal, self.offset)
+        if key not in cached:
+            ray_x, ray_y = frame.camera.rays
+            nx, ny, nz = (np.float32(v) for v in self.normal)
+            slope = (ray_x[0] * nx)[None, :] + (ray_y[:, 0] * ny + nz)[:, None]
+            heights: F32 = depth_of(frame) * slope
+            heights += np.float32(self.offset)
+            heights.setflags(write=False)
+            cached[key] = heights
+        return cached[key]
 
     def axes(self) -> tuple[F64, F64, F64]:
         """(right, forward, up) unit vectors of the floor frame in camera coordinates."""
