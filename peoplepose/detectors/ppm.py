@@ -246,12 +246,12 @@ class PpmDetector(FloorHoldingDetector):
             width = narrow  # a body cut by the image side: only part of its width is seen
         if not self._accepted(check, (width, height, float(dims[2])), local):
             return None
-        mask = self._mask(frame, members, shape)
+        mask, box = self._mask(frame, members, shape)
         attributes = {"height_m": fmt(height), "floor_found": str(plane.found).lower()}
         attributes |= dims_text(dims) | {"points": str(len(members))}
         basis = np.stack(plane.axes())[[0, 2, 1]]  # rows: right, up, forward
         centroid = local.mean(axis=0) @ basis
-        return pose_from_mask(frame, mask, centroid, 1.0, attributes)
+        return pose_from_mask(frame, mask, centroid, 1.0, attributes, box)
 
     def _accepted(self, check: str, box: tuple[float, float, float], local: F64) -> bool:
         """True when a (width, height, thickness) box is a person's: human-sized (``box``),
@@ -277,19 +277,30 @@ class PpmDetector(FloorHoldingDetector):
 
     def _mask(
         self, frame: Frame, flat: npt.NDArray[np.intp], small_shape: tuple[int, int]
-    ) -> npt.NDArray[np.bool_]:
-        """Full-resolution mask of sampled pixels (flat indices in the sampled grid)."""
+    ) -> tuple[npt.NDArray[np.bool_], tuple[int, int, int, int]]:
+        """The full-resolution mask of sampled pixels (flat indices in the sampled grid; each a
+        ``step_px`` block) with depth, cropped to its bounding box, and that box (x, y, w, h):
+        worked out on the pixels' box only, not on the whole image."""
         step = self.params.step_px
         h, w = frame.shape
-        small = np.zeros(small_shape, np.uint8)
-        small.flat[flat] = 1
-        full = cv2.resize(
-            small,
-            (small_shape[1] * step, small_shape[0] * step),
-            interpolation=cv2.INTER_NEAREST,
-        )
-        mask: npt.NDArray[np.bool_] = (full[:h, :w] > 0) & np.isfinite(geo.depth_of(frame))
-        return mask
+        rows, cols = geo.index_pixels(flat, small_shape[1])
+        r0, c0 = int(rows.min()), int(cols.min())
+        small = np.zeros((int(rows.max()) + 1 - r0, int(cols.max()) + 1 - c0), np.uint8)
+        small[rows - r0, cols - c0] = 1
+        if step > 1:
+            size = (small.shape[1] * step, small.shape[0] * step)
+            small = cv2.resize(small, size, interpolation=cv2.INTER_NEAREST)
+        y0, x0 = r0 * step, c0 * step
+        y1, x1 = min(y0 + small.shape[0], h), min(x0 + small.shape[1], w)
+        mask = (small[: y1 - y0, : x1 - x0] > 0) & np.isfinite(geo.depth_of(frame)[y0:y1, x0:x1])
+        inside = np.flatnonzero(mask.any(axis=1))
+        if len(inside) == 0:
+            return np.zeros((0, 0), np.bool_), (0, 0, 0, 0)
+        top, bottom = int(inside[0]), int(inside[-1]) + 1
+        across = np.flatnonzero(mask[top:bottom].any(axis=0))
+        left, right = int(across[0]), int(across[-1]) + 1
+        box = (x0 + left, y0 + top, right - left, bottom - top)
+        return mask[top:bottom, left:right], box
 
 
 def at_side(flat: npt.NDArray[np.intp], seen: tuple[int, int], width: int) -> bool:
