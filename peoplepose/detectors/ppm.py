@@ -289,7 +289,7 @@ class PpmDetector(FloorHoldingDetector):
         small[rows - r0, cols - c0] = 1
         if step > 1:
             size = (small.shape[1] * step, small.shape[0] * step)
-            small = cv2.resize(small, size, interpolation=cv2.INTER_NEAREST)
+            small = np.asarray(cv2.resize(small, size, interpolation=cv2.INTER_NEAREST), np.uint8)
         y0, x0 = r0 * step, c0 * step
         y1, x1 = min(y0 + small.shape[0], h), min(x0 + small.shape[1], w)
         mask = (small[: y1 - y0, : x1 - x0] > 0) & np.isfinite(geo.depth_of(frame)[y0:y1, x0:x1])
