@@ -16,8 +16,6 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 from cv2.typing import MatLike
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
 from peoplepose.detectors import geometry as geo
 
@@ -96,6 +94,23 @@ def standing_bands(
     return bands
 
 
+def similarity_labels(similar: npt.NDArray[np.bool_]) -> I64:
+    """Connected-component labels of a symmetric, reflexive similarity matrix, numbered as
+    scipy's ``connected_components`` numbers them (by each component's lowest index): each
+    index takes the lowest index among its neighbours' until none changes (with pointer
+    jumping), without scipy's sparse-graph set-up, which dominates on the few windows here."""
+    count = len(similar)
+    lowest = np.arange(count)
+    while True:
+        step = np.where(similar, lowest[None, :], count).min(axis=1)
+        step = step[step]
+        if np.array_equal(step, lowest):
+            break
+        lowest = step
+    labels: I64 = np.unique(lowest, return_inverse=True)[1].astype(np.int64)
+    return labels
+
+
 def group_rectangles(rects: I64, weights: F64) -> tuple[I64, F64]:
     """OpenCV's HOGDescriptor::groupRectangles (eps 0.2, threshold 2): similar windows averaged,
     the best weight kept, classes of <= 2 windows dropped, small ones inside big ones dropped."""
@@ -108,7 +123,7 @@ def group_rectangles(rects: I64, weights: F64) -> tuple[I64, F64]:
     )
     similar &= np.abs(np.subtract.outer(x + w, x + w)) <= delta
     similar &= np.abs(np.subtract.outer(y + h, y + h)) <= delta
-    _, labels = connected_components(coo_matrix(similar), directed=False)
+    labels = similarity_labels(similar)
     n = np.bincount(labels)
     mean = np.stack([np.bincount(labels, rects[:, i]) / n for i in range(4)], 1)
     box = np.rint(mean).astype(np.int64)  # Rect_<double> to Rect rounds
