@@ -1,0 +1,115 @@
+"""The detectors' faster ways give what the plain ones give, bit for bit."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+from peoplepose.detectors import geometry as geo
+from peoplepose.detectors import stats
+from peoplepose.detectors.fusion.domain import cut_near, nearest_m
+from peoplepose.detectors.fusion.params import FusionParams
+from peoplepose.detectors.ground import GroundPlane
+from peoplepose.detectors.hog.scan import similarity_labels
+from peoplepose.detectors.poses import pose_from_mask
+from peoplepose.detectors.ppm import PpmDetector, PpmParams
+from peoplepose.frame import CameraModel, Frame
+from peoplepose.people import PeoplePose
+
+
+def test_median_equals_numpys() -> None:
+    rng = np.random.default_rng(3)
+    for n in [*range(1, 200), 1001, 4000]:
+        for kind in range(4):
+            values = rng.normal(size=n) * rng.uniform(0.01, 5.0)
+            if kind == 1:
+                values = np.round(values, 1)  # ties
+            if kind == 2:
+                values[rng.integers(0, n)] = np.nan
+            if kind == 3:
+                values = values.astype(np.float32).astype(np.float64) + 3.0
+            got, want = stats.median(values), float(np.median(values))
+            assert got == want or (np.isnan(got) and np.isnan(want))
+            column = rng.normal(size=(n, 3))[:, 2]  # a strided column, as the callers pass
+            assert stats.median(column) == float(np.median(column))
+
+
+def test_the_near_cut_equals_the_percentile_against_the_limit() -> None:
+    p = FusionParams()
+    limit = p.near_range_m + p.near_cut_m
+    rng = np.random.default_rng(5)
+    cut = kept = 0
+    for _ in range(600):
+        h, w = (int(v) for v in rng.integers(1, 40, 2))
+        near = limit + rng.uniform(-0.03, 0.01)
+        depth = rng.uniform(near, limit + 0.3, (h, w)).astype(np.float32)
+        pick = rng.random(depth.shape)
+        depth[pick < rng.uniform(0.0, 0.05)] = np.float32(limit)  # readings at the limit
+        depth[pick > 0.95] = np.nan
+        depth[(pick > 0.5) & (pick < 0.52)] = 0.0
+        user = (rng.random(depth.shape) < rng.uniform(0.2, 1.0)).astype(np.uint8) * 255
+        pose = PeoplePose(position=(0.0, 0.0, 1.0), depth=depth, user=user)
+        want = nearest_m(pose) <= limit
+        assert cut_near(pose, p) == want
+        cut, kept = cut + want, kept + (not want)
+    assert cut > 50 and kept > 50  # both sides, ties included, were tried
+
+
+def test_window_labels_number_the_groups_as_scipy_does() -> None:
+    rng = np.random.default_rng(1)
+    for _ in range(500):
+        n = int(rng.integers(1, 40))
+        similar = rng.random((n, n)) < rng.uniform(0.0, 0.3)
+        similar |= similar.T | np.eye(n, dtype=np.bool_)
+        want = connected_components(coo_matrix(similar), directed=False)[1]
+        assert np.array_equal(similarity_labels(similar), want)
+
+
+def test_components_equal_opencvs_default_labelling() -> None:
+    rng = np.random.default_rng(2)
+    for _ in range(100):
+        shape = tuple(int(v) for v in rng.integers(1, 250, 2))
+        mask = rng.random(shape) < rng.uniform(0.02, 0.7)
+        mask = cv2.dilate(mask.view(np.uint8), np.ones((3, 3), np.uint8)) > 0
+        labels, kept, found = geo.components(mask)
+        _, want, stats_want, _ = cv2.connectedComponentsWithStats(mask.view(np.uint8))
+        assert np.array_equal(labels, want) and np.array_equal(found, stats_want)
+        assert kept == list(range(1, len(stats_want)))
+
+
+def test_the_height_image_is_computed_once_per_plane_and_is_read_only() -> None:
+    rng = np.random.default_rng(6)
+    depth = rng.uniform(0.5, 6.0, (48, 64)).astype(np.float32)
+    frame = Frame(None, depth, CameraModel(52.0, 52.0, 32.0, 24.0, 64, 48))
+    plane = GroundPlane((0.0, -0.96, -0.28), 1.2, 100, 0.5)
+    other = GroundPlane((0.0, -1.0, 0.0), 1.0, 100, 0.5)
+    heights = plane.height_image(frame)
+    assert plane.height_image(frame) is heights and not heights.flags.writeable
+    assert other.height_image(frame) is not heights
+    points = frame.points().reshape(-1, 3).astype(np.float64)
+    want = points @ np.asarray(plane.normal) + plane.offset
+    assert np.allclose(heights.reshape(-1), want, atol=1e-5)
+
+
+def test_ppms_masks_on_their_box_equal_the_whole_image_ones() -> None:
+    rng = np.random.default_rng(8)
+    depth = rng.uniform(0.5, 6.0, (61, 83)).astype(np.float32)
+    depth[rng.random(depth.shape) < 0.3] = np.nan
+    frame = Frame(None, depth, CameraModel(60.0, 60.0, 41.0, 30.0, 83, 61))
+    for step in (1, 2, 3):
+        detector = PpmDetector(PpmParams(step_px=step))
+        small_shape = depth[::step, ::step].shape
+        for _ in range(50):
+            flat = np.unique(rng.integers(0, small_shape[0] * small_shape[1], rng.integers(1, 40)))
+            small = np.zeros(small_shape, np.uint8)
+            small.flat[flat] = 1
+            size = (small_shape[1] * step, small_shape[0] * step)
+            full = cv2.resize(small, size, interpolation=cv2.INTER_NEAREST)[:61, :83] > 0
+            want = pose_from_mask(frame, full & np.isfinite(depth), (0, 0, 1), 1.0)
+            crop, box = detector._mask(frame, flat, small_shape)
+            got = pose_from_mask(frame, crop, (0, 0, 1), 1.0, None, box)
+            assert got.bbox == want.bbox
+            assert got.user is not None and want.user is not None
+            assert np.array_equal(got.user, want.user)
