@@ -115,7 +115,8 @@ def depth_canny(frame: Frame, low: float = 30.0, high: float = 90.0) -> npt.NDAr
         valid = depth == depth  # not NaN
         valid8 = valid.view(np.uint8)
         valid255 = valid8 * np.uint8(255)
-        filled = np.where(valid, depth, np.float32(0.0))
+        filled = np.array(depth, np.float32, order="C")  # NaN as 0: np.where's, 4x faster
+        cv2.patchNaNs(filled, 0.0)
         lo, hi, _, _ = cv2.minMaxLoc(filled, valid8)
         scale = 255.0 / max(hi - lo, 1e-6)
         # (depth - lo) * scale truncated to 8 bits (rounding after -0.5), 0 without depth

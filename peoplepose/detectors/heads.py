@@ -66,7 +66,10 @@ class HeadSplit:
     ) -> list[tuple[float, int, int]]:
         """The top cell (height, row, col) of each connected patch of ``peaks``, the first in
         raster order where a patch is flat, highest first, at most ``MAX_CANDIDATES``."""
-        _, labels = cv2.connectedComponents(peaks.view(np.uint8), connectivity=8)
+        # BBDT: the labels of the default (Spaghetti) at about half its time, geometry.components
+        _, labels = cv2.connectedComponentsWithAlgorithm(
+            peaks.view(np.uint8), 8, cv2.CV_32S, cv2.CCL_GRANA
+        )
         rows, cols = np.nonzero(peaks)  # raster order
         values = height_map[rows, cols]
         order = np.argsort(-values, kind="stable")

@@ -92,7 +92,7 @@ def pose_from_mask(
     pos = np.asarray(position, np.float64)
     return PeoplePose(
         position=(float(pos[0]), float(pos[1]), float(pos[2])),
-        confidence=float(np.clip(confidence, 0.0, 1.0)),
+        confidence=min(max(float(confidence), 0.0), 1.0),  # np.clip's, without its call cost
         rgb=None if frame.rgb is None else frame.rgb[y0 : y0 + h, x0 : x0 + w].copy(),
         depth=None if frame.depth is None else frame.depth[y0 : y0 + h, x0 : x0 + w].copy(),
         user=np.where(crop, np.uint8(255), np.uint8(0)),
