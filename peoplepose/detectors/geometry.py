@@ -63,10 +63,13 @@ def sampled_points(frame: Frame, step: int = 1) -> F32:
 
 
 def pixels_to_points(frame: Frame, xs: npt.ArrayLike, ys: npt.ArrayLike) -> F64:
-    """Reproject pixel columns ``xs`` and rows ``ys`` to (N, 3) camera points (NaN: no depth)."""
+    """Reproject pixel columns ``xs`` and rows ``ys`` (inside the image) to (N, 3) camera points
+    (NaN: no depth); the depths are taken by flat index, a few times faster than by row and
+    column."""
     x = np.asarray(xs, dtype=np.intp)
     y = np.asarray(ys, dtype=np.intp)
-    z = depth_of(frame)[y, x].astype(np.float64)
+    depth = depth_of(frame)
+    z = depth.take(y * depth.shape[1] + x).astype(np.float64)
     cam = frame.camera
     points = np.empty((len(z), 3))
     np.multiply(np.divide(np.subtract(x, cam.cx), cam.fx), z, out=points[:, 0])
@@ -112,7 +115,8 @@ def depth_canny(frame: Frame, low: float = 30.0, high: float = 90.0) -> npt.NDAr
         valid = depth == depth  # not NaN
         valid8 = valid.view(np.uint8)
         valid255 = valid8 * np.uint8(255)
-        filled = np.where(valid, depth, np.float32(0.0))
+        filled = np.array(depth, np.float32, order="C")  # NaN as 0: np.where's, 4x faster
+        cv2.patchNaNs(filled, 0.0)
         lo, hi, _, _ = cv2.minMaxLoc(filled, valid8)
         scale = 255.0 / max(hi - lo, 1e-6)
         # (depth - lo) * scale truncated to 8 bits (rounding after -0.5), 0 without depth
@@ -165,10 +169,17 @@ def components(
 ) -> tuple[I32, list[int], I32]:
     """Connected components of a binary image: (labels, kept ids with >= min_px pixels, stats).
 
-    ``stats`` rows are OpenCV's (x, y, w, h, area) per label.
+    ``stats`` rows are OpenCV's (x, y, w, h, area) per label. 8-connected components are
+    labelled by BBDT (Grana): the labels of OpenCV's default Spaghetti, which scans the same
+    2x2 blocks in the same order, at about half its time on these small images.
     """
     image = np.asarray(mask, np.uint8)
-    _, labels, stats, _ = cv2.connectedComponentsWithStats(image, connectivity=connectivity)
+    if connectivity == 8:
+        _, labels, stats, _ = cv2.connectedComponentsWithStatsWithAlgorithm(
+            image, 8, cv2.CV_32S, cv2.CCL_GRANA
+        )
+    else:
+        _, labels, stats, _ = cv2.connectedComponentsWithStats(image, connectivity=connectivity)
     kept = [int(i) for i in np.flatnonzero(stats[:, cv2.CC_STAT_AREA] >= min_px) if i != 0]
     return np.asarray(labels, np.int32), kept, np.asarray(stats, np.int32)
 

@@ -15,7 +15,7 @@ import numpy.typing as npt
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.ground import GroundPlane
 from peoplepose.detectors.heads import floor_coordinates
-from peoplepose.detectors.stats import finite_rows, percentile, percentiles
+from peoplepose.detectors.stats import finite_rows, median, percentile, percentiles
 from peoplepose.detectors.walls import DEPTH_SPREAD_PER_M2
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose
@@ -79,8 +79,8 @@ def layered_width(
     for start in np.arange(top, bottom - 1e-9, LAYER_M):
         layer = lateral[(below >= start) & (below < start + LAYER_M)]
         if len(layer) >= min_points:
-            widths.append(float(np.ptp(layer)))
-    return float(np.median(widths)) if len(widths) >= 2 else float("nan")
+            widths.append(float(layer.max() - layer.min()))
+    return median(widths) if len(widths) >= 2 else float("nan")
 
 
 def _held(points: F64, bearings: F64, band: float) -> tuple[int, float]:
@@ -159,7 +159,7 @@ def outline(
     # across the line of sight at the blob's depth: the pixels' columns, not each point's own
     # x, which the mixed depths at a silhouette's edge (flying pixels) push outwards
     cam = frame.camera
-    z = float(np.median(points[:, 2]))
+    z = median(points[:, 2])
     lateral = ((columns - cam.cx) / cam.fx * z).astype(np.float64)
     top = percentile(heights, 99.0)
     below = top - heights
