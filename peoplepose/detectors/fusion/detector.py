@@ -22,21 +22,19 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.face import FaceDetector
 from peoplepose.detectors.floor import FloorTracker
 from peoplepose.detectors.fusion.depth import full_size, share_depth_work, subsampled
 from peoplepose.detectors.fusion.domain import (
     FrameDomain,
-    covers,
     domain_weight,
     human_blob,
-    lowest_m,
     silence_weight,
 )
-from peoplepose.detectors.fusion.groups import Group, Hit, group_hits, suppress
+from peoplepose.detectors.fusion.groups import DEPTH_SOURCES, RGB_SOURCES, Group, Hit, group_hits
 from peoplepose.detectors.fusion.outlines import as_person, group_shape, pedestal
 from peoplepose.detectors.fusion.params import FusionParams
+from peoplepose.detectors.fusion.pieces import beside, not_stood_for, with_heads, without_pieces
 from peoplepose.detectors.fusion.rgb import face_in_box, hog_in_box
 from peoplepose.detectors.fusion.seated import SEATED, seated_found
 from peoplepose.detectors.fusion.shape import FLAT, PEDESTAL, PERSON, PLANE, POLE
@@ -55,8 +53,6 @@ __all__ = ["FusionDetector", "FusionParams", "load_source"]
 
 Box = tuple[int, int, int, int]
 
-RGB_SOURCES = ("hog", "face")
-DEPTH_SOURCES = ("tabletop", "ppm")
 DEFAULT_CANNY = (30.0, 90.0)
 
 
@@ -94,19 +90,6 @@ def grown(box: Box, margin: float, width: int, height: int) -> Box:
     x0, y0 = max(x - dx, 0), max(y - dy, 0)
     x1, y1 = min(x + w + dx, width), min(y + h + dy, height)
     return x0, y0, x1 - x0, y1 - y0
-
-
-def _not_stood_for(frame: Frame, seated: list[Hit], bodies: list[Hit]) -> list[Hit]:
-    """The seated-heads hits without the standing upper bodies that lie on the mask of one of
-    ``bodies`` (ppm's people, tabletop's human-sized blobs): a depth detector already stands
-    for that body on the floor, and the upper part alone (its legs seen below a nearer person,
-    who hides its middle) can sit more than the gate above it."""
-    return [
-        h
-        for h in seated
-        if h.pose.attributes.get("seated") != "false"
-        or not any(covers(d.pose, frame, h.position) for d in bodies)
-    ]
 
 
 def _contains(outer: Box, inner: Box) -> bool:
@@ -195,7 +178,7 @@ class FusionDetector:
             result = found[name] if name in found else self.detectors[name].detect(frame)
             hits[name] = self._hits(name, result, domain)
         if "ppm" in hits and "tabletop" in hits and floor.plane is not None:
-            hits["ppm"] = self._without_pieces(frame, hits["ppm"], hits["tabletop"], floor.plane)
+            hits["ppm"] = without_pieces(frame, hits["ppm"], hits["tabletop"], floor.plane, p)
         table = self.detectors.get("tabletop")
         if p.side_slices and floor.plane is not None and isinstance(table, TabletopDetector):
             limits = SliceLimits(
@@ -206,15 +189,15 @@ class FusionDetector:
                 table.params.max_depth_m - p.clamp_margin_m,
             )
             side = side_found(frame, small, floor.plane, table.params, limits, p.depth_step_px)
-            hits[SIDE] = self._beside(self._hits(SIDE, side, domain), hits, floor.plane)
+            hits[SIDE] = beside(self._hits(SIDE, side, domain), hits, floor.plane, p)
         if p.seated_heads and floor.plane is not None:
             seated = seated_found(frame, small, floor.plane, p, self._canny)
             bodies = hits.get("ppm", []) + [
                 h for h in hits.get("tabletop", []) if human_blob(h.pose, domain, p)
             ]
-            hits[SEATED] = _not_stood_for(frame, self._hits(SEATED, seated, domain), bodies)
+            hits[SEATED] = not_stood_for(frame, self._hits(SEATED, seated, domain), bodies)
         if SIDE in hits and SEATED in hits and floor.plane is not None:
-            hits[SIDE], hits[SEATED] = self._with_heads(hits[SIDE], hits[SEATED], floor.plane)
+            hits[SIDE], hits[SEATED] = with_heads(hits[SIDE], hits[SEATED], floor.plane, p)
         proposals = group_hits([hits[n] for n in hits], p.group_gate_m, alone=(SIDE,))
         if frame.rgb is not None:
             for name in (n for n in self.sources if n in RGB_SOURCES):
@@ -239,80 +222,6 @@ class FusionDetector:
         out.floor = floor.source
         self._frames += 1
         return out
-
-    def _without_pieces(
-        self, frame: Frame, ppm: list[Hit], blobs: list[Hit], plane: geo.GroundPlane
-    ) -> list[Hit]:
-        """ppm's hits without the upper parts of bodies that already stand on the floor.
-
-        A person leaning forward (or reaching out) can leave ppm two clusters more than the
-        gate apart: one from the feet up, one of head and shoulders above it. The second does
-        not reach down to the floor (its lowest points are over ``floating_m`` above it) and
-        lies inside the tabletop blob that the first, standing cluster already stands for.
-        """
-        gate = self.params.group_gate_m
-        if len(ppm) < 2:
-            return ppm
-        lowest = [lowest_m(h.pose, frame, plane) for h in ppm]
-        standing = [h for h, low in zip(ppm, lowest, strict=True) if low <= self.params.floating_m]
-
-        def piece(hit: Hit) -> bool:
-            return any(
-                covers(blob.pose, frame, hit.position)
-                and any(np.linalg.norm(s.position - blob.position) <= gate for s in standing)
-                for blob in blobs
-            )
-
-        return [
-            h
-            for h, low in zip(ppm, lowest, strict=True)
-            if low <= self.params.floating_m or not piece(h)
-        ]
-
-    def _beside(
-        self, side: list[Hit], hits: dict[str, list[Hit]], plane: geo.GroundPlane
-    ) -> list[Hit]:
-        """The side slices not within ``side_gate_m`` over the floor of a tabletop or ppm hit
-        that groups keep (those are pieces of a body already proposed; a source's hit closer
-        to a heavier one of its own than ``group_gate_m`` is dropped by the groups). Seated
-        heads come after the slices and join their groups (an arm's top can look like one)."""
-        up = np.asarray(plane.normal, np.float64)
-        gate = self.params.group_gate_m
-        depth = [hs for n, hs in hits.items() if n in DEPTH_SOURCES]
-        others = [h.position for hs in depth for h in suppress(hs, gate)]
-        if not others:
-            return side
-        centres = np.array(others)
-
-        def apart(hit: Hit) -> bool:
-            gaps = centres - hit.position
-            gaps -= np.outer(gaps @ up, up)  # over the floor
-            return bool(np.linalg.norm(gaps, axis=1).min() > self.params.side_gate_m)
-
-        return [h for h in side if apart(h)]
-
-    def _with_heads(
-        self, side: list[Hit], seated: list[Hit], plane: geo.GroundPlane
-    ) -> tuple[list[Hit], list[Hit]]:
-        """Side slices merged with the seated heads within ``side_reach_m`` of them over the
-        floor (an arm's top at the side can look like a seated head: a piece of the same body,
-        more than the group gate above the slice's middle), and the other heads."""
-        up = np.asarray(plane.normal, np.float64)
-        gate = self.params.side_reach_m
-        taken: set[int] = set()
-        merged = []
-        for hit in side:
-            parts = [hit]
-            for k, head in enumerate(seated):
-                gap = head.position - hit.position
-                if k not in taken and np.linalg.norm(gap - (gap @ up) * up) <= gate:
-                    parts.append(head)
-                    taken.add(k)
-            weights = np.array([h.weight for h in parts]) + 1e-6
-            position = (weights[:, None] * np.array([h.position for h in parts])).sum(0)
-            weight = 1.0 - float(np.prod([1.0 - min(h.weight, 1.0) for h in parts]))
-            merged.append(replace(hit, weight=weight, position=position / weights.sum()))
-        return merged, [h for k, h in enumerate(seated) if k not in taken]
 
     def _full_frame(self, name: str) -> bool:
         """True on the frames ``name`` runs on the whole image: the first after ``reset()``,

@@ -12,6 +12,8 @@ from peoplepose.assignment import match
 from peoplepose.people import PeoplePose
 
 F64 = npt.NDArray[np.float64]
+DEPTH_SOURCES = ("tabletop", "ppm")  # the base detectors that propose people from depth
+RGB_SOURCES = ("hog", "face")  # the ones that check proposals in the colour image
 SINGLE_SOURCE_STD_M = 0.1
 
 

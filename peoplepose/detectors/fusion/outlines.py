@@ -8,13 +8,11 @@ import numpy as np
 
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion.domain import FrameDomain, domain_weight, human_blob
-from peoplepose.detectors.fusion.groups import Group, Hit
+from peoplepose.detectors.fusion.groups import DEPTH_SOURCES, Group, Hit
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.shape import PERSON, PLANE, POLE, BodyLimits, outline
 from peoplepose.detectors.heads import HeadSplit, floor_coordinates
 from peoplepose.frame import Frame
-
-DEPTH_SOURCES = ("tabletop", "ppm")
 
 
 def body_limits(p: FusionParams, hidden_shoulders: bool | None = None) -> BodyLimits:
