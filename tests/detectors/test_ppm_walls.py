@@ -64,32 +64,29 @@ def test_the_wall_option_is_listed_with_its_default() -> None:
 def test_a_person_4_8_m_away_a_few_cm_in_front_of_a_wall_5_m_away_is_found() -> None:
     # at 5 m the sensor's depth spread (0.16 m) is half a body's depth: the wall's cells took
     # the body with them; only the points within the spread of the wall's range go now
-    far_wall = 5.0
     for gap, height, pitch in ((0.03, 1.0, 0.0), (0.08, 1.3, -8.0)):
-        spec = person(1, 0.3, far_wall - 0.3)
-        for _ in range(3):
-            y = spec.a[1] + (far_wall - gap - _back_y(spec))
-            spec = replace(spec, a=(0.3, y), b=(0.3, y))
-        frame = render([spec], height, pitch, room_m=(6.0, far_wall))[0]
-        truth = frame_truth(frame)
-        assert truth is not None and len(truth.positions) == 1
-        found = make_detector("ppm", cut_walls=True).detect(frame).positions()
-        score = score_frame(truth.positions, found, 0.5)
-        assert (score.tp, score.fp, score.fn) == (1, 0, 0)
+        _assert_found_before_wall(0.3, 5.0, gap, height, pitch)
 
 
 def test_a_person_6_m_away_a_few_cm_in_front_of_a_wall_is_found() -> None:
     # at 6 m one reading's spread (0.23 m) is a body's depth: only the median of a point's
     # neighbours, whose noise is 0.42 of a reading's, leaves the body's front standing
-    far_wall = 6.3
     for gap, height, pitch in ((0.05, 1.0, 0.0), (0.08, 2.2, -20.0)):
-        spec = person(1, -0.4, far_wall - 0.3)
-        for _ in range(3):
-            y = spec.a[1] + (far_wall - gap - _back_y(spec))
-            spec = replace(spec, a=(-0.4, y), b=(-0.4, y))
-        frame = render([spec], height, pitch, room_m=(6.0, far_wall))[0]
-        truth = frame_truth(frame)
-        assert truth is not None and len(truth.positions) == 1
-        found = make_detector("ppm", cut_walls=True).detect(frame).positions()
-        score = score_frame(truth.positions, found, 0.5)
-        assert (score.tp, score.fp, score.fn) == (1, 0, 0)
+        _assert_found_before_wall(-0.4, 6.3, gap, height, pitch)
+
+
+def _assert_found_before_wall(
+    x: float, far_wall: float, gap: float, height: float, pitch: float
+) -> None:
+    """One person at ``x`` whose back is ``gap`` m before a wall ``far_wall`` m away, seen
+    from ``height`` m at ``pitch`` deg: ppm with its wall cut finds them and nothing else."""
+    spec = person(1, x, far_wall - 0.3)
+    for _ in range(3):
+        y = spec.a[1] + (far_wall - gap - _back_y(spec))
+        spec = replace(spec, a=(x, y), b=(x, y))
+    frame = render([spec], height, pitch, room_m=(6.0, far_wall))[0]
+    truth = frame_truth(frame)
+    assert truth is not None and len(truth.positions) == 1
+    found = make_detector("ppm", cut_walls=True).detect(frame).positions()
+    score = score_frame(truth.positions, found, 0.5)
+    assert (score.tp, score.fp, score.fn) == (1, 0, 0)
