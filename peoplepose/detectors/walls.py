@@ -125,26 +125,35 @@ def without_walls(
         if image is None:
             before_wall = ahead > spread
         else:
-            step = column_steps(wall_range)[cells % grid.angle_bins]
-            limits = wall_at**2 * MEDIAN_SPREAD_PER_M2 + step
-            before_wall = neighbours_ahead(ahead, limits, *image)
+            # judged only where it matters: the points of cut groups in a column with a wall
+            judged = np.flatnonzero(walls[cells] & np.isfinite(wall_at))
+            step = column_steps(wall_range)[cells[judged] % grid.angle_bins]
+            limits = wall_at[judged] ** 2 * MEDIAN_SPREAD_PER_M2 + step
+            before_wall = np.zeros(len(cells), np.bool_)
+            before_wall[judged] = neighbours_ahead(ahead, limits, *image, judged)
     keep = np.where(np.isfinite(wall_at), before_wall, in_front[cells])
     keep |= ~walls[cells]
     return keep, walls
 
 
 def neighbours_ahead(
-    values: F32, limits: F32, pixels: npt.NDArray[np.intp], shape: tuple[int, int]
+    values: F32,
+    limits: F32,
+    pixels: npt.NDArray[np.intp],
+    shape: tuple[int, int],
+    judged: npt.NDArray[np.intp] | None = None,
 ) -> npt.NDArray[np.bool_]:
-    """Per point, True when the median of ``values`` over its 3x3 neighbours in the (sampled)
-    image exceeds the point's ``limits``: more than half of its neighbours with a value do
-    (``pixels``: the points' flat indices in an image of ``shape``; NaN ones left out)."""
+    """Per judged point (``judged``: indices into the points; all by default), True when the
+    median of ``values`` over its 3x3 neighbours in the (sampled) image exceeds its ``limits``
+    (one per judged point): more than half of its neighbours with a value do (``pixels``: the
+    points' flat indices in an image of ``shape``; NaN ones left out)."""
     h, w = shape
     padded = np.full((h + 2, w + 2), np.nan, np.float32)
-    rows, cols = pixels // w + 1, pixels % w + 1
-    padded[rows, cols] = values
-    above = np.zeros(len(pixels), np.int8)
-    valid = np.zeros(len(pixels), np.int8)
+    padded[pixels // w + 1, pixels % w + 1] = values
+    at = pixels if judged is None else pixels[judged]
+    rows, cols = at // w + 1, at % w + 1
+    above = np.zeros(len(at), np.int8)
+    valid = np.zeros(len(at), np.int8)
     for dr in (-1, 0, 1):
         for dc in (-1, 0, 1):
             near = padded[rows + dr, cols + dc]
