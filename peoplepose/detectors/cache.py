@@ -32,7 +32,8 @@ class FrameCache:
     fitted with each floor setting (None: no floor seen); ``floors``: by setting, the floor
     the first detector holding one over the recording settled on for this frame; ``tf_planes``:
     by setting, the frame's floor from tf with its inliers counted; ``heights``: each pixel's
-    height over a plane, by the plane's normal and offset.
+    height over a plane, by the plane's normal and offset; ``forward``: each pixel's distance
+    along a plane's forward axis, by its normal.
     """
 
     points: dict[int, npt.NDArray[np.float32]] = field(default_factory=dict)
@@ -44,6 +45,7 @@ class FrameCache:
     heights: dict[tuple[tuple[float, float, float], float], npt.NDArray[np.float32]] = field(
         default_factory=dict
     )
+    forward: dict[tuple[float, float, float], npt.NDArray[np.float32]] = field(default_factory=dict)
 
 
 def cache_of(frame: Frame) -> FrameCache:

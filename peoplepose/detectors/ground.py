@@ -90,14 +90,22 @@ class GroundPlane:
         cached = cache_of(frame).heights
         key = (self.normal, self.offset)
         if key not in cached:
-            ray_x, ray_y = frame.camera.rays
-            nx, ny, nz = (np.float32(v) for v in self.normal)
-            slope = (ray_x[0] * nx)[None, :] + (ray_y[:, 0] * ny + nz)[:, None]
-            heights: F32 = depth_of(frame) * slope
+            heights = _depth_along(frame, self.normal)
             heights += np.float32(self.offset)
             heights.setflags(write=False)
             cached[key] = heights
         return cached[key]
+
+    def forward_image(self, frame: Frame) -> F32:
+        """Distance of every pixel along the floor's forward axis (HxW float32, NaN without
+        depth): the same down a standing body's height, where a camera pitched down reads its
+        legs deeper than its chest; cached per frame and plane (read-only)."""
+        cached = cache_of(frame).forward
+        if self.normal not in cached:
+            ranges = _depth_along(frame, tuple(self.axes()[1]))
+            ranges.setflags(write=False)
+            cached[self.normal] = ranges
+        return cached[self.normal]
 
     def axes(self) -> tuple[F64, F64, F64]:
         """(right, forward, up) unit vectors of the floor frame in camera coordinates."""
@@ -294,3 +302,13 @@ def _fit_open3d(frame: Frame, pts: F64, total: int, s: FloorSettings) -> GroundP
         pts = np.delete(pts, np.asarray(inliers, np.intp), axis=0)
     log.info("frame %r: no ground plane (rejected planes: %s)", frame.frame_id, rejected or "none")
     return None
+
+
+def _depth_along(frame: Frame, axis: tuple[float, ...]) -> F32:
+    """Every pixel's camera point projected on ``axis`` (HxW float32, NaN without depth): its
+    depth times the dot product of its ray with the axis."""
+    ray_x, ray_y = frame.camera.rays
+    ax, ay, az = (np.float32(v) for v in axis)
+    slope = (ray_x[0] * ax)[None, :] + (ray_y[:, 0] * ay + az)[:, None]
+    along: F32 = depth_of(frame) * slope
+    return along

@@ -194,7 +194,7 @@ def _seated(
     ends = _column_ends(xs, ys, top=False)
     if standing:  # the legs hidden by what stands nearer, not going on in view
         forward = float(np.median(floor_xy[:, 1]))
-        under = _beyond(_floor_ranges(frame, plane), ends, 1, forward, reach)
+        under = _beyond(plane.forward_image(frame), ends, 1, forward, reach)
         hidden = np.mean((under == NEARER) | (under == NO_DEPTH)) >= STANDING_HIDDEN_FRAC
         return top if hidden and np.mean(under == SAME) <= GOING_ON_FRAC else None
     under = _beyond(depth, ends, 1, z, reach)
@@ -231,16 +231,6 @@ def _beyond(depth: F32, ends: tuple[I64, I64], step: int, z: float, reach: int) 
     kind[found & (value > z)] = FARTHER
     kind[found & (value < z)] = NEARER
     return np.asarray(kind, np.intp)
-
-
-def _floor_ranges(frame: Frame, plane: geo.GroundPlane) -> F32:
-    """Every pixel's distance along the floor's forward axis (HxW, NaN without depth): the
-    same down a standing body's height, where a camera pitched down reads its legs deeper."""
-    ray_x, ray_y = frame.camera.rays
-    fx, fy, fz = (np.float32(v) for v in plane.axes()[1])
-    slope = (ray_x[0] * fx)[None, :] + (ray_y[:, 0] * fy + fz)[:, None]
-    ranges: F32 = geo.depth_of(frame) * slope
-    return ranges
 
 
 def _columns_with_depth(depth: F32) -> tuple[int, int]:
