@@ -37,7 +37,8 @@ def group_shape(
     reported (``min_confidence``) is measured: one whose blobs stand on a pole's stem is
     ``POLE`` (``BodyLimits.pole``; a plant's crown can look like a head), one without a
     person's outline whose blobs have flat fronts and no heads is ``PLANE``
-    (``BodyLimits.plane``)."""
+    (``BodyLimits.plane``); with ``cut_head_fronts`` so is one whose person's outline is
+    only on blobs cut at the top and a side of the depth in view."""
     weighed = p.flat_front_weight < 1 or p.pole_weight < 1
     if not p.body_outline or plane is None:
         return ""
@@ -56,7 +57,17 @@ def group_shape(
     )
     if poles and limits.pole([o for o, _ in outlines if o], p.pole_max_m):
         return POLE
-    if verdict != PERSON and weighed and p.flat_front_weight < 1:
+    # a head seen only on blobs cut at the top and a side, in a corner of the view, may be the
+    # corner's: across a wall strip or a cabinet's face it leaves a head-wide top over wider
+    # "shoulders", where a body's front there keeps its relief
+    cut_head = verdict == PERSON and p.cut_head_fronts
+    if cut_head:
+        cut_head = not any(
+            limits.person(o)
+            for h, (o, _) in zip(depth, outlines, strict=True)
+            if o and not (domain.cut_top(h.pose.bbox, p) and domain.cut_side(h.pose.bbox, p))
+        )
+    if (verdict != PERSON or cut_head) and weighed and p.flat_front_weight < 1:
         measured = [
             (h, o, domain.cut_top(h.pose.bbox, p))
             for h, (o, _) in zip(depth, outlines, strict=True)

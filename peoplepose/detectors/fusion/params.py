@@ -117,6 +117,13 @@ class FusionParams(BodyBoxParams):
         0,
         1,
     )
+    cut_head_fronts: bool = param(
+        True,
+        "a group whose person's outline is only on blobs cut by the top and a side of the"
+        " depth in view is still judged by its front (flat_front_weight): that corner leaves a"
+        " head-wide top on a wall strip or a cabinet's face, where a body's front keeps its"
+        " relief (people cut at the top only, walking away, show a back as flat at 4-5 m)",
+    )
     pole_weight: float = param(
         0.0,
         "weight of a group whose depth blobs stand on a stem narrower than pole_max_m between"
