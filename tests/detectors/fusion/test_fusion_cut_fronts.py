@@ -1,5 +1,6 @@
 """fusion's cut_head_fronts: a person's outline seen only on blobs cut by the top and a side
-of the depth in view does not spare a flat front (a wall strip, a cabinet's face) from flat_front_weight."""
+of the depth in view does not spare a flat front (a wall strip, a cabinet's face) from
+flat_front_weight."""
 
 from __future__ import annotations
 
