@@ -177,13 +177,21 @@ class PpmDetector(FloorHoldingDetector):
         walls = np.zeros_like(occupied)
         keep = np.ones(len(cells), np.bool_)
         if p.cut_walls and not seated:
-            backdrop = (heights >= p.wall_height_m) | (pixels < z.shape[1])
+            tall = heights >= p.wall_height_m
+            backdrop = tall | (pixels < z.shape[1])
             person = (p.max_width_m, p.max_thickness_m)
             # the ceiling over a person's head is behind them too
             over = binned[2] > p.max_point_height_m
             points = (cells, binned[3][in_band], heights)
             keep, walls = without_walls(
-                self.grid, occupied, points, backdrop, person, binned[1][over], (pixels, z.shape)
+                self.grid,
+                occupied,
+                points,
+                backdrop,
+                person,
+                binned[1][over],
+                (pixels, z.shape),
+                tall,
             )
             counts = np.bincount(cells[keep], minlength=p.range_bins * p.angle_bins)
             occupied = counts > threshold

@@ -5,9 +5,10 @@ occupied cells too big for one person, the points higher than anyone (or seen at
 top edge: a surface that goes on above the view) are a backdrop; in each angle column they
 give the wall's range, and only the group's points in front of it by more than the sensor's
 depth spread stay (point by point: a cell is 7.5 cm deep, a body's front only 0.2-0.45 m
-ahead of the wall; judged by the median of a point's 3x3 sampled neighbours, whose noise is
-0.42 of one reading's, so a body 6 m away, where one reading spreads 0.23 m, keeps its
-front). What stays of a cut group is a person only with a person's shape
+ahead of the wall; judged by its 3x3 sampled neighbours: most of them, and their mean, ahead
+by three sigmas of that mean's and the wall's estimate's noise, where the noise dithers the
+sensor's rounding away, so a body 6 m away, where one reading spreads 0.23 m, keeps its
+front and its head). What stays of a cut group is a person only with a person's shape
 (``profile.HeadAndShoulders``), which the detector checks.
 """
 
@@ -28,9 +29,11 @@ F32 = npt.NDArray[np.float32]
 # z^2 x (half its disparity step of 1/8 px, the rounding, + three sigmas of its 0.063 px noise)
 # / (focal 525 px x baseline 0.075 m) of it, Khoshelham & Elberink 2012: 0.16 m at 5 m
 DEPTH_SPREAD_PER_M2 = (0.125 / 2 + 3 * 0.063) / (525.0 * 0.075)
-# the median of a point's 3x3 sampled neighbours (each sample >= 2 px apart, so its noise its
-# own): the rounding stays, the noise's sigma shrinks to sqrt(pi / 2 / 9) = 0.42 of one reading's
-MEDIAN_SPREAD_PER_M2 = (0.125 / 2 + 3 * 0.063 * np.sqrt(np.pi / 18)) / (525.0 * 0.075)
+# one reading's sigma, noise and rounding together: a noise of half a step's sigma dithers the
+# 1/8 px rounding, so the mean of n readings (samples >= 2 px apart, each its own noise) has
+# sigma sqrt(0.063^2 + 0.125^2 / 12) / sqrt(n) px and no bias, where a median keeps the rounding
+READING_SIGMA_PER_M2 = float(np.hypot(0.063, 0.125 / np.sqrt(12.0))) / (525.0 * 0.075)
+LEAD_SIGMAS = 3.0  # a point is ahead of the wall by three sigmas of its neighbours' lead
 MIN_LEAN_SPAN_M = 1.0  # the heights a wall's lean is fitted over span a person's body at least
 
 
@@ -78,6 +81,7 @@ def without_walls(
     person_m: tuple[float, float],
     above: npt.NDArray[np.intp],
     image: tuple[npt.NDArray[np.intp], tuple[int, int]] | None = None,
+    tall: npt.NDArray[np.bool_] | None = None,
 ) -> tuple[npt.NDArray[np.bool_], Cells]:
     """Per binned point, False when it is a wall's; and the cells of the groups cut.
 
@@ -85,14 +89,19 @@ def without_walls(
     seen where no person can be (above anyone, or at the image's top edge); ``person_m``: the
     widest and thickest person box; ``above``: flat cells of points over the binned band
     (the ceiling). Only groups bigger than a person are cut. In each angle column the wall's
-    range is the median range of its backdrop points (not the ceiling's: over a person in the
-    wall's group it is at the person's range), bridged over gaps of columns without them up
+    range is the mean range of its backdrop points near their median (``column_means``; not
+    the ceiling's: over a person in the wall's group it is at the person's range), averaged
+    over the columns either side (``smoothed``); with ``tall`` (per point, a backdrop higher
+    than anyone: the rest is seen at the image's top edge, which may cut a body standing
+    before the wall) a run of columns without such points that stands nearer than the wall
+    either side is left out (``without_bodies``); bridged over gaps of columns without them up
     to a person's width (``bridged``), leaning with height as its points say (``wall_lean``);
     a point of the group within the sensor's depth spread of it, or behind it, is the wall's:
     a body 0.2-0.35 m deep a few cm in front of it keeps its front. With ``image`` (the
-    points' flat pixels in the sampled image and its shape) a point is judged by the median
-    of its 3x3 neighbours' lead over the wall against that median's spread
-    (``MEDIAN_SPREAD_PER_M2``) plus the wall's change of range a column (``column_steps``: a
+    points' flat pixels in the sampled image and its shape) a point is judged by its 3x3
+    neighbours' leads over the wall (``neighbours_lead``): most of them, and their mean, ahead
+    by ``LEAD_SIGMAS`` sigmas of that mean's and the wall estimate's noise
+    (``READING_SIGMA_PER_M2``) plus the wall's change of range a column (``column_steps``: a
     grazing wall's); without it by its own lead against one reading's spread. In a column
     without a wall range, the cells in front of the ceiling stay, the rest of the wall goes.
     """
@@ -110,8 +119,19 @@ def without_walls(
     touched[flat[high]] = True
     walls = (big & touched)[flat] & occupied
     on_wall = backdrop & walls[cells]
-    wall_range = column_medians(cells[on_wall] % grid.angle_bins, ranges[on_wall], grid.angle_bins)
-    wall_range = bridged(wall_range, np.radians(grid.fov_deg) / grid.angle_bins, person_m[0])
+    columns = cells[on_wall] % grid.angle_bins
+    medians = column_medians(columns, ranges[on_wall], grid.angle_bins)
+    wall_range, wall_n = column_means(columns, ranges[on_wall], medians)
+    column_rad = np.radians(grid.fov_deg) / grid.angle_bins
+    if tall is not None:
+        sure = np.bincount(columns[tall[on_wall]], minlength=grid.angle_bins) > 0
+        wall_range = without_bodies(wall_range, sure, column_rad, person_m[0])
+        wall_n[np.isnan(wall_range)] = np.nan
+    wall_range, wall_n = smoothed(wall_range, wall_n)
+    wall_range = bridged(wall_range, column_rad, person_m[0])
+    known = np.flatnonzero(np.isfinite(wall_n))
+    if len(known):  # a bridged column's readings: those either side, interpolated
+        wall_n = np.interp(np.arange(len(wall_n)), known, wall_n[known]).astype(np.float32)
     rows = np.arange(grid.range_bins)[:, None]
     ceiling = np.zeros_like(occupied)
     ceiling[above] = True
@@ -127,39 +147,58 @@ def without_walls(
         else:
             # judged only where it matters: the points of cut groups in a column with a wall
             judged = np.flatnonzero(walls[cells] & np.isfinite(wall_at))
-            step = column_steps(wall_range)[cells[judged] % grid.angle_bins]
-            limits = wall_at[judged] ** 2 * MEDIAN_SPREAD_PER_M2 + step
+            column = cells[judged] % grid.angle_bins
+            near = neighbours_lead(ahead, *image, judged)
+            count = np.isfinite(near).sum(axis=0)
+            noise = np.sqrt(1 / np.maximum(count, 1) + 1 / wall_n[column])
+            limits = LEAD_SIGMAS * wall_at[judged] ** 2 * READING_SIGMA_PER_M2 * noise
+            limits += column_steps(wall_range)[column]
             before_wall = np.zeros(len(cells), np.bool_)
-            before_wall[judged] = neighbours_ahead(ahead, limits, *image, judged)
+            before_wall[judged] = leading(near, limits)
     keep = np.where(np.isfinite(wall_at), before_wall, in_front[cells])
     keep |= ~walls[cells]
     return keep, walls
 
 
-def neighbours_ahead(
+def neighbours_lead(
     values: F32,
-    limits: F32,
     pixels: npt.NDArray[np.intp],
     shape: tuple[int, int],
     judged: npt.NDArray[np.intp] | None = None,
-) -> npt.NDArray[np.bool_]:
-    """Per judged point (``judged``: indices into the points; all by default), True when the
-    median of ``values`` over its 3x3 neighbours in the (sampled) image exceeds its ``limits``
-    (one per judged point): more than half of its neighbours with a value do (``pixels``: the
-    points' flat indices in an image of ``shape``; NaN ones left out)."""
+) -> F32:
+    """The ``values`` of each judged point's 3x3 neighbours in the (sampled) image, (9, N):
+    NaN where a neighbour has none (``pixels``: the points' flat indices in an image of
+    ``shape``; ``judged``: indices into the points, all by default)."""
     h, w = shape
     padded = np.full((h + 2, w + 2), np.nan, np.float32)
     padded[pixels // w + 1, pixels % w + 1] = values
     at = pixels if judged is None else pixels[judged]
     rows, cols = at // w + 1, at % w + 1
-    above = np.zeros(len(at), np.int8)
-    valid = np.zeros(len(at), np.int8)
-    for dr in (-1, 0, 1):
-        for dc in (-1, 0, 1):
-            near = padded[rows + dr, cols + dc]
-            above += near > limits
-            valid += np.isfinite(near)
-    out: npt.NDArray[np.bool_] = 2 * above > valid
+    out: F32 = np.stack([padded[rows + dr, cols + dc] for dr in (-1, 0, 1) for dc in (-1, 0, 1)])
+    return out
+
+
+def without_bodies(
+    wall_range: F32, sure: npt.NDArray[np.bool_], column_rad: float, width_m: float
+) -> F32:
+    """The wall's range without the runs of columns that step nearer than the column before
+    them and back after them by more than one reading's depth spread, are at most
+    ``width_m`` (a person's) wide and hold no reading higher than anyone (``sure``): there
+    the image's top edge cuts a body standing before the wall, whose range is not the wall's
+    (NaN: bridged like a head's gap). A flat wall's range changes smoothly across columns."""
+    known = np.flatnonzero(np.isfinite(wall_range))
+    values = wall_range[known].astype(np.float64)
+    jump = np.diff(values) / (values[:-1] ** 2 * DEPTH_SPREAD_PER_M2)
+    out = wall_range.copy()
+    ups = np.flatnonzero(jump > 1)
+    for down in np.flatnonzero(jump < -1):
+        after = ups[ups > down]
+        if not len(after):
+            break
+        run = known[down + 1 : after[0] + 1]
+        wide = (run[-1] - run[0] + 1) * column_rad * float(values[down])
+        if wide <= width_m and not sure[run].any():
+            out[run] = np.nan
     return out
 
 
@@ -194,6 +233,47 @@ def column_steps(wall_range: F32, window: int = 7) -> F32:
         step = np.abs(np.nanmedian(near, axis=1))
     out: F32 = np.nan_to_num(step, nan=0.0).astype(np.float32)
     return out
+
+
+def leading(near: F32, limits: F32) -> npt.NDArray[np.bool_]:
+    """Per point (columns of ``near``: its neighbours' leads, NaN where none), True when more
+    than half of its neighbours with a lead, and their mean lead, exceed its ``limits``: the
+    majority keeps a stray reading or a body's edge from carrying the wall beside it, the
+    mean is free of the sensor's rounding."""
+    count = np.isfinite(near).sum(axis=0)
+    mean = np.nansum(near, axis=0) / np.maximum(count, 1)
+    out: npt.NDArray[np.bool_] = (2 * (near > limits).sum(axis=0) > count) & (mean > limits)
+    return out
+
+
+def column_means(columns: npt.NDArray[np.intp], values: F32, medians: F32) -> tuple[F32, F32]:
+    """Per column, the mean of ``values`` within one reading's depth spread of the column's
+    median (``medians``; NaN in a column without values), and how many it averages (NaN
+    there): the readings are rounded to disparity steps (8 cm at 5 m) and their median keeps
+    up to half a step of that rounding, while the sensor's noise dithers it out of their mean."""
+    near = np.abs(values - medians[columns]) <= medians[columns] ** 2 * DEPTH_SPREAD_PER_M2
+    count = np.bincount(columns[near], minlength=len(medians)).astype(np.float32)
+    total = np.bincount(columns[near], values[near], minlength=len(medians))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        means = np.where(count > 0, total / count, np.nan).astype(np.float32)
+    return means, np.where(count > 0, count, np.nan).astype(np.float32)
+
+
+def smoothed(wall_range: F32, count: F32, window: int = 5) -> tuple[F32, F32]:
+    """The wall's range in each column with one averaged over the columns with one among the
+    ``window`` around it, and the readings that average holds (NaN where none): a flat wall's
+    range changes smoothly across its columns (0.3 deg a column, 3 cm at 6 m) and its average
+    keeps that change, while the few readings of one column (the top row's) are noisy. The
+    window was chosen on the tuning seeds: 7 columns bias a corridor's grazing side wall, whose
+    range curves across them, 3 keep more of the noise."""
+    known = np.isfinite(wall_range)
+    kernel = np.ones(window)
+    total = np.convolve(np.where(known, wall_range, 0.0), kernel, "same")
+    columns = np.convolve(known.astype(np.float64), kernel, "same")
+    readings = np.convolve(np.where(known, count, 0.0), kernel, "same")
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = np.where(known, total / columns, np.nan).astype(np.float32)
+    return out, np.where(known, readings, np.nan).astype(np.float32)
 
 
 def column_medians(columns: npt.NDArray[np.intp], values: F32, count: int) -> F32:

@@ -12,6 +12,7 @@ from family_scenes import person, render
 from peoplepose.detectors import describe_detectors, make_detector
 from peoplepose.metrics.counts import score_frame
 from peoplepose.metrics.truth import frame_truth
+from peoplepose.synth import synth_frame
 from peoplepose.synth.bodies import PersonSpec
 from peoplepose.synth.crowds import _back_y
 
@@ -69,18 +70,40 @@ def test_a_person_4_8_m_away_a_few_cm_in_front_of_a_wall_5_m_away_is_found() -> 
 
 
 def test_a_person_6_m_away_a_few_cm_in_front_of_a_wall_is_found() -> None:
-    # at 6 m one reading's spread (0.23 m) is a body's depth: only the median of a point's
-    # neighbours, whose noise is 0.42 of a reading's, leaves the body's front standing
+    # at 6 m one reading's spread (0.23 m) is a body's depth: only a point's neighbours, whose
+    # mean has a third of a reading's noise, leave the body's front standing
     for gap, height, pitch in ((0.05, 1.0, 0.0), (0.08, 2.2, -20.0)):
         _assert_found_before_wall(-0.4, 6.3, gap, height, pitch)
 
 
+def test_a_short_person_6_5_m_away_keeps_their_head_before_the_wall() -> None:
+    # their head is a disparity step (0.13 m) before the wall: the neighbours' median, which
+    # keeps half a step of rounding, cut it and the shoulders' edges away (found by neither)
+    for x, gap, height, pitch, tall in ((-0.4, 0.05, 1.0, 0.0, 1.55), (0.5, 0.08, 1.6, -10.0, 1.6)):
+        _assert_found_before_wall(x, 6.6, gap, height, pitch, tall)
+
+
+def test_a_person_whose_head_the_top_edge_cuts_is_not_taken_for_the_wall() -> None:
+    # wall seed 29 (of the tuning seeds 0-49 the wall cut was measured on): a camera 0.95 m
+    # high pitched down 10 deg sees no wall above anyone and cuts the head at the top edge;
+    # taken for the wall's range there, it cut the body's middle columns away
+    frame = synth_frame("wall", 29, 0)
+    truth = frame_truth(frame)
+    assert truth is not None and len(truth.positions) == 1
+    found = make_detector("ppm").detect(frame).positions()
+    score = score_frame(truth.positions, found, 0.5)
+    assert (score.tp, score.fp, score.fn) == (1, 0, 0)
+
+
 def _assert_found_before_wall(
-    x: float, far_wall: float, gap: float, height: float, pitch: float
+    x: float, far_wall: float, gap: float, height: float, pitch: float, tall: float = 0.0
 ) -> None:
-    """One person at ``x`` whose back is ``gap`` m before a wall ``far_wall`` m away, seen
-    from ``height`` m at ``pitch`` deg: ppm with its wall cut finds them and nothing else."""
+    """One person at ``x`` (``tall`` m tall, or the default person's height) whose back is
+    ``gap`` m before a wall ``far_wall`` m away, seen from ``height`` m at ``pitch`` deg:
+    ppm with its wall cut finds them and nothing else."""
     spec = person(1, x, far_wall - 0.3)
+    if tall:
+        spec = replace(spec, height=tall)
     for _ in range(3):
         y = spec.a[1] + (far_wall - gap - _back_y(spec))
         spec = replace(spec, a=(x, y), b=(x, y))

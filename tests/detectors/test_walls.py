@@ -1,11 +1,21 @@
-"""The wall cut's column work: the wall's range bridged over gaps, its change a column, and
-the neighbours' median a point is judged by."""
+"""The wall cut's column work: the wall's range (its readings' mean, averaged over columns,
+without a body cut by the top edge) bridged over gaps, its change a column, and the
+neighbours' leads a point is judged by."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from peoplepose.detectors.walls import bridged, column_steps, neighbours_ahead
+from peoplepose.detectors.walls import (
+    bridged,
+    column_means,
+    column_medians,
+    column_steps,
+    leading,
+    neighbours_lead,
+    smoothed,
+    without_bodies,
+)
 
 NAN = np.nan
 
@@ -28,19 +38,75 @@ def test_the_change_a_column_is_a_grazing_walls_slope_not_a_columns_rounding() -
     assert column_steps(np.full(5, NAN, np.float32)).tolist() == [0.0] * 5
 
 
-def test_the_neighbours_median_ignores_one_stray_reading_and_keeps_an_edge() -> None:
+def test_most_neighbours_and_their_mean_must_lead_a_stray_reading_or_an_edge_do_not() -> None:
     shape = (4, 6)
     image = np.zeros(shape, np.float32)
     image[:, 3:] = 0.3  # a body's front 0.3 m ahead of the wall, right of column 3
     image[1, 1] = 0.3  # one stray reading of the wall
     pixels = np.arange(image.size)
     limits = np.full(image.size, 0.15, np.float32)
-    ahead = neighbours_ahead(image.reshape(-1), limits, pixels, shape).reshape(shape)
+    near = neighbours_lead(image.reshape(-1), pixels, shape)
+    assert near.shape == (9, image.size)
+    ahead = leading(near, limits).reshape(shape)
     assert not ahead[1, 1]
     inner = ahead[1:3]  # rows whose neighbours are all inside the image
     assert np.all(inner[:, 3:]) and not np.any(inner[:, :3])
-    # points with no value (NaN) are left out of their neighbours' medians
+    # points with no value (NaN) are left out of their neighbours'
     image[0, :] = NAN
-    ahead = neighbours_ahead(image.reshape(-1), limits, pixels, shape).reshape(shape)
-    assert ahead[1, 4] and not ahead[1, 0]
-    assert not neighbours_ahead(image.reshape(-1), limits + 0.2, pixels, shape).any()
+    near = neighbours_lead(image.reshape(-1), pixels, shape)
+    assert leading(near, limits).reshape(shape)[1, 4]
+    assert not leading(near, limits).reshape(shape)[1, 0]
+    assert not leading(near, limits + 0.2).any()
+    # a majority just over the limit whose mean is pulled under it by the rest does not lead
+    lead = np.array([[0.16] * 5 + [-0.2] * 4], np.float32).T
+    assert not leading(lead, np.full(1, 0.15, np.float32)).any()
+
+
+def test_a_columns_wall_range_is_the_mean_of_its_rounded_readings_not_their_median() -> None:
+    # a wall 6 m away, midway between two of the 1/8 px disparity steps (0.114 m apart there),
+    # read with the sensor's 0.063 px noise: the median snaps to a step, the mean does not
+    rng = np.random.default_rng(0)
+    step = 6.0**2 * 0.125 / (525.0 * 0.075)
+    noise = 6.0**2 * 0.063 / (525.0 * 0.075)
+    wall = (round(6.0 / step) + 0.5) * step
+    readings = np.round((wall + rng.normal(0, noise, 400)) / step) * step
+    readings = np.r_[readings, np.full(20, 5.7)].astype(np.float32)  # a head at the top edge
+    columns = np.zeros(len(readings), np.intp)
+    medians = column_medians(columns, readings, 2)
+    means, count = column_means(columns, readings, medians)
+    assert abs(float(means[0]) - wall) < 0.015 < 0.04 < abs(float(medians[0]) - wall)
+    assert 380 <= count[0] <= 400  # the head's readings are beyond one reading's spread
+    assert np.isnan(means[1]) and np.isnan(count[1])
+
+
+def test_the_wall_range_is_averaged_over_neighbouring_columns_keeping_its_slope() -> None:
+    wall = (5.0 + 0.02 * np.arange(9)).astype(np.float32)
+    wall[4] += 0.1  # one noisy column
+    count = np.full(9, 2.0, np.float32)
+    out, readings = smoothed(wall, count)
+    assert abs(float(out[4]) - 5.08) < 0.03  # the noise shrinks five-fold
+    assert np.allclose(out[2:7] - 0.02 * np.arange(2, 7), out[2] - 0.04, atol=0.021)
+    assert readings[4] == 10.0 and readings[0] == 6.0  # the window's readings
+    wall[6] = NAN
+    out, readings = smoothed(wall, count)
+    assert np.isnan(out[6]) and np.isnan(readings[6]) and np.isfinite(out[5])
+
+
+def test_a_body_cut_by_the_top_edge_is_left_out_of_the_walls_range() -> None:
+    column = np.radians(0.3)  # 1.6 cm a column at 3 m
+    wall = np.full(60, 3.1, np.float32)
+    wall[20:45] = 2.85  # a torso 0.4 m wide seen at the top edge, 0.25 m before the wall
+    none_sure = np.zeros(60, np.bool_)
+    out = without_bodies(wall, none_sure, column, 1.0)
+    assert np.all(np.isnan(out[20:45])) and np.all(out[:20] == 3.1) and np.all(out[45:] == 3.1)
+    # a wall seen above anyone there: the nearer range is the wall's (a pillar)
+    sure = none_sure.copy()
+    sure[30] = True
+    assert np.array_equal(without_bodies(wall, sure, column, 1.0), wall)
+    # wider than a person: a wall
+    assert np.array_equal(without_bodies(wall, none_sure, column, 0.3), wall)
+    # a grazing wall's range only grows; a corner's dips but does not come back
+    grazing = (2.0 + 0.1 * np.arange(60)).astype(np.float32)
+    assert np.array_equal(without_bodies(grazing, none_sure, column, 1.0), grazing)
+    corner = np.r_[np.full(30, 3.1), np.full(30, 2.6)].astype(np.float32)
+    assert np.array_equal(without_bodies(corner, none_sure, column, 1.0), corner)
