@@ -202,9 +202,12 @@ class FusionParams(BodyBoxParams):
         0.0075, "seated_heads: smallest blob, a quarter of a head seen from the front", 0.0, 1.0
     )
     seated_max_depth_m: float = param(
-        6.0,
-        "seated_heads: farthest head, where the depth noise (1.4e-3 z^2 m, Khoshelham and"
-        " Elberink 2012) stays under a third of a head's depth (0.15 m)",
+        8.0,
+        "seated_heads: farthest head, the sensor's farthest reading (Kinect v1, Xtion: about"
+        " 8 m); the test is of widths across the line of sight (a 0.15 m head is 5 samples at"
+        " 8 m and depth_step_px 2) and of heights, which the depth noise along the ray"
+        " (1.4e-3 z^2 m, Khoshelham and Elberink 2012: 0.09 m at 8 m) moves by the ray's"
+        " slope only, against a background metres behind",
         0.0,
         20.0,
     )
