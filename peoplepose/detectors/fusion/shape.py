@@ -7,7 +7,7 @@ camera sees of a body: the shoulders of a person facing it, the chest's depth si
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -75,8 +75,14 @@ def layered_width(
     under the blob's top (layers of fewer than ``min_points`` unmeasured; NaN for fewer than
     two measured): a head is that wide through its height, where a pole with a coat hanging on
     it is wide only where the coat starts."""
+    starts = np.arange(top, bottom - 1e-9, LAYER_M)
+    if len(starts) == 0:
+        return float("nan")
+    # the points of any layer first (every layer ends at or before the last one's end)
+    inside = (below >= starts[0]) & (below < starts[-1] + LAYER_M)
+    lateral, below = lateral[inside], below[inside]
     widths = []
-    for start in np.arange(top, bottom - 1e-9, LAYER_M):
+    for start in starts:
         layer = lateral[(below >= start) & (below < start + LAYER_M)]
         if len(layer) >= min_points:
             widths.append(float(layer.max() - layer.min()))
@@ -118,14 +124,41 @@ def stem_width(lateral: F64, heights: F64, top: float) -> float:
     floor to ``HIPS_M`` under its ``top``; NaN with fewer than ``MIN_STEM_LAYERS`` layers in
     view (legs hidden by furniture). A person's legs are nowhere narrower than an ankle
     (0.06-0.075 m)."""
-    widths = []
-    for start in np.arange(STEM_FLOOR_M, top - HIPS_M - 1e-9, LAYER_M):
-        layer = lateral[(heights >= start) & (heights < start + LAYER_M)]
-        if len(layer) >= MIN_LAYER_POINTS:
-            widths.append(float(np.ptp(layer)))
+    starts = np.arange(STEM_FLOOR_M, top - HIPS_M - 1e-9, LAYER_M)
+    # each layer a run of the points sorted by height: from the first at or over its start to
+    # the first at or over its end
+    order = np.argsort(heights, kind="stable")
+    lateral, heights = lateral[order], heights[order]
+    ends = np.searchsorted(heights, starts + LAYER_M)
+    widths = [
+        float(np.ptp(lateral[lo:hi]))
+        for lo, hi in zip(np.searchsorted(heights, starts), ends, strict=True)
+        if hi - lo >= MIN_LAYER_POINTS
+    ]
     if len(widths) < MIN_STEM_LAYERS:
         return float("nan")
     return percentile(np.array(widths), STEM_QUANTILE)
+
+
+@dataclass
+class _Blob:
+    """A mask's points as an outline measures them (``z``: their median depth), with what it
+    measured of them (``front``, ``stem``: None until first asked)."""
+
+    shape: Outline
+    z: float
+    ground: F64
+    heights: F64
+    below: F64
+    lateral: F64
+    rows: npt.NDArray[np.intp]
+    columns: npt.NDArray[np.intp]
+    front: float | None = None
+    stem: float | None = None
+
+
+Slices = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
+MEMO_KEY = "peoplepose.fusion.outlines"
 
 
 def outline(
@@ -143,8 +176,40 @@ def outline(
     ``head_m``: the slice (metres below the top) that holds the head at its widest;
     ``shoulders_m``: the slice that holds the shoulders; ``trunk_m``: the slice under them
     (chest to waist standing, the trunk seated), with the arms hanging beside it; ``front``,
-    ``stem``: also measure ``front_frac`` and ``stem_m`` (NaN otherwise).
+    ``stem``: also measure ``front_frac`` and ``stem_m`` (NaN otherwise). Measured once per
+    frame for a pose, plane and slices (memoised in ``frame.cache``), front and stem when first
+    asked.
     """
+    memo = frame.cache.setdefault(MEMO_KEY, {})
+    assert isinstance(memo, dict)
+    key = (id(pose), id(plane), head_m, shoulders_m, trunk_m)
+    held = memo.get(key)  # the pose and plane kept with it: their ids stay theirs
+    if held is None or held[0] is not pose or held[1] is not plane:
+        held = (pose, plane, _measured(pose, frame, plane, (head_m, shoulders_m, trunk_m)))
+        memo[key] = held
+    blob = held[2]
+    if blob is None:
+        return None
+    z = blob.z
+    if front and blob.front is None:
+        blob.front = front_fraction(blob.ground, z)
+    if stem and blob.stem is None:
+        # a strip of a body left in view by something before it is as thin as a pole: only
+        # rows with the background beside both their ends tell a stem's width
+        legs = np.flatnonzero((blob.heights >= STEM_FLOOR_M) & (blob.below >= HIPS_M))
+        clear = legs[_against_background(frame, blob.rows[legs], blob.columns[legs], z)]
+        blob.stem = stem_width(blob.lateral[clear], blob.heights[clear], blob.shape.top_m)
+    nan = float("nan")
+    return replace(
+        blob.shape,
+        front_frac=blob.front if front and blob.front is not None else nan,
+        stem_m=blob.stem if stem and blob.stem is not None else nan,
+    )
+
+
+def _measured(pose: PeoplePose, frame: Frame, plane: GroundPlane, slices: Slices) -> _Blob | None:
+    """A mask's points and its outline without front and stem (``outline``)."""
+    head_m, shoulders_m, trunk_m = slices
     if pose.user is None or pose.mask_pixels == 0:
         return None
     flat = geo.mask_indices(pose.user)
@@ -169,15 +234,8 @@ def outline(
     trunk = _width(lateral[(below >= trunk_m[0]) & (below <= trunk_m[1])])
     body = below >= head_m[1]
     hidden = _hidden(frame, rows[body], columns[body], z)
-    flatness = front_fraction(ground, z) if front else float("nan")
-    narrowest = float("nan")
-    if stem:
-        # a strip of a body left in view by something before it is as thin as a pole: only
-        # rows with the background beside both their ends tell a stem's width
-        legs = np.flatnonzero((heights >= STEM_FLOOR_M) & (below >= HIPS_M))
-        clear = legs[_against_background(frame, rows[legs], columns[legs], z)]
-        narrowest = stem_width(lateral[clear], heights[clear], top)
-    return Outline(top, head, shoulders, len(points), hidden, trunk, flatness, narrowest)
+    shape = Outline(top, head, shoulders, len(points), hidden, trunk)
+    return _Blob(shape, z, ground, heights, below, lateral, rows, columns)
 
 
 def _against_background(
@@ -212,16 +270,15 @@ def _hidden(
     frame: Frame, rows: npt.NDArray[np.intp], columns: npt.NDArray[np.intp], z: float
 ) -> bool:
     """True when, on at least ``HIDDEN_ROWS_FRAC`` of the image rows of a body's points
-    (``rows``, ``columns``; the body ``z`` metres away), something nearer by more than a body's
-    depth stands within ``BESIDE_PX`` pixels of its left or right end: a person crossing
-    behind another, whose shoulders' width the outline cannot see."""
+    (``rows``, ``columns``, in raster order; the body ``z`` metres away), something nearer by
+    more than a body's depth stands within ``BESIDE_PX`` pixels of its left or right end: a
+    person crossing behind another, whose shoulders' width the outline cannot see."""
     if len(rows) == 0:
         return False
-    lines, inverse = np.unique(rows, return_inverse=True)
-    left = np.full(len(lines), np.iinfo(np.intp).max, np.intp)
-    right = np.full(len(lines), -1, np.intp)
-    np.minimum.at(left, inverse, columns)
-    np.maximum.at(right, inverse, columns)
+    # the points come in raster order: a row's first is its left end, its last its right
+    starts = np.flatnonzero(np.diff(rows, prepend=rows[0] - 1))
+    lines, left = rows[starts], columns[starts]
+    right = columns[np.append(starts[1:], len(rows)) - 1]
     depth = geo.depth_of(frame)
     width = depth.shape[1]
     offsets = np.arange(1, BESIDE_PX + 1)
