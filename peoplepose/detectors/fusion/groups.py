@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import operator
 from collections.abc import Collection
 from dataclasses import dataclass, field
 
@@ -33,6 +34,11 @@ class Group:
     """Detections of one person by several sources."""
 
     hits: list[Hit] = field(default_factory=list)
+    # the last position() with the hits it was computed from (hits are frozen: the same ones
+    # give the same position; fusion asks for it dozens of times a frame)
+    _fused: tuple[tuple[Hit, ...], F64] | None = field(
+        default=None, init=False, repr=False, compare=False
+    )
 
     @property
     def sources(self) -> tuple[str, ...]:
@@ -40,11 +46,17 @@ class Group:
         return tuple(h.source for h in self.hits)
 
     def position(self) -> F64:
-        """Reliability-weighted mean position."""
-        pts = np.array([h.position for h in self.hits])
-        w = np.array([h.weight for h in self.hits]) + 1e-6
+        """Reliability-weighted mean position (a new array each call)."""
+        hits = tuple(self.hits)
+        if self._fused is not None:
+            last, known = self._fused
+            if len(last) == len(hits) and all(map(operator.is_, last, hits)):
+                return known.copy()
+        pts = np.array([h.position for h in hits])
+        w = np.array([h.weight for h in hits]) + 1e-6
         fused: F64 = (w[:, None] * pts).sum(0) / w.sum()
-        return fused
+        self._fused = hits, fused
+        return fused.copy()
 
     def spread_m(self) -> float:
         """Weighted RMS distance of the sources to the fused position (nominal for one)."""
