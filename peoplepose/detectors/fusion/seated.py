@@ -129,18 +129,19 @@ def seated_people(
         x, y, w, h, area = (int(v) for v in stats[label])
         if y <= top_row:  # cut by the top of the depth in view
             continue
-        ys, xs = np.nonzero(labels[y : y + h, x : x + w] == label)
+        crop = labels[y : y + h, x : x + w] == label
+        ys, xs = np.nonzero(crop)
         xs, ys = xs + x, ys + y
-        points = geo.pixels_to_points(frame, xs, ys)
-        z = median(points[:, 2])
+        # the points' depths (their z) first: most blobs are too small for a seated body
+        z = median(depth.take(ys * depth.shape[1] + xs).astype(np.float64))
         if area * z * z / (cam.fx * cam.fy) < limits.min_area_m2:
             continue
+        points = geo.pixels_to_points(frame, xs, ys)
         side = x <= first + SIDE_PX or x + w - 1 >= last - SIDE_PX
         loss = limits.edge_loss_px * z / full_fx
         person = _seated(frame, (xs, ys), points, plane, limits, loss, side)
         if person is None:
             continue
-        crop = labels[y : y + h, x : x + w] == label
         seated = person <= limits.top_max_m
         attributes = {"height_m": fmt(person), "seated": str(seated).lower()}
         people.append(

@@ -15,7 +15,7 @@ import numpy.typing as npt
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.ground import GroundPlane
 from peoplepose.detectors.heads import floor_coordinates
-from peoplepose.detectors.stats import finite_rows, median, percentile, percentiles
+from peoplepose.detectors.stats import median, percentile, percentiles
 from peoplepose.detectors.walls import DEPTH_SPREAD_PER_M2
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose
@@ -214,12 +214,14 @@ def _measured(pose: PeoplePose, frame: Frame, plane: GroundPlane, slices: Slices
         return None
     flat = geo.mask_indices(pose.user)
     ys, xs = geo.index_pixels(flat[:: max(1, len(flat) // MAX_POINTS)], pose.user.shape[1])
-    columns = xs + pose.offset_x
-    points = geo.pixels_to_points(frame, columns, ys + pose.offset_y)
-    valid = finite_rows(points)
-    if valid.sum() < MIN_SLICE_POINTS:
+    columns, rows = xs + pose.offset_x, ys + pose.offset_y
+    depth = geo.depth_of(frame)
+    # a point is finite where its depth is (its x and y are the depth times finite rays)
+    valid = np.isfinite(depth.take(rows * depth.shape[1] + columns))
+    if np.count_nonzero(valid) < MIN_SLICE_POINTS:
         return None
-    points, columns, rows = points[valid], columns[valid], (ys + pose.offset_y)[valid]
+    columns, rows = columns[valid], rows[valid]
+    points = geo.pixels_to_points(frame, columns, rows)
     ground, heights = floor_coordinates(points, plane)
     # across the line of sight at the blob's depth: the pixels' columns, not each point's own
     # x, which the mixed depths at a silhouette's edge (flying pixels) push outwards
@@ -259,7 +261,8 @@ def _against_background(
     clear = np.ones(len(lines), np.bool_)
     for probes in (left[:, None] - offsets, right[:, None] + offsets):
         inside = (probes >= 0) & (probes < width)
-        seen = np.where(inside, depth[lines[:, None], np.clip(probes, 0, width - 1)], np.nan)
+        at = lines[:, None] * width + np.clip(probes, 0, width - 1)
+        seen = np.where(inside, depth.take(at), np.nan)
         read = np.isfinite(seen)
         first = seen[np.arange(len(lines)), np.argmax(read, axis=1)]
         clear &= read.any(axis=1) & (first > z + NEARER_M)
@@ -284,7 +287,7 @@ def _hidden(
     offsets = np.arange(1, BESIDE_PX + 1)
     probes = np.concatenate([left[:, None] - offsets, right[:, None] + offsets], axis=1)
     inside = (probes >= 0) & (probes < width)
-    seen = depth[lines[:, None], np.clip(probes, 0, width - 1)]
+    seen = depth.take(lines[:, None] * width + np.clip(probes, 0, width - 1))
     with np.errstate(invalid="ignore"):
         nearer = inside & (seen < z - NEARER_M)
     return bool(nearer.any(axis=1).mean() >= HIDDEN_ROWS_FRAC)
