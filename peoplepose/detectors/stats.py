@@ -89,3 +89,21 @@ def finite_rows(points: npt.ArrayLike) -> npt.NDArray[np.bool_]:
     for j in range(1, pts.shape[1]):
         finite &= np.isfinite(pts[:, j])
     return finite
+
+
+def row_nanmedians(rows: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
+    """``np.nanmedian(rows, axis=1)`` of a 2-D float32 array of fewer than 600 columns (numpy
+    takes its masked median there: the finite values sorted, the two middle ones, or the
+    middle one twice, summed and halved in float32), NaN for a row without any, unwarned; a
+    zero may come with the other sign."""
+    ordered = np.sort(rows, axis=1)  # NaN last
+    counts = np.count_nonzero(~np.isnan(rows), axis=1)
+    high = counts // 2
+    low = np.where(counts % 2 == 1, high, high - 1)
+    index = np.arange(len(rows))
+    empty = counts == 0
+    a = ordered[index, np.where(empty, 0, low)]
+    b = ordered[index, np.where(empty, 0, high)]
+    out: npt.NDArray[np.float32] = np.true_divide(a + b, np.float32(2.0), dtype=np.float32)
+    out[empty] = np.nan
+    return out

@@ -13,7 +13,6 @@ front). What stays of a cut group is a person only with a person's shape
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 
 import cv2
@@ -21,6 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.stats import row_nanmedians
 
 Cells = npt.NDArray[np.bool_]
 F32 = npt.NDArray[np.float32]
@@ -189,9 +189,7 @@ def column_steps(wall_range: F32, window: int = 7) -> F32:
     padded = np.r_[np.full(half + 1, np.nan), wall_range, np.full(half + 1, np.nan)]
     centred = (padded[2:] - padded[:-2]) / 2  # the change a column, centred on each column
     near = np.lib.stride_tricks.sliding_window_view(centred.astype(np.float32), window)
-    with warnings.catch_warnings():  # a column without neighbouring walls: nothing to add
-        warnings.simplefilter("ignore", RuntimeWarning)
-        step = np.abs(np.nanmedian(near, axis=1))
+    step = np.abs(row_nanmedians(near))  # NaN: a column without neighbouring walls
     out: F32 = np.nan_to_num(step, nan=0.0).astype(np.float32)
     return out
 
