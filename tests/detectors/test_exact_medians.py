@@ -35,3 +35,14 @@ def test_column_steps_of_a_grazing_wall_with_gaps() -> None:
     steps = column_steps(wall)
     assert steps.dtype == np.float32 and np.all(np.isfinite(steps))
     assert np.allclose(steps[10:18], 0.1, atol=1e-5)
+
+
+def test_column_medians_equal_numpys_along_the_first_axis() -> None:
+    rng = np.random.default_rng(10)
+    for n in [*range(1, 60), 501, 2000]:
+        points = rng.normal(size=(n, 2)) * rng.uniform(0.01, 4.0)
+        if n % 3 == 0:
+            points = np.round(points, 1)  # ties
+        want = np.median(points, axis=0)
+        got = np.array([stats.median(points[:, 0]), stats.median(points[:, 1])])
+        assert np.array_equal(got, want)

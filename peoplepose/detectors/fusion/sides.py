@@ -24,6 +24,7 @@ from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion.depth import full_size
 from peoplepose.detectors.heads import floor_coordinates
 from peoplepose.detectors.poses import fmt, pose_from_mask
+from peoplepose.detectors.stats import median
 from peoplepose.detectors.tabletop import REFERENCE_PIXELS, TabletopParams
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
@@ -133,7 +134,7 @@ def _piece(
     points = geo.pixels_to_points(frame, xs + x, ys + y)
     floor_xy, heights = floor_coordinates(points, plane)
     at_side = x <= seen[0] + 1 or x + w - 1 >= seen[1] - 1
-    centre = np.median(floor_xy, axis=0)
+    centre = np.array([median(floor_xy[:, 0]), median(floor_xy[:, 1])])  # np.median's, by axis
     return _Piece(crop, (x, y, w, h), points, floor_xy, heights, centre, at_side)
 
 
