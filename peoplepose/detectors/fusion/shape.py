@@ -7,6 +7,8 @@ camera sees of a body: the shoulders of a person facing it, the chest's depth si
 
 from __future__ import annotations
 
+import threading
+import weakref
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -158,7 +160,20 @@ class _Blob:
 
 
 Slices = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
-MEMO_KEY = "peoplepose.fusion.outlines"
+# the outlines of the last frame outlined (per thread; a weak reference to it): one frame's
+# blobs held at a time, not every frame's that a caller keeps
+_MEMO = threading.local()
+
+
+def _memo_of(
+    frame: Frame,
+) -> dict[tuple[object, ...], tuple[PeoplePose, GroundPlane, _Blob | None]]:
+    """The outline memo of ``frame``, a new one when it is not the last frame outlined."""
+    last = getattr(_MEMO, "frame", None)
+    if last is None or last() is not frame:
+        _MEMO.frame, _MEMO.outlines = weakref.ref(frame), {}
+    memo: dict[tuple[object, ...], tuple[PeoplePose, GroundPlane, _Blob | None]] = _MEMO.outlines
+    return memo
 
 
 def outline(
@@ -177,11 +192,10 @@ def outline(
     ``shoulders_m``: the slice that holds the shoulders; ``trunk_m``: the slice under them
     (chest to waist standing, the trunk seated), with the arms hanging beside it; ``front``,
     ``stem``: also measure ``front_frac`` and ``stem_m`` (NaN otherwise). Measured once per
-    frame for a pose, plane and slices (memoised in ``frame.cache``), front and stem when first
-    asked.
+    frame for a pose, plane and slices (memoised for the last frame outlined), front and stem
+    when first asked.
     """
-    memo = frame.cache.setdefault(MEMO_KEY, {})
-    assert isinstance(memo, dict)
+    memo = _memo_of(frame)
     key = (id(pose), id(plane), head_m, shoulders_m, trunk_m)
     held = memo.get(key)  # the pose and plane kept with it: their ids stay theirs
     if held is None or held[0] is not pose or held[1] is not plane:
