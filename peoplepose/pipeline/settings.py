@@ -7,6 +7,8 @@ import json
 import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
+from functools import cache
+from pathlib import Path
 from typing import Any, TypedDict
 
 from peoplepose.assignment import DEFAULT_GATE_M
@@ -55,8 +57,23 @@ class RunSettings:
         )
 
     def fingerprint(self) -> str:
-        """A stable hash of everything that changes the outputs (for resuming runs)."""
+        """A stable hash of everything that changes the outputs (for resuming runs): these
+        settings and the code of peoplepose itself (its defaults and detectors)."""
         data = asdict(self)
         data["params"] = {k: dict(v) for k, v in sorted(self.params.items())}
+        data["code"] = source_digest(Path(__file__).resolve().parents[1])
         text = json.dumps(data, sort_keys=True, default=str)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+@cache
+def source_digest(package: Path) -> str:
+    """A hash of the names and contents of every ``.py`` file under ``package``: outputs of
+    another version of the code (new defaults, a mended detector) are not taken as done."""
+    digest = hashlib.sha256()
+    for path in sorted(package.rglob("*.py")):
+        digest.update(path.relative_to(package).as_posix().encode())
+        digest.update(b"\0")
+        digest.update(path.read_bytes())
+        digest.update(b"\0")
+    return digest.hexdigest()[:16]
