@@ -38,7 +38,7 @@ from peoplepose.detectors.fusion.pieces import beside, not_stood_for, with_heads
 from peoplepose.detectors.fusion.rgb import face_in_box, hog_in_box
 from peoplepose.detectors.fusion.seated import SEATED, seated_found
 from peoplepose.detectors.fusion.shape import FLAT, PEDESTAL, PERSON, PLANE, POLE
-from peoplepose.detectors.fusion.sides import SIDE, SliceLimits, side_found
+from peoplepose.detectors.fusion.sides import SIDE, SliceLimits, side_cut_ppm, side_found
 from peoplepose.detectors.fusion.tracked import coasted_pose, depth_supports, group_pose
 from peoplepose.detectors.fusion.tracking import Tracker, TrackerConfig
 from peoplepose.detectors.hog import HogDetector
@@ -187,6 +187,8 @@ class FusionDetector:
                 p.max_height_m,
                 p.max_thickness_m,
                 table.params.max_depth_m - p.clamp_margin_m,
+                p.side_leg_top_m,
+                p.side_foot_m,
             )
             side = side_found(frame, small, floor.plane, table.params, limits, p.depth_step_px)
             hits[SIDE] = beside(self._hits(SIDE, side, domain), hits, floor.plane, p)
@@ -338,8 +340,11 @@ class FusionDetector:
         z = float(group.position()[2])
         # seated, or a slice at a side of the view: out of the depth ones' domain
         seated = SEATED in group.sources or SIDE in group.sources
+        cut = p.side_ppm and side_cut_ppm(group.hits, domain, p)
         for name in self.sources:
             if name in group.sources or p.veto(name) == 0 or (person and name == "tabletop"):
+                continue
+            if cut and name == "tabletop":
                 continue
             if seated and name in DEPTH_SOURCES:
                 continue

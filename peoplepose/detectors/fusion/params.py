@@ -229,12 +229,31 @@ class FusionParams(BodyBoxParams):
         0.0,
         3.0,
     )
+    side_leg_top_m: float = param(
+        0.45,
+        "side_slices: a slice under side_top_min_m is a leg alone when it reaches this high, a"
+        " knee's height (0.28 of the stature: 0.42 m at 1.5 m)",
+        0.0,
+        3.0,
+    )
+    side_foot_m: float = param(
+        0.15,
+        "side_slices: ... from a foot this close to the floor (its lowest point: floor_margin_m"
+        " and a shoe, 0.1 m; a chair's seat stands higher, on legs the depth edges lose)",
+        0.0,
+        1.0,
+    )
     side_gate_m: float = param(
         0.25,
         "side_slices: a slice this close over the floor to a tabletop or ppm detection is a"
         " piece of that body: half a body's width (0.2-0.25 m)",
         0.0,
         2.0,
+    )
+    side_ppm: bool = param(
+        True,
+        "tabletop's silence does not count on a ppm cluster cut by a side of the view: a body"
+        " cut by the side leaves tabletop a blob under its min_blob_px (sides.py)",
     )
     ppm_body_cuts: bool = param(
         True,

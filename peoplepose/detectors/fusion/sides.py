@@ -22,6 +22,9 @@ import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion.depth import full_size
+from peoplepose.detectors.fusion.domain import FrameDomain
+from peoplepose.detectors.fusion.groups import Hit
+from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.heads import floor_coordinates
 from peoplepose.detectors.poses import fmt, pose_from_mask
 from peoplepose.detectors.tabletop import REFERENCE_PIXELS, TabletopParams
@@ -32,6 +35,8 @@ SIDE = "side"  # the source name of these proposals in fusion's groups
 MIN_PIECE_PX = 20  # full-resolution pixels: the scoring's "a few valid depth pixels" (truth)
 LOW_PCT, TOP_PCT = 1.0, 98.0  # a slice's lowest and top points: percentiles, not single noise
 F64 = npt.NDArray[np.float64]
+LIMB_M = 0.08  # an arm's or a leg's thickness, 0.08-0.15 m: a slice shows one (a pole less)
+SLICE_M = 0.3  # a body cut to under half: half the shoulders and an arm, or the chest's depth
 
 
 @dataclass(frozen=True)
@@ -43,6 +48,8 @@ class SliceLimits:
     max_top_m: float
     max_extent_m: float  # the slice's floor extent, along and across the view
     max_depth_m: float  # a piece reaching this deep is cut by tabletop's clamp: not a slice
+    leg_top_m: float = np.inf  # a leg alone (its top under min_top_m) reaches this high
+    foot_m: float = 0.0  # ... from a foot this close to the floor
 
 
 @dataclass
@@ -109,12 +116,36 @@ def side_slices(
         below = any(p.box[1] + p.box[3] >= bottom for p in gathered)
         if not (low <= table.max_floor_gap_m or below):
             continue
-        if not (limits.min_top_m <= top <= limits.max_top_m):
+        leg = limits.leg_top_m <= top < limits.min_top_m and low <= limits.foot_m
+        if not (limits.min_top_m <= top <= limits.max_top_m or leg):
             continue
         if float(extent.max()) > limits.max_extent_m:
             continue
         people.append(_pose(frame, gathered, top))
     return people
+
+
+def side_cut_ppm(hits: list[Hit], domain: FrameDomain, p: FusionParams) -> bool:
+    """True when one of a group's ``hits`` is a ppm cluster that is a body's slice at a side
+    of the view: its box reaches the side, stands upright (taller than wide) inside tabletop's
+    clamp, and its floor extents are a limb's or a half body's (LIMB_M to SLICE_M); the blob
+    tabletop forms there is under its smallest blob."""
+    return any(h.source == "ppm" and _ppm_slice(h, domain, p) for h in hits)
+
+
+def _ppm_slice(hit: Hit, domain: FrameDomain, p: FusionParams) -> bool:
+    box = hit.pose.bbox
+    get = hit.pose.attributes.get
+    try:
+        extent = max(float(get("width_m", "nan")), float(get("thickness_m", "nan")))
+    except ValueError:
+        return False
+    return (
+        domain.cut_side(box, p)
+        and box[3] >= box[2]
+        and float(hit.position[2]) <= domain.clamp_m - p.clamp_margin_m
+        and LIMB_M <= extent <= SLICE_M
+    )
 
 
 def _piece(

@@ -11,8 +11,9 @@ import pytest
 from peoplepose.assignment import match
 from peoplepose.detectors.floor import FloorTracker
 from peoplepose.detectors.fusion import FusionDetector, FusionParams
+from peoplepose.detectors.fusion.domain import FrameDomain
 from peoplepose.detectors.fusion.groups import Hit, group_hits
-from peoplepose.detectors.fusion.sides import SliceLimits, side_slices
+from peoplepose.detectors.fusion.sides import SliceLimits, side_cut_ppm, side_slices
 from peoplepose.detectors.tabletop import TabletopParams
 from peoplepose.frame import Frame
 from peoplepose.metrics.truth import frame_truth
@@ -103,3 +104,68 @@ def test_a_seated_head_on_the_slice_is_part_of_it_not_of_the_neighbour() -> None
     assert paired == set(range(people)) and found == people
     without, _, _ = _paired(frame, FusionParams(side_slices=False))
     assert k not in without
+
+
+LEGS = replace(LIMITS, leg_top_m=0.45, foot_m=0.15)
+
+
+def test_a_leg_alone_at_the_side_is_a_person() -> None:
+    """Seed 20's first frame: the leftmost of five walking abreast 3.2 m away shows only a
+    leg at the image side (7 % of the body), from its foot on the floor to 0.5 m."""
+    frame = next(iter(render_frames("groups", 1, 20, 10.0))).to_frame()
+    cut = _cut_person(frame)
+    assert _slices(frame, TabletopParams(), LIMITS) == []  # under a shoulder
+    (leg,) = _slices(frame, TabletopParams(), LEGS)
+    assert float(np.linalg.norm(np.asarray(leg.position) - cut)) < 0.1
+    assert float(leg.attributes["height_m"]) < 1.0
+    truth = frame_truth(frame)
+    assert truth is not None
+    k = int(np.flatnonzero((truth.positions == cut).all(axis=1))[0])
+    with_legs, n_with, _ = _paired(frame, FusionParams())
+    without, n_without, _ = _paired(frame, FusionParams(side_foot_m=0.0))
+    assert k in with_legs and with_legs == without | {k}
+    assert n_with == n_without + 1 == len(with_legs)
+
+
+def test_a_chair_at_the_side_is_no_leg() -> None:
+    """Office seed 29's first frame: a chair cut by the right image side, its seat 0.25-0.66 m
+    over the floor on legs the depth edges lose, is not taken for a leg."""
+    frame = next(iter(render_frames("office", 1, 29, 10.0))).to_frame()
+    table = TabletopParams()
+    assert _slices(frame, table, LEGS) == _slices(frame, table, LIMITS)
+    loose = replace(LEGS, foot_m=0.3)  # a chair's seat, if a foot could stand that high
+    assert len(_slices(frame, table, loose)) > len(_slices(frame, table, LEGS))
+
+
+def test_ppm_cut_by_the_side_is_a_person_without_tabletop() -> None:
+    """Border seed 17's first frame: a person 2 m away cut by the left image side (17 % in
+    view, an arm and a leg apart) is one ppm cluster; tabletop's blobs there are too small."""
+    frame = next(iter(render_frames("border", 1, 17, 10.0))).to_frame()
+    truth = frame_truth(frame)
+    assert truth is not None and frame.ground_truth is not None
+    seen = [float(p.attributes["visible_fraction"]) for p in frame.ground_truth.poses]
+    k = int(np.argmin(seen))
+    assert seen[k] < 0.2
+    with_cut, n_with, people = _paired(frame, FusionParams())
+    without, _, _ = _paired(frame, FusionParams(side_ppm=False))
+    assert with_cut == set(range(people)) == without | {k}
+    assert n_with == people
+
+
+def _ppm(box: tuple[int, int, int, int], z: float, width: float, thickness: float) -> Hit:
+    x, y, w, h = box
+    attributes = {"width_m": str(width), "thickness_m": str(thickness)}
+    user = np.ones((h, w), np.uint8)
+    pose = PeoplePose((0.0, 0.0, z), user=user, offset_x=x, offset_y=y, attributes=attributes)
+    return Hit("ppm", pose, 0.75, np.array([0.0, 0.0, z]))
+
+
+def test_only_a_ppm_cluster_shaped_like_a_slice_at_the_side_drops_tabletops_veto() -> None:
+    domain = FrameDomain(True, 0.5, 640, 480, 5.0, np.array([0.0, 1.0, 0.0]), (8, 0, 640, 480))
+    p = FusionParams()
+    assert side_cut_ppm([_ppm((8, 180, 30, 80), 2.0, 0.06, 0.1)], domain, p)  # an arm, a leg
+    assert not side_cut_ppm([_ppm((100, 180, 30, 80), 2.0, 0.06, 0.1)], domain, p)  # in view
+    assert not side_cut_ppm([_ppm((8, 180, 30, 80), 2.0, 0.04, 0.05)], domain, p)  # a pole
+    assert not side_cut_ppm([_ppm((8, 180, 30, 80), 2.0, 0.45, 0.3)], domain, p)  # a body
+    assert not side_cut_ppm([_ppm((8, 180, 170, 40), 2.0, 0.25, 0.1)], domain, p)  # lying
+    assert not side_cut_ppm([_ppm((8, 180, 30, 80), 6.0, 0.06, 0.1)], domain, p)  # past clamp
