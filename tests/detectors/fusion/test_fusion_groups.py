@@ -63,8 +63,11 @@ def test_the_group_member_cut_by_the_image_side_is_found(five_cut: Frame) -> Non
 def test_without_the_head_at_the_side_tabletops_silence_drops_the_cut_member(
     five_cut: Frame,
 ) -> None:
-    found, _ = _group_found(five_cut, FusionParams(side_cut_heads=False))
+    found, _ = _group_found(five_cut, FusionParams(side_cut_heads=False, side_ppm=False))
     assert found == [0, 1, 2, 3]  # ppm alone sees it; tabletop's silence counts against it
+    # ppm's cluster there is a slice at the side (side_ppm): tabletop's silence does not count
+    found, _ = _group_found(five_cut, FusionParams(side_cut_heads=False))
+    assert found == [0, 1, 2, 3, 4]
 
 
 @pytest.fixture(scope="module")
