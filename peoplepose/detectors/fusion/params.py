@@ -248,8 +248,9 @@ class FusionParams(BodyBoxParams):
     )
     side_foot_m: float = param(
         0.15,
-        "side_slices: ... from a foot this close to the floor (its lowest point: floor_margin_m"
-        " and a shoe, 0.1 m; a chair's seat stands higher, on legs the depth edges lose)",
+        "side_slices: a leg alone goes down to a foot this close to the floor (its lowest"
+        " point: floor_margin_m and a shoe, 0.1 m; a chair's seat stands higher, on legs the"
+        " depth edges lose)",
         0.0,
         1.0,
     )
