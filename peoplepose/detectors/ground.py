@@ -21,6 +21,7 @@ import numpy.typing as npt
 
 from peoplepose.detectors.cache import cache_of
 from peoplepose.detectors.ransac import PlaneFit, ransac_plane
+from peoplepose.detectors.strip import strip_floor
 from peoplepose.frame import Frame
 
 log = logging.getLogger(__name__)
@@ -173,9 +174,13 @@ def ground_plane(frame: Frame, settings: FloorSettings | None = None) -> GroundP
         plane = _fit_open3d(frame, pts, total, s)
     else:
         plane = _fit_numpy(pts, total, s, CAMERA_UP)
+        if plane is not None:
+            plane = _lowest(pts, total, s, plane)
+        else:
+            plane = _strip(pts, total, s)
         if plane is None:
             log.info("frame %r: no ground plane", frame.frame_id)
-    if plane is not None:
+    if plane is not None and s.method == "open3d":
         plane = _lowest(pts, total, s, plane)
     planes[s] = plane
     return plane
@@ -200,6 +205,27 @@ def _fit_numpy(pts: F64, total: int, s: FloorSettings, up: F64) -> GroundPlane |
     normal = (float(fit.normal[0]), float(fit.normal[1]), float(fit.normal[2]))
     inliers = _support(pts, fit, s)
     return GroundPlane(normal, fit.offset, inliers, inliers / total)
+
+
+def _strip(pts: F64, total: int, s: FloorSettings) -> GroundPlane | None:
+    """Where no floor is fitted, the floor seen only in a strip beside a wall or desk fronts
+    (:func:`strip.strip_floor`), of at least ``min_level_frac`` of the lower image."""
+    found = strip_floor(
+        _off_walls(pts, total, s, CAMERA_UP),
+        pts,
+        s.distance_m,
+        CAMERA_UP,
+        s.max_tilt_deg,
+        s.min_camera_height_m,
+        s.min_level_frac * total,
+        s.iterations,
+        s.seed,
+    )
+    if found is None:
+        return None
+    normal, offset, support = found
+    n = (float(normal[0]), float(normal[1]), float(normal[2]))
+    return GroundPlane(n, offset, support, support / total)
 
 
 def _off_walls(pts: F64, total: int, s: FloorSettings, up: F64) -> F64:

@@ -1,0 +1,70 @@
+"""A floor seen only in a strip, found where the frame's fit finds none (see :func:`strip_floor`).
+
+A camera high and pitched down at a wall a few metres away, or a level one facing the fronts
+of desks, sees the floor only in a strip: at the foot of the wall, or in an aisle. Too few
+points for the fit of :mod:`ground`, and a strip fixes a plane badly: with the fit's inlier
+distance, a plane through a narrow strip can swing about the strip's long axis and still
+gather its points. Fitted with the sensor's own noise as the inlier distance instead, the
+strip's plane is the floor's; it is taken only when it is a floor: the lowest surface in
+view (nothing stands below a floor), with the camera a plausible height above it, and wide
+enough to fix the plane's tilt across it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from peoplepose.detectors.ransac import ransac_plane
+
+F64 = npt.NDArray[np.float64]
+
+STRIP_DISTANCE_M = 0.02  # a Kinect's depth noise (1.5e-3 z^2) at 3.6 m, a strip's range (sensor)
+MAX_CAMERA_HEIGHT_M = 3.0  # the issue's highest camera (2.8 m) and slack: a ceiling mount
+MIN_WIDTH_M = 0.4  # a strip narrower (5-95 % of its points across) tilts freely about its
+# length; an aisle a person walks along is at least a shoulder width (body)
+BELOW_SIGMAS = 3.0  # as in ground: points this many inlier distances below a plane are under it
+
+
+def strip_floor(
+    rest: F64,
+    pts: F64,
+    distance_m: float,
+    up: F64,
+    max_tilt_deg: float,
+    min_camera_height_m: float,
+    min_points: float,
+    iterations: int,
+    seed: int,
+) -> tuple[F64, float, int] | None:
+    """The floor (unit normal towards the camera, offset = camera height, inliers among
+    ``pts``) fitted on ``rest`` (the points off the walls) with ``STRIP_DISTANCE_M``, or None.
+
+    Taken when at least ``min_points`` of ``pts`` are within ``distance_m`` of it, fewer than
+    ``min_points`` lie ``BELOW_SIGMAS`` inlier distances below it, the camera is between
+    ``min_camera_height_m`` and ``MAX_CAMERA_HEIGHT_M`` above it, and its points are at least
+    ``MIN_WIDTH_M`` across.
+    """
+    fit = ransac_plane(
+        rest, STRIP_DISTANCE_M, up, max_tilt_deg, min_camera_height_m, iterations, seed
+    )
+    if fit is None or fit.offset > MAX_CAMERA_HEIGHT_M:
+        return None
+    heights = pts @ fit.normal + fit.offset
+    support = int(np.count_nonzero(np.abs(heights) < distance_m))
+    below = int(np.count_nonzero(heights < -BELOW_SIGMAS * distance_m))
+    if support < min_points or below >= min_points:
+        return None
+    if _width(pts[np.abs(heights) < distance_m], fit.normal) < MIN_WIDTH_M:
+        return None
+    return fit.normal, fit.offset, support
+
+
+def _width(points: F64, normal: F64) -> float:
+    """The extent across a strip of points on a plane of ``normal``: 5-95 % of them along the
+    in-plane direction of least spread."""
+    flat = points - points.mean(axis=0)
+    flat -= np.outer(flat @ normal, normal)
+    _, _, axes = np.linalg.svd(flat, full_matrices=False)
+    across = flat @ axes[1]
+    return float(np.percentile(across, 95) - np.percentile(across, 5))
