@@ -7,7 +7,8 @@ most inliers is fitted first, also among the points off the walls that dominate 
 image (a slab through a wall can outvote a floor seen in a strip). When a floor's worth of
 points lies below it, it is a desk, a seat or a table top (above the floor, never below): the
 lowest level parallel to it that enough points reach (legs, chairs and people stand on the
-floor) takes its place, refitted where it is a floor's worth, else at that level.
+floor) takes its place, refitted where it is a floor's worth, else at that level. Where no
+floor is fitted, one seen only in a strip may be (:mod:`strip`).
 """
 
 from __future__ import annotations
@@ -157,8 +158,10 @@ def ground_plane(frame: Frame, settings: FloorSettings | None = None) -> GroundP
 
     ``method="numpy"`` (default) is :func:`ransac.ransac_plane`: it tests the orientation of
     each hypothesis before scoring it (so a wall never wins), exits early and refines by least
-    squares, about 1 ms a frame. ``method="open3d"`` is Open3D's ``segment_plane``
-    (``iterations`` always run, then walls removed and refitted), several times slower.
+    squares, about 1 ms a frame; where it finds no floor, a floor seen only in a strip (at the
+    foot of a wall, in an aisle between desks) is looked for (:mod:`strip`). ``method="open3d"``
+    is Open3D's ``segment_plane`` (``iterations`` always run, then walls removed and refitted),
+    several times slower.
     """
     s = settings or FloorSettings()
     planes = cache_of(frame).planes
@@ -171,17 +174,13 @@ def ground_plane(frame: Frame, settings: FloorSettings | None = None) -> GroundP
             "frame %r: no ground plane (%d points in the lower image)", frame.frame_id, len(pts)
         )
     elif s.method == "open3d":
-        plane = _fit_open3d(frame, pts, total, s)
+        fitted = _fit_open3d(frame, pts, total, s)
+        plane = None if fitted is None else _lowest(pts, total, s, fitted)
     else:
-        plane = _fit_numpy(pts, total, s, CAMERA_UP)
-        if plane is not None:
-            plane = _lowest(pts, total, s, plane)
-        else:
-            plane = _strip(pts, total, s)
+        fitted = _fit_numpy(pts, total, s, CAMERA_UP)
+        plane = _strip(pts, total, s) if fitted is None else _lowest(pts, total, s, fitted)
         if plane is None:
             log.info("frame %r: no ground plane", frame.frame_id)
-    if plane is not None and s.method == "open3d":
-        plane = _lowest(pts, total, s, plane)
     planes[s] = plane
     return plane
 
