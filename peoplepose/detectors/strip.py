@@ -24,6 +24,8 @@ MAX_CAMERA_HEIGHT_M = 3.0  # the issue's highest camera (2.8 m) and slack: a cei
 MIN_WIDTH_M = 0.4  # a strip narrower (5-95 % of its points across) tilts freely about its
 # length; an aisle a person walks along is at least a shoulder width (body)
 BELOW_SIGMAS = 3.0  # as in ground: points this many inlier distances below a plane are under it
+OUTLIER_FRAC = 0.05  # nothing stands under a floor: of a strip's own points, this share below it
+# (the sensor's stray pixels) at most; a plane tilted through patches of floor has more
 
 
 def strip_floor(
@@ -40,8 +42,8 @@ def strip_floor(
     """The floor (unit normal towards the camera, offset = camera height, inliers among
     ``pts``) fitted on ``rest`` (the points off the walls) with ``STRIP_DISTANCE_M``, or None.
 
-    Taken when at least ``min_points`` of ``pts`` are within ``distance_m`` of it, fewer than
-    ``min_points`` lie ``BELOW_SIGMAS`` inlier distances below it, the camera is between
+    Taken when at least ``min_points`` of ``pts`` are within ``distance_m`` of it, at most
+    ``OUTLIER_FRAC`` as many lie ``BELOW_SIGMAS`` inlier distances below it, the camera is between
     ``min_camera_height_m`` and ``MAX_CAMERA_HEIGHT_M`` above it, and its points are at least
     ``MIN_WIDTH_M`` across.
     """
@@ -53,7 +55,7 @@ def strip_floor(
     heights = pts @ fit.normal + fit.offset
     support = int(np.count_nonzero(np.abs(heights) < distance_m))
     below = int(np.count_nonzero(heights < -BELOW_SIGMAS * distance_m))
-    if support < min_points or below >= min_points:
+    if support < min_points or below > OUTLIER_FRAC * support:
         return None
     if _width(pts[np.abs(heights) < distance_m], fit.normal) < MIN_WIDTH_M:
         return None

@@ -64,7 +64,7 @@ def test_a_strip_too_narrow_to_fix_its_tilt_gives_no_floor() -> None:
 
 
 def test_a_strip_with_points_below_it_is_no_floor() -> None:
-    assert _strip(*_cloud(0.6, below=200)) is None
+    assert _strip(*_cloud(0.6, below=300)) is None
 
 
 def _true_floor(family: str, seed: int) -> tuple[np.ndarray, float]:
@@ -89,4 +89,11 @@ def test_a_high_camera_facing_a_wall_that_hides_the_floor_gets_no_wrong_floor(se
     # wall seeds: a camera 2.1-2.6 m high pitched down at a wall filling the lower image,
     # the floor out of view or in a sliver: no floor is better than a wrong one
     frame = next(iter(render_frames("wall", 1, seed, 10.0))).to_frame()
+    assert ground_plane(frame) is None
+
+
+def test_a_plane_tilted_through_patches_of_floor_between_desks_is_no_floor() -> None:
+    # office seed 77, third frame: the floor seen only in patches between desk legs and
+    # chairs; a plane through them tilts 8 deg off the floor with points below it
+    frame = list(render_frames("office", 3, 77, 10.0))[2].to_frame()
     assert ground_plane(frame) is None
