@@ -7,7 +7,8 @@ most inliers is fitted first, also among the points off the walls that dominate 
 image (a slab through a wall can outvote a floor seen in a strip). When a floor's worth of
 points lies below it, it is a desk, a seat or a table top (above the floor, never below): the
 lowest level parallel to it that enough points reach (legs, chairs and people stand on the
-floor) takes its place, refitted where it is a floor's worth, else at that level.
+floor) takes its place, refitted where it is a floor's worth, else at that level. Where no
+floor is fitted, one seen only in a strip may be (:mod:`strip`).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import numpy.typing as npt
 
 from peoplepose.detectors.cache import cache_of
 from peoplepose.detectors.ransac import PlaneFit, ransac_plane
+from peoplepose.detectors.strip import strip_floor
 from peoplepose.frame import Frame
 
 log = logging.getLogger(__name__)
@@ -156,8 +158,10 @@ def ground_plane(frame: Frame, settings: FloorSettings | None = None) -> GroundP
 
     ``method="numpy"`` (default) is :func:`ransac.ransac_plane`: it tests the orientation of
     each hypothesis before scoring it (so a wall never wins), exits early and refines by least
-    squares, about 1 ms a frame. ``method="open3d"`` is Open3D's ``segment_plane``
-    (``iterations`` always run, then walls removed and refitted), several times slower.
+    squares, about 1 ms a frame; where it finds no floor, a floor seen only in a strip (at the
+    foot of a wall, in an aisle between desks) is looked for (:mod:`strip`). ``method="open3d"``
+    is Open3D's ``segment_plane`` (``iterations`` always run, then walls removed and refitted),
+    several times slower.
     """
     s = settings or FloorSettings()
     planes = cache_of(frame).planes
@@ -170,13 +174,13 @@ def ground_plane(frame: Frame, settings: FloorSettings | None = None) -> GroundP
             "frame %r: no ground plane (%d points in the lower image)", frame.frame_id, len(pts)
         )
     elif s.method == "open3d":
-        plane = _fit_open3d(frame, pts, total, s)
+        fitted = _fit_open3d(frame, pts, total, s)
+        plane = None if fitted is None else _lowest(pts, total, s, fitted)
     else:
-        plane = _fit_numpy(pts, total, s, CAMERA_UP)
+        fitted = _fit_numpy(pts, total, s, CAMERA_UP)
+        plane = _strip(pts, total, s) if fitted is None else _lowest(pts, total, s, fitted)
         if plane is None:
             log.info("frame %r: no ground plane", frame.frame_id)
-    if plane is not None:
-        plane = _lowest(pts, total, s, plane)
     planes[s] = plane
     return plane
 
@@ -200,6 +204,27 @@ def _fit_numpy(pts: F64, total: int, s: FloorSettings, up: F64) -> GroundPlane |
     normal = (float(fit.normal[0]), float(fit.normal[1]), float(fit.normal[2]))
     inliers = _support(pts, fit, s)
     return GroundPlane(normal, fit.offset, inliers, inliers / total)
+
+
+def _strip(pts: F64, total: int, s: FloorSettings) -> GroundPlane | None:
+    """Where no floor is fitted, the floor seen only in a strip beside a wall or desk fronts
+    (:func:`strip.strip_floor`), of at least ``min_level_frac`` of the lower image."""
+    found = strip_floor(
+        _off_walls(pts, total, s, CAMERA_UP),
+        pts,
+        s.distance_m,
+        CAMERA_UP,
+        s.max_tilt_deg,
+        s.min_camera_height_m,
+        s.min_level_frac * total,
+        s.iterations,
+        s.seed,
+    )
+    if found is None:
+        return None
+    normal, offset, support = found
+    n = (float(normal[0]), float(normal[1]), float(normal[2]))
+    return GroundPlane(n, offset, support, support / total)
 
 
 def _off_walls(pts: F64, total: int, s: FloorSettings, up: F64) -> F64:
