@@ -53,11 +53,12 @@ def strip_floor(
     if fit is None or fit.offset > MAX_CAMERA_HEIGHT_M:
         return None
     heights = pts @ fit.normal + fit.offset
-    support = int(np.count_nonzero(np.abs(heights) < distance_m))
+    on = np.abs(heights) < distance_m
+    support = int(np.count_nonzero(on))
     below = int(np.count_nonzero(heights < -BELOW_SIGMAS * distance_m))
     if support < min_points or below > OUTLIER_FRAC * support:
         return None
-    if _width(pts[np.abs(heights) < distance_m], fit.normal) < MIN_WIDTH_M:
+    if _width(pts[on], fit.normal) < MIN_WIDTH_M:
         return None
     return fit.normal, fit.offset, support
 

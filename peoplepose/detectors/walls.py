@@ -80,8 +80,8 @@ def without_walls(
     backdrop: npt.NDArray[np.bool_],
     person_m: tuple[float, float],
     above: npt.NDArray[np.intp],
-    image: tuple[npt.NDArray[np.intp], tuple[int, int]] | None = None,
-    tall: npt.NDArray[np.bool_] | None = None,
+    image: tuple[npt.NDArray[np.intp], tuple[int, int]],
+    tall: npt.NDArray[np.bool_],
 ) -> tuple[npt.NDArray[np.bool_], Cells]:
     """Per binned point, False when it is a wall's; and the cells of the groups cut.
 
@@ -91,18 +91,18 @@ def without_walls(
     (the ceiling). Only groups bigger than a person are cut. In each angle column the wall's
     range is the mean range of its backdrop points near their median (``column_means``; not
     the ceiling's: over a person in the wall's group it is at the person's range), averaged
-    over the columns either side (``smoothed``); with ``tall`` (per point, a backdrop higher
-    than anyone: the rest is seen at the image's top edge, which may cut a body standing
-    before the wall) a run of columns without such points that stands nearer than the wall
+    over the columns either side (``smoothed``); ``tall``: per point, a backdrop higher than
+    anyone (the rest is seen at the image's top edge, which may cut a body standing before
+    the wall): a run of columns without such points that stands nearer than the wall
     either side is left out (``without_bodies``); bridged over gaps of columns without them up
     to a person's width (``bridged``), leaning with height as its points say (``wall_lean``);
     a point of the group within the sensor's depth spread of it, or behind it, is the wall's:
-    a body 0.2-0.35 m deep a few cm in front of it keeps its front. With ``image`` (the
-    points' flat pixels in the sampled image and its shape) a point is judged by its 3x3
-    neighbours' leads over the wall (``neighbours_lead``): most of them, and their mean, ahead
-    by ``LEAD_SIGMAS`` sigmas of that mean's and the wall estimate's noise
+    a body 0.2-0.35 m deep a few cm in front of it keeps its front. ``image``: the points'
+    flat pixels in the sampled image and its shape; a point is judged by its 3x3 neighbours'
+    leads over the wall (``neighbours_lead``): most of them, and their mean, ahead by
+    ``LEAD_SIGMAS`` sigmas of that mean's and the wall estimate's noise
     (``READING_SIGMA_PER_M2``) plus the wall's change of range a column (``column_steps``: a
-    grazing wall's); without it by its own lead against one reading's spread. In a column
+    grazing wall's). In a column
     without a wall range, the cells in front of the ceiling stay, the rest of the wall goes.
     """
     cells, ranges, heights = points
@@ -123,10 +123,9 @@ def without_walls(
     medians = column_medians(columns, ranges[on_wall], grid.angle_bins)
     wall_range, wall_n = column_means(columns, ranges[on_wall], medians)
     column_rad = np.radians(grid.fov_deg) / grid.angle_bins
-    if tall is not None:
-        sure = np.bincount(columns[tall[on_wall]], minlength=grid.angle_bins) > 0
-        wall_range = without_bodies(wall_range, sure, column_rad, person_m[0])
-        wall_n[np.isnan(wall_range)] = np.nan
+    sure = np.bincount(columns[tall[on_wall]], minlength=grid.angle_bins) > 0
+    wall_range = without_bodies(wall_range, sure, column_rad, person_m[0])
+    wall_n[np.isnan(wall_range)] = np.nan
     wall_range, wall_n = smoothed(wall_range, wall_n)
     wall_range = bridged(wall_range, column_rad, person_m[0])
     known = np.flatnonzero(np.isfinite(wall_n))
@@ -142,19 +141,16 @@ def without_walls(
     ahead = wall_at - ranges
     with np.errstate(invalid="ignore"):
         ahead -= wall_lean(heights, ahead, walls[cells] & (np.abs(ahead) < spread))
-        if image is None:
-            before_wall = ahead > spread
-        else:
-            # judged only where it matters: the points of cut groups in a column with a wall
-            judged = np.flatnonzero(walls[cells] & np.isfinite(wall_at))
-            column = cells[judged] % grid.angle_bins
-            near = neighbours_lead(ahead, *image, judged)
-            count = np.isfinite(near).sum(axis=0)
-            noise = np.sqrt(1 / np.maximum(count, 1) + 1 / wall_n[column])
-            limits = LEAD_SIGMAS * wall_at[judged] ** 2 * READING_SIGMA_PER_M2 * noise
-            limits += column_steps(wall_range)[column]
-            before_wall = np.zeros(len(cells), np.bool_)
-            before_wall[judged] = leading(near, limits)
+        # judged only where it matters: the points of cut groups in a column with a wall
+        judged = np.flatnonzero(walls[cells] & np.isfinite(wall_at))
+        column = cells[judged] % grid.angle_bins
+        near = neighbours_lead(ahead, *image, judged)
+        count = np.isfinite(near).sum(axis=0)
+        noise = np.sqrt(1 / np.maximum(count, 1) + 1 / wall_n[column])
+        limits = LEAD_SIGMAS * wall_at[judged] ** 2 * READING_SIGMA_PER_M2 * noise
+        limits += column_steps(wall_range)[column]
+        before_wall = np.zeros(len(cells), np.bool_)
+        before_wall[judged] = leading(near, limits)
     keep = np.where(np.isfinite(wall_at), before_wall, in_front[cells])
     keep |= ~walls[cells]
     return keep, walls
