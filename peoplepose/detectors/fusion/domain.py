@@ -89,6 +89,15 @@ def depth_view(frame: Frame, step: int = 4) -> tuple[int, int, int, int]:
     return x0, int(rows[0]) * step, x1, min(int(rows[-1]) * step + step, h)
 
 
+def attribute_m(pose: PeoplePose, key: str) -> float:
+    """A detection's size attribute in metres (``width_m``, ``height_m``...), NaN when it has
+    none or it is not a number."""
+    try:
+        return float(pose.attributes.get(key, "nan"))
+    except ValueError:
+        return math.nan
+
+
 def human_blob(pose: PeoplePose, domain: FrameDomain, p: FusionParams) -> bool:
     """True when a depth blob's box (its width/height/thickness attributes) is human-sized.
 
@@ -97,11 +106,10 @@ def human_blob(pose: PeoplePose, domain: FrameDomain, p: FusionParams) -> bool:
     part of its person: no width minimum; one cut by the top edge has its head out of view,
     so its top is only a lower bound: no height minimum.
     """
-    try:
-        width = float(pose.attributes["width_m"])
-        height = float(pose.attributes["height_m"])
-        thickness = float(pose.attributes["thickness_m"])
-    except (KeyError, ValueError):
+    width, height, thickness = (
+        attribute_m(pose, k) for k in ("width_m", "height_m", "thickness_m")
+    )
+    if math.isnan(width) or math.isnan(height) or math.isnan(thickness):
         return False
     box = pose.bbox
     width = max(width, thickness)

@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 
 from peoplepose.detectors import geometry as geo
-from peoplepose.detectors.fusion.domain import FrameDomain, domain_weight, human_blob
+from peoplepose.detectors.fusion.domain import FrameDomain, attribute_m, domain_weight, human_blob
 from peoplepose.detectors.fusion.groups import DEPTH_SOURCES, Group, Hit
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.shape import PERSON, PLANE, POLE, BodyLimits, outline
@@ -100,7 +100,7 @@ def pedestal(
     if p.pedestal_weight >= 1 or plane is None:
         return False
     whole = [h for h in group.hits if h.source in DEPTH_SOURCES and not _cut(h, domain, p)]
-    if not whole or any(_top_m(h) > p.seated_top_max_m for h in whole):
+    if not whole or any(attribute_m(h.pose, "height_m") > p.seated_top_max_m for h in whole):
         return False
     shapes = [outline(h.pose, frame, plane) for h in whole]
     return all(
@@ -110,14 +110,6 @@ def pedestal(
         and o.trunk_m < p.trunk_ratio * o.shoulders_m
         for o in shapes
     )
-
-
-def _top_m(hit: Hit) -> float:
-    """The height of a depth hit's top over the floor by its attributes (0 when unknown)."""
-    try:
-        return float(hit.pose.attributes.get("height_m", 0.0))
-    except ValueError:
-        return 0.0
 
 
 def as_person(hit: Hit, domain: FrameDomain, p: FusionParams) -> Hit:

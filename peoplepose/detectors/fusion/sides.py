@@ -22,7 +22,7 @@ import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion.depth import full_size
-from peoplepose.detectors.fusion.domain import FrameDomain
+from peoplepose.detectors.fusion.domain import FrameDomain, attribute_m
 from peoplepose.detectors.fusion.groups import Hit
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.heads import floor_coordinates
@@ -136,11 +136,7 @@ def side_cut_ppm(hits: list[Hit], domain: FrameDomain, p: FusionParams) -> bool:
 
 def _ppm_slice(hit: Hit, domain: FrameDomain, p: FusionParams) -> bool:
     box = hit.pose.bbox
-    get = hit.pose.attributes.get
-    try:
-        extent = max(float(get("width_m", "nan")), float(get("thickness_m", "nan")))
-    except ValueError:
-        return False
+    extent = max(attribute_m(hit.pose, "width_m"), attribute_m(hit.pose, "thickness_m"))
     return (
         domain.cut_side(box, p)
         and box[3] >= box[2]
