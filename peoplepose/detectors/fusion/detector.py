@@ -328,7 +328,9 @@ class FusionDetector:
         ``pedestal_weight``, one with a flat front (``PLANE``) by ``flat_front_weight``, one on
         a pole's stem (``POLE``) by ``pole_weight``."""
         p = self.params
-        person = shape == PERSON
+        # tabletop's silence does not count on a person's outline (its blob there was merged
+        # or cut apart) nor on a ppm slice of a body cut by the image side (its blob is too small)
+        tabletop_blind = shape == PERSON or (p.side_ppm and side_cut_ppm(group.hits, domain, p))
         weights = {
             FLAT: p.flat_top_weight,
             PEDESTAL: p.pedestal_weight,
@@ -340,11 +342,12 @@ class FusionDetector:
         z = float(group.position()[2])
         # seated, or a slice at a side of the view: out of the depth ones' domain
         seated = SEATED in group.sources or SIDE in group.sources
-        cut = p.side_ppm and side_cut_ppm(group.hits, domain, p)
         for name in self.sources:
-            if name in group.sources or p.veto(name) == 0 or (person and name == "tabletop"):
-                continue
-            if cut and name == "tabletop":
+            if (
+                name in group.sources
+                or p.veto(name) == 0
+                or (tabletop_blind and name == "tabletop")
+            ):
                 continue
             if seated and name in DEPTH_SOURCES:
                 continue
