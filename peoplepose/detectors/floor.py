@@ -20,7 +20,6 @@ import numpy as np
 
 from peoplepose.detectors.cache import cache_of
 from peoplepose.detectors.ground import (
-    BELOW_SIGMAS,
     FloorSettings,
     GroundPlane,
     ground_plane,
@@ -28,6 +27,7 @@ from peoplepose.detectors.ground import (
 )
 from peoplepose.detectors.params import param
 from peoplepose.detectors.poses import missing_stream, unavailable
+from peoplepose.detectors.ransac import BELOW_SIGMAS
 from peoplepose.frame import FloorPlane, Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
 

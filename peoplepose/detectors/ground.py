@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from peoplepose.detectors.cache import cache_of
-from peoplepose.detectors.ransac import PlaneFit, ransac_plane
+from peoplepose.detectors.ransac import BELOW_SIGMAS, PlaneFit, ransac_plane
 from peoplepose.detectors.strip import strip_floor
 from peoplepose.frame import Frame
 
@@ -33,7 +33,6 @@ F64 = npt.NDArray[np.float64]
 CAMERA_UP = np.array([0.0, -1.0, 0.0])
 MAX_PLANES = 3
 PARALLEL_DEG = 8.0  # a lower plane this close in direction is the same kind of surface
-BELOW_SIGMAS = 3.0  # points this many inlier distances below a plane are under it
 MAJORITY = 0.5  # a floor explaining this share of the points leaves no wall room to outvote it
 WALL_TIE = 0.9  # a fit on every point that explains this share of the best stays
 ANY_TILT_DEG = 180.0  # the walls-first search takes planes of any orientation

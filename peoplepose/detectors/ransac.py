@@ -15,6 +15,8 @@ SCORE_POINTS = 1000
 """Hypotheses are scored on a strided subset of at most this many points."""
 REFINE_ROUNDS = 2
 """Least-squares refinements of the winning plane on its inliers among all points."""
+BELOW_SIGMAS = 3.0
+"""Points this many inlier distances below a fitted plane are under it (not its noise)."""
 
 
 @dataclass(frozen=True)

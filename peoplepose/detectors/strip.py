@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from peoplepose.detectors.ransac import ransac_plane
+from peoplepose.detectors.ransac import BELOW_SIGMAS, ransac_plane
 
 F64 = npt.NDArray[np.float64]
 
@@ -23,7 +23,6 @@ STRIP_DISTANCE_M = 0.02  # a Kinect's depth noise (1.5e-3 z^2) at 3.6 m, a strip
 MAX_CAMERA_HEIGHT_M = 3.0  # the highest camera (2.8 m) and slack: a ceiling mount
 MIN_WIDTH_M = 0.4  # a strip narrower (5-95 % of its points across) tilts freely about its
 # length; an aisle a person walks along is at least a shoulder width (body)
-BELOW_SIGMAS = 3.0  # as in ground: points this many inlier distances below a plane are under it
 OUTLIER_FRAC = 0.05  # nothing stands under a floor: of a strip's own points, this share below it
 # (the sensor's stray pixels) at most; a plane tilted through patches of floor has more
 
