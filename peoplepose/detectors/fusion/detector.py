@@ -293,7 +293,7 @@ class FusionDetector:
             position = group.position()
             z = float(position[2])
             # beyond tabletop's near range distance alone weighs its blobs by far_weight
-            far = p.far_weight if z > domain.tabletop_near_m(p) else 1.0
+            far = domain.near_weight(z, p)
             if body[2] == 0 or group.support() < p.roi_min_support * far:
                 continue
             box = grown(body, p.roi_margin_frac, w, h)

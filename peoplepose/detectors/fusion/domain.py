@@ -56,6 +56,10 @@ class FrameDomain:
         low = self.camera_m < p.low_camera_m
         return max(p.tabletop_near_m, p.low_camera_near_m) if low else p.tabletop_near_m
 
+    def near_weight(self, z: float, p: FusionParams) -> float:
+        """1 for a tabletop blob at depth ``z`` within ``tabletop_near_m``, else ``far_weight``."""
+        return 1.0 if z <= self.tabletop_near_m(p) else p.far_weight
+
     def whole_body(self, box: tuple[int, int, int, int], p: FusionParams) -> bool:
         """True when a body box (x, y, w, h) does not touch the top or bottom of the depth."""
         return box[3] > 0 and not self.cut_top(box, p) and not self.cut_bottom(box, p)
@@ -178,12 +182,10 @@ def domain_weight(
     if source == "tabletop":
         if z > domain.clamp_m - p.clamp_margin_m:
             return 0.0
-        near = 1.0 if z <= domain.tabletop_near_m(p) else p.far_weight
         shape = 1.0 if person or human_blob(pose, domain, p) else p.shape_weight
-        return domain.floor_weight(p) * near * shape
+        return domain.floor_weight(p) * domain.near_weight(z, p) * shape
     if source == "side":  # tabletop's pieces: cleanly cut from the background as near
-        near = 1.0 if z <= domain.tabletop_near_m(p) else p.far_weight
-        return domain.floor_weight(p) * near
+        return domain.floor_weight(p) * domain.near_weight(z, p)
     if source in ("ppm", "seated"):
         return domain.floor_weight(p)
     if source == "face":
