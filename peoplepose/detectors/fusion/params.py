@@ -198,6 +198,14 @@ class FusionParams(BodyBoxParams):
         " chair, a monitor) or without depth; ppm finds such upper bodies too narrow and"
         " tabletop merges them with the desks",
     )
+    standing_heads: bool = param(
+        True,
+        "standing_behind also proposes a standing head alone over something nearer: a top"
+        " seated_top_max_m to max_height_m as wide as a head, open above, whose shoulders are"
+        " out of view and whose bottom columns (HIDDEN_FRAC of them) end on something nearer"
+        " or without depth (a person behind a cupboard or a sofa back, as the seated head over"
+        " a monitor)",
+    )
     seated_shoulder_ratio: float = param(
         1.2,
         "seated_heads: shoulders in view are at least this x the head wide (front: 0.35-0.45 m"

@@ -17,7 +17,10 @@ too, when the same head and shoulders show and under it the legs do not go on in
 its bottom columns go on at the body's range along the floor) and a third of its columns end
 on something nearer or without depth: a body going on below the desk tops in view is a
 standing person the depth detectors themselves see. A blob cut by a side of the depth in view
-shows the side's widths, not a head's (a cupboard's strip): no standing person.
+shows the side's widths, not a head's (a cupboard's strip): no standing person. With
+``standing_heads`` a head alone at a standing head's height counts too, when something nearer
+or without depth (a cupboard, a sofa back) hides what is under it and nothing nearer ends its
+rows at the sides (a strip of what stands behind, cut off by a nearer body's edge).
 """
 
 from __future__ import annotations
@@ -74,6 +77,7 @@ class SeatedLimits:
     max_depth_m: float
     edge_loss_px: float
     standing_max_m: float = 0.0  # highest top of a standing body hidden below (0: none)
+    standing_heads: bool = False  # a standing head alone over something nearer counts too
 
 
 def seated_found(
@@ -93,6 +97,7 @@ def seated_found(
         p.seated_max_depth_m,
         edge_loss_px(p.depth_step_px),
         p.max_height_m if p.standing_behind else 0.0,
+        p.standing_heads,
     )
     found = seated_people(small, plane, geo.depth_canny(small, *canny), limits, frame.camera.fx)
     out = PeoplePoseList(SEATED, found, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
@@ -162,7 +167,8 @@ def _seated(
     """The top (metres over the floor) of a blob that is a seated (or, with
     ``limits.standing_max_m``, a standing) person, else None; widths get back ``loss_m``, what
     the edges and the erosion take off a silhouette. A blob cut by the left or right side of
-    the depth in view (``side``) shows the side's widths, not a head's: no standing person."""
+    the depth in view (``side``) shows the side's widths, not a head's: no standing person.
+    A standing head without shoulders in view counts with ``limits.standing_heads``."""
     xs, ys = pixels
     floor_xy, heights = floor_coordinates(points, plane)
     top = percentile(heights, 99.0)
@@ -190,9 +196,13 @@ def _seated(
         return None  # shoulders in view: wider than the head, or no head
     if shown and not standing:
         return top
-    if standing and not shown:
-        return None
     ends = _column_ends(xs, ys, top=False)
+    if standing and not shown:  # a head alone: the body below it hidden by what is nearer
+        if not limits.standing_heads:
+            return None
+        under = _beyond(depth, ends, 1, z, reach)
+        hidden = np.mean((under == NEARER) | (under == NO_DEPTH)) >= HIDDEN_FRAC
+        return top if hidden and _clear_beside(depth, xs, ys, z, reach) else None
     if standing:  # the legs hidden by what stands nearer, not going on in view
         forward = float(np.median(floor_xy[:, 1]))
         under = _beyond(plane.forward_image(frame), ends, 1, forward, reach)
@@ -200,6 +210,16 @@ def _seated(
         return top if hidden and np.mean(under == SAME) <= GOING_ON_FRAC else None
     under = _beyond(depth, ends, 1, z, reach)
     return top if np.mean(under != FARTHER) >= HIDDEN_FRAC else None
+
+
+def _clear_beside(depth: F32, xs: I64, ys: I64, z: float, reach: int) -> bool:
+    """True when, on ``OPEN_FRAC`` of a blob's image rows, nothing nearer ends it on the left
+    or the right (within ``reach`` pixels): a head's own silhouette, not a strip of what stands
+    behind that a nearer body's edge cuts off (beside that body's head)."""
+    across = depth.T  # rows as columns: a row's ends are its columns' "tops" there
+    left = _beyond(across, _column_ends(ys, xs, top=True), -1, z, reach)
+    right = _beyond(across, _column_ends(ys, xs, top=False), 1, z, reach)
+    return bool(np.mean((left != NEARER) & (right != NEARER)) >= OPEN_FRAC)
 
 
 def _column_ends(xs: I64, ys: I64, top: bool) -> tuple[I64, I64]:

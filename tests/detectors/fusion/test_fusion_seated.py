@@ -15,7 +15,7 @@ from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.seated import SEATED, seated_found
 from peoplepose.frame import Frame
 from peoplepose.synth import render_frames
-from peoplepose.synth.bodies import Activity, chair
+from peoplepose.synth.bodies import Activity, PersonSpec, chair
 from peoplepose.synth.furniture import Pieces, coat_rack, cupboard, office_desk, plant, robot
 
 DESKS_Y = 2.2  # the first desk row, metres from the camera; its seats are 0.6 m behind it
@@ -126,7 +126,7 @@ def test_objects_as_tall_as_people_behind_desks_are_no_standing_people() -> None
 def test_the_seated_options_are_listed() -> None:
     listing = describe_detectors()
     names = ("seated_heads", "rel_seated", "desk_m", "seated_top_min_m", "seated_max_depth_m")
-    for name in (*names, "standing_behind"):
+    for name in (*names, "standing_behind", "standing_heads"):
         assert name in listing
 
 
@@ -144,3 +144,51 @@ def test_an_upper_body_a_ppm_person_stands_for_is_not_reported_again() -> None:
     assert len(upper) == 1  # the seated pass alone proposes it, off every true person
     found = FusionDetector().detect(frame)
     assert all(np.linalg.norm(np.asarray(p.position) - upper[0]) > 0.25 for p in found.poses)
+
+
+def _behind_cupboard(people: list[PersonSpec], extra: Pieces | None = None) -> Frame:
+    """A living room seen from 1.0 m: a cupboard 1.25 m high 1.5 m away, which hides all but
+    the top 0.2 m of a 1.8 m body 3 m away (its head; the shoulders below the cupboard's edge)."""
+    return render(people, 1.0, -5.0, extra=cupboard(0.0, 1.5, 1.2, 1.25) + (extra or []))[0]
+
+
+def test_a_head_alone_over_a_cupboard_is_a_standing_person() -> None:
+    frame = _behind_cupboard([person(1, 0.15, 3.0, Activity.STAND, 1.8)])
+    assert frame.labels is not None
+    found = np.array(_seated(frame)).reshape(-1, 3)
+    on = [int(frame.labels[v, u]) for u, v in geo.points_to_pixels(frame, found)]
+    assert on == [1]
+    assert _seated(frame, standing_heads=False) == []
+
+
+def test_tops_of_objects_over_a_cupboard_are_no_heads() -> None:
+    rng = np.random.default_rng(2)
+    extra = coat_rack(-0.3, 3.0, rng) + plant(0.3, 3.2, 1.8) + robot(0.0, 3.6, 1.5)
+    assert _seated(_behind_cupboard([], extra)) == []
+
+
+def test_a_strip_of_cupboard_beside_a_nearer_head_is_no_head() -> None:
+    # home seed 26, frame 2: 5 cm of a cupboard's edge 3.2 m away shows beside the head of a
+    # person 2.2 m away, as narrow as a head and over that person's shoulder (nearer)
+    frame = list(render_frames("home", 3, 26, 10.0))[2].to_frame()
+    strip = np.array([-0.34, -1.05, 3.21])
+    assert all(np.linalg.norm(np.asarray(p) - strip) > 0.3 for p in _seated(frame))
+
+
+def test_a_person_whose_head_alone_shows_over_a_cupboard_in_a_home_frame_is_found() -> None:
+    # home seed 49, frame 0: a walker 3 m away behind the near cupboard, 17 % in view
+    frame = next(iter(render_frames("home", 1, 49, 10.0))).to_frame()
+    assert frame.ground_truth is not None
+    hidden = [
+        np.asarray(p.position)
+        for p in frame.ground_truth.poses
+        if float(p.attributes["visible_fraction"]) < 0.3
+    ]
+    assert len(hidden) == 1
+
+    def near(params: FusionParams) -> int:
+        found = FusionDetector(params).detect(frame)
+        return sum(np.linalg.norm(np.asarray(p.position) - hidden[0]) <= 0.5 for p in found.poses)
+
+    assert near(FusionParams()) == 1
+    assert near(FusionParams(standing_heads=False)) == 0
