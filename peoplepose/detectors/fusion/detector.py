@@ -34,7 +34,13 @@ from peoplepose.detectors.fusion.domain import (
 from peoplepose.detectors.fusion.groups import DEPTH_SOURCES, RGB_SOURCES, Group, Hit, group_hits
 from peoplepose.detectors.fusion.outlines import as_person, group_shape, pedestal
 from peoplepose.detectors.fusion.params import FusionParams
-from peoplepose.detectors.fusion.pieces import beside, not_stood_for, with_heads, without_pieces
+from peoplepose.detectors.fusion.pieces import (
+    beside,
+    not_stood_for,
+    with_heads,
+    without_desks,
+    without_pieces,
+)
 from peoplepose.detectors.fusion.rgb import face_in_box, hog_in_box
 from peoplepose.detectors.fusion.seated import SEATED, seated_found
 from peoplepose.detectors.fusion.shape import FLAT, PEDESTAL, PERSON, PLANE, POLE
@@ -198,6 +204,10 @@ class FusionDetector:
                 h for h in hits.get("tabletop", []) if human_blob(h.pose, domain, p)
             ]
             hits[SEATED] = not_stood_for(frame, self._hits(SEATED, seated, domain), bodies)
+            if p.desk_merges and "tabletop" in hits:
+                hits["tabletop"] = without_desks(
+                    frame, hits["tabletop"], hits[SEATED], p.group_gate_m
+                )
         if SIDE in hits and SEATED in hits and floor.plane is not None:
             hits[SIDE], hits[SEATED] = with_heads(hits[SIDE], hits[SEATED], floor.plane, p)
         proposals = group_hits([hits[n] for n in hits], p.group_gate_m, alone=(SIDE,))

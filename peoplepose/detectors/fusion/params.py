@@ -205,6 +205,19 @@ class FusionParams(BodyBoxParams):
         0,
         5,
     )
+    seated_hidden_shoulder: bool = param(
+        True,
+        "seated_heads: shoulders narrower than seated_shoulder_ratio x the head still count"
+        " when something nearer or without depth cuts one side of them (a monitor's edge"
+        " hides that shoulder) and the other reaches half that width from the head's centre",
+    )
+    seated_area_loss: bool = param(
+        True,
+        "seated_heads: what the depth edges and the erosion take off a blob's outline (the"
+        " seated edge loss, 4 + 2 x depth_step_px - 1 pixels, on its width and on its height)"
+        " is added back to its area before seated_min_area_m2: a head 4-6 m away keeps a"
+        " seventh to a quarter of its pixels",
+    )
     seated_min_area_m2: float = param(
         0.0075, "seated_heads: smallest blob, a quarter of a head seen from the front", 0.0, 1.0
     )
@@ -265,6 +278,12 @@ class FusionParams(BodyBoxParams):
         True,
         "tabletop's silence does not count on a ppm cluster cut by a side of the view: a body"
         " cut by the side leaves tabletop a blob under its min_blob_px (sides.py)",
+    )
+    desk_merges: bool = param(
+        True,
+        "a tabletop blob whose mask holds a seated head more than group_gate_m from its"
+        " centre is a desk merged with the person seated behind it: the head stands for that"
+        " person, the blob (centred on the desk) for nobody (pieces.py)",
     )
     ppm_body_cuts: bool = param(
         True,

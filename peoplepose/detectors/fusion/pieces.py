@@ -31,6 +31,24 @@ def not_stood_for(frame: Frame, seated: list[Hit], bodies: list[Hit]) -> list[Hi
     ]
 
 
+def without_desks(frame: Frame, blobs: list[Hit], seated: list[Hit], gate_m: float) -> list[Hit]:
+    """tabletop's hits without the desks merged with a person seated behind them: a blob whose
+    mask holds a seated head's place (``seated`` "true") more than ``gate_m`` from the blob's
+    own. The desk and the body touch in the image, so tabletop gives them one blob, whose
+    middle lies on the desk, not on that person (whom the head stands for); a person's outline
+    on that blob would let it count as human-sized."""
+
+    def desk(blob: Hit) -> bool:
+        return any(
+            h.pose.attributes.get("seated") == "true"
+            and np.linalg.norm(h.position - blob.position) > gate_m
+            and covers(blob.pose, frame, h.position)
+            for h in seated
+        )
+
+    return [b for b in blobs if not desk(b)]
+
+
 def without_pieces(
     frame: Frame, ppm: list[Hit], blobs: list[Hit], plane: geo.GroundPlane, p: FusionParams
 ) -> list[Hit]:

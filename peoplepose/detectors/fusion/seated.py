@@ -18,6 +18,11 @@ its bottom columns go on at the body's range along the floor) and a third of its
 on something nearer or without depth: a body going on below the desk tops in view is a
 standing person the depth detectors themselves see. A blob cut by a side of the depth in view
 shows the side's widths, not a head's (a cupboard's strip): no standing person.
+
+A monitor's edge can hide one shoulder: shoulders narrower than the ratio still count when
+one side of them stops inside the head's breadth on something nearer or without depth and
+the other reaches past the head as far as half a pair of shoulders does. A far head keeps few
+pixels after the depth edges and the erosion: its area is judged with that strip added back.
 """
 
 from __future__ import annotations
@@ -74,6 +79,8 @@ class SeatedLimits:
     max_depth_m: float
     edge_loss_px: float
     standing_max_m: float = 0.0  # highest top of a standing body hidden below (0: none)
+    hidden_shoulder: bool = False  # one shoulder hidden: judge the other one alone
+    area_loss: bool = False  # the area gets back what the edges took off the outline
 
 
 def seated_found(
@@ -93,6 +100,8 @@ def seated_found(
         p.seated_max_depth_m,
         edge_loss_px(p.depth_step_px),
         p.max_height_m if p.standing_behind else 0.0,
+        p.seated_hidden_shoulder,
+        p.seated_area_loss,
     )
     found = seated_people(small, plane, geo.depth_canny(small, *canny), limits, frame.camera.fx)
     out = PeoplePoseList(SEATED, found, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
@@ -134,7 +143,10 @@ def seated_people(
         xs, ys = xs + x, ys + y
         # the points' depths (their z) first: most blobs are too small for a seated body
         z = median(depth.take(ys * depth.shape[1] + xs).astype(np.float64))
-        if area * z * z / (cam.fx * cam.fy) < limits.min_area_m2:
+        if (
+            _silhouette_px(area, w, h, limits, cam.fx / full_fx) * z * z / (cam.fx * cam.fy)
+            < limits.min_area_m2
+        ):
             continue
         points = geo.pixels_to_points(frame, xs, ys)
         side = x <= first + SIDE_PX or x + w - 1 >= last - SIDE_PX
@@ -148,6 +160,18 @@ def seated_people(
             pose_from_mask(frame, crop, np.median(points, axis=0), 1.0, attributes, (x, y, w, h))
         )
     return people
+
+
+def _silhouette_px(area: int, w: int, h: int, limits: SeatedLimits, scale: float) -> float:
+    """A blob's ``area`` (pixels of a ``w`` x ``h`` box) with, when ``limits.area_loss``,
+    the strip the edges and the erosion take off its outline added back: ``edge_loss_px``
+    (full image pixels, ``scale`` small pixels each) on its width and on its height. A head
+    4-6 m away keeps a seventh to a quarter of its pixels after the edges, so its blob would
+    fall under a quarter head's ``min_area_m2``."""
+    if not limits.area_loss:
+        return float(area)
+    loss = limits.edge_loss_px * scale
+    return area + (w + h) * loss + loss * loss
 
 
 def _seated(
@@ -186,7 +210,13 @@ def _seated(
     lo, hi = SHOULDER_SLICE_M
     slice_px = lateral[(below >= lo) & (below <= hi)]
     shown = len(slice_px) >= MIN_SLICE_PX
-    if shown and float(np.ptp(slice_px)) + loss_m < limits.shoulder_ratio * head:
+    narrow = shown and float(np.ptp(slice_px)) + loss_m < limits.shoulder_ratio * head
+    if narrow and not (
+        limits.hidden_shoulder
+        and _one_shoulder(
+            depth, pixels, (lateral, below), z, reach, head, limits.shoulder_ratio * head, loss_m
+        )
+    ):
         return None  # shoulders in view: wider than the head, or no head
     if shown and not standing:
         return top
@@ -200,6 +230,49 @@ def _seated(
         return top if hidden and np.mean(under == SAME) <= GOING_ON_FRAC else None
     under = _beyond(depth, ends, 1, z, reach)
     return top if np.mean(under != FARTHER) >= HIDDEN_FRAC else None
+
+
+def _one_shoulder(
+    depth: F32,
+    pixels: tuple[I64, I64],
+    placed: tuple[F64, F64],
+    z: float,
+    reach: int,
+    head_m: float,
+    span_m: float,
+    loss_m: float,
+) -> bool:
+    """Whether one side of a blob's shoulder slice stops short of the head's side (``head_m``
+    wide) on something nearer or without depth (a monitor's edge hides that shoulder) while
+    the other reaches half of ``span_m`` (the shoulders' least width) from the head's centre,
+    with half the edges' ``loss_m``: one shoulder shown, as wide as half a pair."""
+    xs, ys = pixels
+    lateral, below = placed
+    lo, hi = SHOULDER_SLICE_M
+    rows = (below >= lo) & (below <= hi)
+    head = (below >= HEAD_SLICE_M[0]) & (below <= HEAD_SLICE_M[1])
+    if not head.any():
+        return False
+    centre = median(lateral[head])
+    shown = lateral[rows]
+    reaches = (centre - float(shown.min()), float(shown.max()) - centre)
+    for side, left in ((0, True), (1, False)):
+        other = reaches[1 - side]
+        if reaches[side] + loss_m / 2 >= head_m / 2 or other + loss_m / 2 < span_m / 2:
+            continue
+        ends = _row_ends(xs[rows], ys[rows], left)
+        beyond = _beyond(depth.T, ends, -1 if left else 1, z, reach)
+        if np.mean((beyond == NEARER) | (beyond == NO_DEPTH)) >= HIDDEN_FRAC:
+            return True
+    return False
+
+
+def _row_ends(xs: I64, ys: I64, left: bool) -> tuple[I64, I64]:
+    """Per row of a blob, its leftmost (``left``) or rightmost pixel: (rows, columns), in
+    ``_beyond``'s order for the transposed image."""
+    order = np.lexsort((xs if left else -xs, ys))
+    rows, first = np.unique(ys[order], return_index=True)
+    return rows, xs[order][first]
 
 
 def _column_ends(xs: I64, ys: I64, top: bool) -> tuple[I64, I64]:
