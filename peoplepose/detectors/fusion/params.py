@@ -211,13 +211,6 @@ class FusionParams(BodyBoxParams):
         " when something nearer or without depth cuts one side of them (a monitor's edge"
         " hides that shoulder) and the other reaches half that width from the head's centre",
     )
-    seated_area_loss: bool = param(
-        True,
-        "seated_heads: what the depth edges and the erosion take off a blob's outline (the"
-        " seated edge loss, 4 + 2 x depth_step_px - 1 pixels, on its width and on its height)"
-        " is added back to its area before seated_min_area_m2: a head 4-6 m away keeps a"
-        " seventh to a quarter of its pixels",
-    )
     seated_min_area_m2: float = param(
         0.0075, "seated_heads: smallest blob, a quarter of a head seen from the front", 0.0, 1.0
     )

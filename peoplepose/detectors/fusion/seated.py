@@ -21,8 +21,7 @@ shows the side's widths, not a head's (a cupboard's strip): no standing person.
 
 A monitor's edge can hide one shoulder: shoulders narrower than the ratio still count when
 one side of them stops inside the head's breadth on something nearer or without depth and
-the other reaches past the head as far as half a pair of shoulders does. A far head keeps few
-pixels after the depth edges and the erosion: its area is judged with that strip added back.
+the other reaches past the head as far as half a pair of shoulders does.
 """
 
 from __future__ import annotations
@@ -80,7 +79,6 @@ class SeatedLimits:
     edge_loss_px: float
     standing_max_m: float = 0.0  # highest top of a standing body hidden below (0: none)
     hidden_shoulder: bool = False  # one shoulder hidden: judge the other one alone
-    area_loss: bool = False  # the area gets back what the edges took off the outline
 
 
 def seated_found(
@@ -101,7 +99,6 @@ def seated_found(
         edge_loss_px(p.depth_step_px),
         p.max_height_m if p.standing_behind else 0.0,
         p.seated_hidden_shoulder,
-        p.seated_area_loss,
     )
     found = seated_people(small, plane, geo.depth_canny(small, *canny), limits, frame.camera.fx)
     out = PeoplePoseList(SEATED, found, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
@@ -143,10 +140,7 @@ def seated_people(
         xs, ys = xs + x, ys + y
         # the points' depths (their z) first: most blobs are too small for a seated body
         z = median(depth.take(ys * depth.shape[1] + xs).astype(np.float64))
-        if (
-            _silhouette_px(area, w, h, limits, cam.fx / full_fx) * z * z / (cam.fx * cam.fy)
-            < limits.min_area_m2
-        ):
+        if area * z * z / (cam.fx * cam.fy) < limits.min_area_m2:
             continue
         points = geo.pixels_to_points(frame, xs, ys)
         side = x <= first + SIDE_PX or x + w - 1 >= last - SIDE_PX
@@ -160,18 +154,6 @@ def seated_people(
             pose_from_mask(frame, crop, np.median(points, axis=0), 1.0, attributes, (x, y, w, h))
         )
     return people
-
-
-def _silhouette_px(area: int, w: int, h: int, limits: SeatedLimits, scale: float) -> float:
-    """A blob's ``area`` (pixels of a ``w`` x ``h`` box) with, when ``limits.area_loss``,
-    the strip the edges and the erosion take off its outline added back: ``edge_loss_px``
-    (full image pixels, ``scale`` small pixels each) on its width and on its height. A head
-    4-6 m away keeps a seventh to a quarter of its pixels after the edges, so its blob would
-    fall under a quarter head's ``min_area_m2``."""
-    if not limits.area_loss:
-        return float(area)
-    loss = limits.edge_loss_px * scale
-    return area + (w + h) * loss + loss * loss
 
 
 def _seated(

@@ -1,5 +1,5 @@
-"""fusion's seated heads on office frames: a shoulder hidden by a monitor, a far head the depth
-edges shrink under the smallest blob, and a desk merged with the person seated behind it."""
+"""fusion's seated heads on office frames: a shoulder hidden by a monitor, and a desk merged with
+the person seated behind it."""
 
 from __future__ import annotations
 
@@ -42,17 +42,6 @@ def test_a_seated_person_whose_monitor_hides_one_shoulder_is_found() -> None:
     assert len(near) == 1
     assert SEATED in near[0].split(",")
     off = FusionDetector(FusionParams(seated_hidden_shoulder=False)).detect(frame)
-    assert _near(off, truth[2]) == []
-
-
-def test_a_far_head_the_depth_edges_shrink_is_still_a_head() -> None:
-    # seed 9, person 2, 4.3 m away behind a monitor: the edges and the erosion leave its
-    # head a blob under a quarter head's area; with their strip added back it is a head
-    frame, truth = _office(9)
-    near = _near(FusionDetector().detect(frame), truth[2])
-    assert len(near) == 1
-    assert SEATED in near[0].split(",")
-    off = FusionDetector(FusionParams(seated_area_loss=False)).detect(frame)
     assert _near(off, truth[2]) == []
 
 
