@@ -207,9 +207,10 @@ class FusionParams(BodyBoxParams):
     )
     seated_hidden_shoulder: bool = param(
         True,
-        "seated_heads: shoulders narrower than seated_shoulder_ratio x the head still count"
-        " when something nearer or without depth cuts one side of them (a monitor's edge"
-        " hides that shoulder) and the other reaches half that width from the head's centre",
+        "seated_heads: a seated head's shoulders narrower than seated_shoulder_ratio x the"
+        " head still count when something nearer or without depth cuts one side of them"
+        " inside the head's breadth (a monitor's edge hides that shoulder) and the other"
+        " reaches half that width from the head's centre (not on a standing body's top)",
     )
     seated_min_area_m2: float = param(
         0.0075, "seated_heads: smallest blob, a quarter of a head seen from the front", 0.0, 1.0

@@ -19,9 +19,11 @@ on something nearer or without depth: a body going on below the desk tops in vie
 standing person the depth detectors themselves see. A blob cut by a side of the depth in view
 shows the side's widths, not a head's (a cupboard's strip): no standing person.
 
-A monitor's edge can hide one shoulder: shoulders narrower than the ratio still count when
-one side of them stops inside the head's breadth on something nearer or without depth and
-the other reaches past the head as far as half a pair of shoulders does.
+A monitor's edge can hide one shoulder of a seated person: shoulders narrower than the ratio
+still count when one side of them stops inside the head's breadth on something nearer or
+without depth and the other reaches past the head as far as half a pair of shoulders does
+(not for a standing body's top: there a side cut that way is as often a slice of a body
+beside a nearer one).
 """
 
 from __future__ import annotations
@@ -195,6 +197,7 @@ def _seated(
     narrow = shown and float(np.ptp(slice_px)) + loss_m < limits.shoulder_ratio * head
     if narrow and not (
         limits.hidden_shoulder
+        and not standing
         and _one_shoulder(
             depth, pixels, (lateral, below), z, reach, head, limits.shoulder_ratio * head, loss_m
         )
