@@ -213,6 +213,13 @@ class FusionParams(BodyBoxParams):
         0,
         5,
     )
+    seated_hidden_shoulder: bool = param(
+        True,
+        "seated_heads: a seated head's shoulders narrower than seated_shoulder_ratio x the"
+        " head still count when something nearer or without depth cuts one side of them"
+        " inside the head's breadth (a monitor's edge hides that shoulder) and the other"
+        " reaches half that width from the head's centre (not on a standing body's top)",
+    )
     seated_min_area_m2: float = param(
         0.0075, "seated_heads: smallest blob, a quarter of a head seen from the front", 0.0, 1.0
     )
@@ -273,6 +280,12 @@ class FusionParams(BodyBoxParams):
         True,
         "tabletop's silence does not count on a ppm cluster cut by a side of the view: a body"
         " cut by the side leaves tabletop a blob under its min_blob_px (sides.py)",
+    )
+    desk_merges: bool = param(
+        True,
+        "a tabletop blob whose mask holds a seated head more than group_gate_m from its"
+        " centre is a desk merged with the person seated behind it: the head stands for that"
+        " person, the blob (centred on the desk) for nobody (pieces.py)",
     )
     ppm_body_cuts: bool = param(
         True,

@@ -21,6 +21,12 @@ shows the side's widths, not a head's (a cupboard's strip): no standing person. 
 ``standing_heads`` a head alone at a standing head's height counts too, when something nearer
 or without depth (a cupboard, a sofa back) hides what is under it and nothing nearer ends its
 rows at the sides (a strip of what stands behind, cut off by a nearer body's edge).
+
+A monitor's edge can hide one shoulder of a seated person: shoulders narrower than the ratio
+still count when one side of them stops inside the head's breadth on something nearer or
+without depth and the other reaches past the head as far as half a pair of shoulders does
+(not for a standing body's top: there a side cut that way is as often a slice of a body
+beside a nearer one).
 """
 
 from __future__ import annotations
@@ -78,6 +84,7 @@ class SeatedLimits:
     edge_loss_px: float
     standing_max_m: float = 0.0  # highest top of a standing body hidden below (0: none)
     standing_heads: bool = False  # a standing head alone over something nearer counts too
+    hidden_shoulder: bool = False  # one shoulder hidden: judge the other one alone
 
 
 def seated_found(
@@ -98,6 +105,7 @@ def seated_found(
         edge_loss_px(p.depth_step_px),
         p.max_height_m if p.standing_behind else 0.0,
         p.standing_heads,
+        p.seated_hidden_shoulder,
     )
     found = seated_people(small, plane, geo.depth_canny(small, *canny), limits, frame.camera.fx)
     out = PeoplePoseList(SEATED, found, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
@@ -192,7 +200,14 @@ def _seated(
     lo, hi = SHOULDER_SLICE_M
     slice_px = lateral[(below >= lo) & (below <= hi)]
     shown = len(slice_px) >= MIN_SLICE_PX
-    if shown and float(np.ptp(slice_px)) + loss_m < limits.shoulder_ratio * head:
+    narrow = shown and float(np.ptp(slice_px)) + loss_m < limits.shoulder_ratio * head
+    if narrow and not (
+        limits.hidden_shoulder
+        and not standing
+        and _one_shoulder(
+            depth, pixels, (lateral, below), z, reach, head, limits.shoulder_ratio * head, loss_m
+        )
+    ):
         return None  # shoulders in view: wider than the head, or no head
     if shown and not standing:
         return top
@@ -220,6 +235,41 @@ def _clear_beside(depth: F32, xs: I64, ys: I64, z: float, reach: int) -> bool:
     left = _beyond(across, _column_ends(ys, xs, top=True), -1, z, reach)
     right = _beyond(across, _column_ends(ys, xs, top=False), 1, z, reach)
     return bool(np.mean((left != NEARER) & (right != NEARER)) >= OPEN_FRAC)
+
+
+def _one_shoulder(
+    depth: F32,
+    pixels: tuple[I64, I64],
+    placed: tuple[F64, F64],
+    z: float,
+    reach: int,
+    head_m: float,
+    span_m: float,
+    loss_m: float,
+) -> bool:
+    """Whether one side of a blob's shoulder slice stops short of the head's side (``head_m``
+    wide) on something nearer or without depth (a monitor's edge hides that shoulder) while
+    the other reaches half of ``span_m`` (the shoulders' least width) from the head's centre,
+    with half the edges' ``loss_m``: one shoulder shown, as wide as half a pair."""
+    xs, ys = pixels
+    lateral, below = placed
+    lo, hi = SHOULDER_SLICE_M
+    rows = (below >= lo) & (below <= hi)
+    head = (below >= HEAD_SLICE_M[0]) & (below <= HEAD_SLICE_M[1])
+    if not head.any():
+        return False
+    centre = median(lateral[head])
+    shown = lateral[rows]
+    reaches = (centre - float(shown.min()), float(shown.max()) - centre)
+    for side, left in ((0, True), (1, False)):
+        other = reaches[1 - side]
+        if reaches[side] + loss_m / 2 >= head_m / 2 or other + loss_m / 2 < span_m / 2:
+            continue
+        ends = _column_ends(ys[rows], xs[rows], top=left)  # rows' left/right ends
+        beyond = _beyond(depth.T, ends, -1 if left else 1, z, reach)
+        if np.mean((beyond == NEARER) | (beyond == NO_DEPTH)) >= HIDDEN_FRAC:
+            return True
+    return False
 
 
 def _column_ends(xs: I64, ys: I64, top: bool) -> tuple[I64, I64]:
