@@ -118,8 +118,10 @@ def without_walls(
     touched = np.zeros_like(big)  # the groups with a backdrop cell
     touched[flat[high]] = True
     walls = (big & touched)[flat] & occupied
-    on_wall = backdrop & walls[cells]
-    columns = cells[on_wall] % grid.angle_bins
+    in_walls = walls[cells]  # per point: in a cut group
+    point_columns = cells % grid.angle_bins
+    on_wall = backdrop & in_walls
+    columns = point_columns[on_wall]
     medians = column_medians(columns, ranges[on_wall], grid.angle_bins)
     wall_range, wall_n = column_means(columns, ranges[on_wall], medians)
     column_rad = np.radians(grid.fov_deg) / grid.angle_bins
@@ -136,14 +138,14 @@ def without_walls(
     ceiling[above] = True
     farthest = np.where(ceiling.reshape(grid.range_bins, grid.angle_bins), rows, -1).max(axis=0)
     in_front = (rows < farthest[None, :]).reshape(-1)
-    wall_at = wall_range[cells % grid.angle_bins]
+    wall_at = wall_range[point_columns]
     spread = wall_at**2 * DEPTH_SPREAD_PER_M2
     ahead = wall_at - ranges
     with np.errstate(invalid="ignore"):
-        ahead -= wall_lean(heights, ahead, walls[cells] & (np.abs(ahead) < spread))
+        ahead -= wall_lean(heights, ahead, in_walls & (np.abs(ahead) < spread))
         # judged only where it matters: the points of cut groups in a column with a wall
-        judged = np.flatnonzero(walls[cells] & np.isfinite(wall_at))
-        column = cells[judged] % grid.angle_bins
+        judged = np.flatnonzero(in_walls & np.isfinite(wall_at))
+        column = point_columns[judged]
         near = neighbours_lead(ahead, *image, judged)
         count = np.isfinite(near).sum(axis=0)
         noise = np.sqrt(1 / np.maximum(count, 1) + 1 / wall_n[column])
@@ -152,7 +154,7 @@ def without_walls(
         before_wall = np.zeros(len(cells), np.bool_)
         before_wall[judged] = leading(near, limits)
     keep = np.where(np.isfinite(wall_at), before_wall, in_front[cells])
-    keep |= ~walls[cells]
+    keep |= ~in_walls
     return keep, walls
 
 
@@ -166,11 +168,13 @@ def neighbours_lead(
     NaN where a neighbour has none (``pixels``: the points' flat indices in an image of
     ``shape``; ``judged``: indices into the points, all by default)."""
     h, w = shape
-    padded = np.full((h + 2, w + 2), np.nan, np.float32)
-    padded[pixels // w + 1, pixels % w + 1] = values
+    image = np.full(h * w, np.nan, np.float32)
+    image[pixels] = values
+    padded = np.pad(image.reshape(h, w), 1, constant_values=np.nan).reshape(-1)
     at = pixels if judged is None else pixels[judged]
-    rows, cols = at // w + 1, at % w + 1
-    out: F32 = np.stack([padded[rows + dr, cols + dc] for dr in (-1, 0, 1) for dc in (-1, 0, 1)])
+    centre = at + 2 * (at // w) + w + 3  # the flat index in the padded image, one row and column in
+    offsets = np.array([dr * (w + 2) + dc for dr in (-1, 0, 1) for dc in (-1, 0, 1)])
+    out: F32 = padded[centre[None, :] + offsets[:, None]]
     return out
 
 

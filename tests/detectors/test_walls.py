@@ -110,3 +110,23 @@ def test_a_body_cut_by_the_top_edge_is_left_out_of_the_walls_range() -> None:
     assert np.array_equal(without_bodies(grazing, none_sure, column, 1.0), grazing)
     corner = np.r_[np.full(30, 3.1), np.full(30, 2.6)].astype(np.float32)
     assert np.array_equal(without_bodies(corner, none_sure, column, 1.0), corner)
+
+
+def test_neighbours_leads_gathered_from_the_padded_image_equal_a_pixel_by_pixel_lookup() -> None:
+    rng = np.random.default_rng(3)
+    h, w = 9, 13
+    pixels = np.sort(rng.choice(h * w, 70, replace=False))  # some pixels without a value
+    values = rng.normal(size=len(pixels)).astype(np.float32)
+    judged = np.sort(rng.choice(len(pixels), 40, replace=False))
+    near = neighbours_lead(values, pixels, (h, w), judged)
+    value_at = dict(zip(pixels.tolist(), values.tolist(), strict=True))
+    plain = np.full((9, len(judged)), NAN, np.float32)
+    for j, point in enumerate(pixels[judged].tolist()):
+        row, col = divmod(point, w)
+        for k, (dr, dc) in enumerate((dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1)):
+            r, c = row + dr, col + dc
+            if 0 <= r < h and 0 <= c < w and r * w + c in value_at:
+                plain[k, j] = value_at[r * w + c]
+    assert near.dtype == np.float32
+    np.testing.assert_array_equal(near, plain)  # NaN where the plain lookup found none
+    np.testing.assert_array_equal(neighbours_lead(values, pixels, (h, w))[:, judged], near)
