@@ -2,10 +2,11 @@
 
 Speed: ms/frame (wall and CPU) of fusion alone and of the four base detectors run one after
 another on the real 640x480 uc3m frames (caches cleared, so the floor fit is included), fusion
-both as stills (reset before every frame: hog and face scan the whole frame every frame) and
-as streams (each frame repeated ``--stream`` times: whole-frame scans every n-th frame only),
-and on a busy stream: ``--stream`` frames of a scene family (``--family``, default groups)
-whose first frame shows 4-6 people, the floor carried from frame to frame.
+both as stills (reset before every frame: with ``full_hog``/``full_face`` on, hog and face
+scan the whole frame every frame) and as streams (each frame repeated ``--stream`` times:
+whole-frame scans, when on, every n-th frame only), and on a busy stream: ``--stream``
+frames of a scene family (``--family``, default groups) whose first frame shows 4-6 people,
+the floor carried from frame to frame.
 ``--stages`` prints per-stage CPU times; ``--profile`` prints fusion's top cProfile entries.
 ``--accuracy`` prints F1 (TP/FP/FN) per real set, scored as independent stills (fusion is
 reset before each frame), and per synthetic preset, scored as sequences the way a user runs
@@ -152,9 +153,10 @@ def _report(label: str, times: list[tuple[float, float]]) -> None:
 
 def speed(runs: int, length: int, family: str) -> None:
     """Print ms/frame (wall and CPU, medians of ``runs``) and fps per real set: fusion on stills
-    (reset before every frame, so hog and face also scan the whole frame every frame), fusion
-    on streams of ``length`` frames (whole-frame scans every ``full_frame_every_n``-th frame;
-    the issue's target), and the four base detectors one after another."""
+    (reset before every frame: hog and face, when their whole-frame pass is on, scan it every
+    frame), fusion on streams of ``length`` frames (whole-frame scans, when on, every
+    ``full_frame_every_n``-th frame; the issue's target), and the four base detectors one
+    after another."""
     for folder in ("depth", "height"):
         frames = real_frames(folder)
         cases = (

@@ -1,10 +1,11 @@
 """fusion: the base detectors combined by domain and reliability, as a cascade, with tracks.
 
 The depth detectors (tabletop, ppm) propose people; hog and face run on the image regions
-around the proposals, and on the whole frame every ``full_frame_every_n``-th frame. The
-detections of one frame are grouped within ``group_gate_m``; each group's confidence is the
-noisy-OR of its sources' weights (reliability x domain x confidence), lowered by the silence
-of in-domain sources that looked at it. Groups are tracked (constant-velocity Kalman filter,
+around the proposals, and (``full_hog``, ``full_face``; off by default) on the whole frame
+every ``full_frame_every_n``-th frame. The detections of one frame are grouped within
+``group_gate_m``; each group's confidence is the noisy-OR of its sources' weights
+(reliability x domain x confidence), lowered by the silence of in-domain sources that looked
+at it. Groups are tracked (constant-velocity Kalman filter,
 gated Hungarian association): a confirmed track bridges frames its sources miss while the
 depth image still shows something at its predicted place.
 
@@ -227,8 +228,12 @@ class FusionDetector:
 
     def _full_frame(self, name: str) -> bool:
         """True on the frames ``name`` runs on the whole image: the first after ``reset()``,
-        then every ``full_frame_every_n``-th, face half a period after hog (spread load)."""
-        n = self.params.full_frame_every_n
+        then every ``full_frame_every_n``-th, face half a period after hog (spread load);
+        never when its ``full_hog`` or ``full_face`` is off."""
+        p = self.params
+        if not (p.full_hog if name == "hog" else p.full_face):
+            return False
+        n = p.full_frame_every_n
         offset = n // 2 if name == "face" else 0
         return self._frames == 0 or (n > 0 and (self._frames + offset) % n == 0)
 

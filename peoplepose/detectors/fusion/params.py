@@ -147,7 +147,9 @@ class FusionParams(BodyBoxParams):
     group_gate_m: float = param(0.5, "sources' detections closer than this are one person", 0, 5)
     min_confidence: float = param(0.5, "fused confidence a person needs to be reported", 0, 1)
     roi_margin_frac: float = param(0.2, "proposal box margin for hog and face, of its size", 0, 2)
-    full_frame_every_n: int = param(10, "hog and face also run on the whole frame every n-th", 0)
+    full_frame_every_n: int = param(
+        10, "hog and face (with full_hog, full_face) also scan the whole frame every n-th", 0
+    )
     roi_min_support: float = param(
         0.45, "depth support a proposal needs for hog and face (x far_weight when far)", 0, 1
     )
@@ -275,6 +277,14 @@ class FusionParams(BodyBoxParams):
         True,
         "the floor from the recording's tf (the camera's pose chained to base_footprint, odom,"
         " map or base_link) where it has one, for fusion and its tabletop and ppm; off: fitted",
+    )
+    # the whole-frame passes found nobody the proposals' regions missed on tuning seeds 0-29
+    # and uc3m (hog's added two false alarms) and cost most of a still's RGB time
+    full_hog: bool = param(
+        False, "hog also scans the whole frame every full_frame_every_n-th frame (off: regions)"
+    )
+    full_face: bool = param(
+        False, "face also scans the whole frame every full_frame_every_n-th frame (off: regions)"
     )
     full_hog_resize: float = param(0.5, "image resize of the whole-frame hog pass", 0.1, 2.0)
     full_hog_scale: float = param(1.15, "HOG pyramid step of the whole-frame hog pass", 1.01, 2)

@@ -145,7 +145,7 @@ def test_the_half_res_pass_keeps_one_pixel_depth_edges_as_barriers() -> None:
 
 
 def test_whole_frame_scans_hog_every_nth_frame_and_face_half_a_period_later() -> None:
-    fusion = FusionDetector(FusionParams(full_frame_every_n=4))
+    fusion = FusionDetector(FusionParams(full_frame_every_n=4, full_hog=True, full_face=True))
     hog, face = [], []
     for index in range(9):
         fusion._frames = index
@@ -153,3 +153,18 @@ def test_whole_frame_scans_hog_every_nth_frame_and_face_half_a_period_later() ->
         face.append(fusion._full_frame("face"))
     assert [i for i, on in enumerate(hog) if on] == [0, 4, 8]
     assert [i for i, on in enumerate(face) if on] == [0, 2, 6]
+
+
+def test_whole_frame_scans_switched_off_leave_hog_and_face_to_the_proposals_regions() -> None:
+    fusion = FusionDetector(FusionParams(full_frame_every_n=4, full_face=True))
+    frames = range(9)
+    hog, face = [], []
+    for index in frames:
+        fusion._frames = index
+        hog.append(fusion._full_frame("hog"))
+        face.append(fusion._full_frame("face"))
+    assert not any(hog)  # not even the first frame after reset()
+    assert [i for i, on in enumerate(face) if on] == [0, 2, 6]
+    fusion = FusionDetector(FusionParams(full_hog=True))
+    fusion._frames = 0
+    assert fusion._full_frame("hog") and not fusion._full_frame("face")

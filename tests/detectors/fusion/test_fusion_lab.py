@@ -48,6 +48,7 @@ def test_a_still_checks_the_proposals_the_whole_frame_hog_pass_missed() -> None:
     assert truth is not None
     # ppm's reliability lowered (default 0.75) so that its far proposal alone is ambiguous;
     # seated_heads off, whose proposal of the same person's top would settle it without hog
-    out = FusionDetector(FusionParams(rel_ppm=0.6, seated_heads=False)).detect(frame)
+    params = FusionParams(rel_ppm=0.6, seated_heads=False, full_hog=True, full_face=True)
+    out = FusionDetector(params).detect(frame)
     assert score_frame(truth.positions, out.positions(), 0.5).tp == 1
     assert set(out.poses[0].attributes["sources"].split(",")) == {"ppm", "hog"}
