@@ -239,9 +239,7 @@ def leading(near: F32, limits: F32) -> npt.NDArray[np.bool_]:
     majority keeps a stray reading or a body's edge from carrying the wall beside it, the
     mean is free of the sensor's rounding."""
     count = np.isfinite(near).sum(axis=0)
-    # np.nansum's terms (NaN as 0) without its masked copy: fmax and fmin of a NaN and 0 are 0
-    zero = np.float32(0.0)
-    mean = (np.fmax(near, zero) + np.fmin(near, zero)).sum(axis=0) / np.maximum(count, 1)
+    mean = np.nansum(near, axis=0) / np.maximum(count, 1)
     out: npt.NDArray[np.bool_] = (2 * (near > limits).sum(axis=0) > count) & (mean > limits)
     return out
 

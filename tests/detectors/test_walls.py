@@ -130,17 +130,3 @@ def test_neighbours_leads_gathered_from_the_padded_image_equal_a_pixel_by_pixel_
     assert near.dtype == np.float32
     np.testing.assert_array_equal(near, plain)  # NaN where the plain lookup found none
     np.testing.assert_array_equal(neighbours_lead(values, pixels, (h, w))[:, judged], near)
-
-
-def test_leading_equals_its_plain_form_with_numpys_nansum() -> None:
-    rng = np.random.default_rng(4)
-    near = rng.normal(0.1, 0.2, (9, 500)).astype(np.float32)
-    near[rng.random(near.shape) < 0.3] = NAN
-    near[:, :20] = NAN  # points without any neighbour's lead
-    near[0, 20:40] = -0.0
-    limits = rng.uniform(0.0, 0.3, 500).astype(np.float32)
-    count = np.isfinite(near).sum(axis=0)
-    mean = np.nansum(near, axis=0) / np.maximum(count, 1)
-    plain = (2 * (near > limits).sum(axis=0) > count) & (mean > limits)
-    np.testing.assert_array_equal(leading(near, limits), plain)
-    assert plain.any() and not plain.all()
