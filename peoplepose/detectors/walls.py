@@ -168,13 +168,13 @@ def neighbours_lead(
     NaN where a neighbour has none (``pixels``: the points' flat indices in an image of
     ``shape``; ``judged``: indices into the points, all by default)."""
     h, w = shape
-    image = np.full(h * w, np.nan, np.float32)
-    image[pixels] = values
-    padded = np.pad(image.reshape(h, w), 1, constant_values=np.nan).reshape(-1)
+    padded = np.full((h + 2) * (w + 2), np.nan, np.float32)  # the image with a NaN border
+    padded[pixels + 2 * (pixels // w) + w + 3] = values  # one row and column in
     at = pixels if judged is None else pixels[judged]
-    centre = at + 2 * (at // w) + w + 3  # the flat index in the padded image, one row and column in
-    offsets = np.array([dr * (w + 2) + dc for dr in (-1, 0, 1) for dc in (-1, 0, 1)])
-    out: F32 = padded[centre[None, :] + offsets[:, None]]
+    centre = at + 2 * (at // w) + w + 3
+    out: F32 = np.empty((9, len(at)), np.float32)
+    for k, (dr, dc) in enumerate((dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1)):
+        np.take(padded, centre + (dr * (w + 2) + dc), out=out[k])
     return out
 
 
