@@ -35,12 +35,18 @@ def median(values: npt.ArrayLike) -> float:
     part = np.array(values, np.float64)
     half = len(part) // 2
     if len(part) % 2:
-        part.partition((half, -1))
+        part.partition(half)
         middle = float(part[half])
     else:
-        part.partition((half - 1, half, -1))
+        part.partition((half - 1, half))
         middle = (float(part[half - 1]) + float(part[half])) / 2
-    return float("nan") if math.isnan(part[-1]) else middle
+    return float("nan") if _holds_nan(part) else middle
+
+
+def _holds_nan(values: F64) -> bool:
+    """Whether 1-D ``values`` hold a NaN: their maximum is NaN then (numpy's max propagates
+    it), and only then; one pass, where numpy's median partitions at the last index for it."""
+    return math.isnan(values.max())
 
 
 def column_percentiles(points: npt.ArrayLike, qs: Sequence[float]) -> F64:
@@ -51,8 +57,9 @@ def column_percentiles(points: npt.ArrayLike, qs: Sequence[float]) -> F64:
 def _row_percentiles(rows: F64, qs: Sequence[float]) -> F64:
     """The percentiles ``qs`` of each row of ``rows`` (k, N; partitioned in place), shape
     (len(qs), k), by numpy's steps: the index ``(N - 1) q / 100`` (the last value at or past
-    the end), a partition at 0, -1 and the neighbouring indexes, numpy's two-sided
-    interpolation, NaN for a row holding one."""
+    the end), a partition at the neighbouring indexes and -1 (numpy's also at 0, which no
+    index here needs: a partition puts each asked index's order statistic there whatever the
+    others), numpy's two-sided interpolation, NaN for a row holding one (NaN sorts last)."""
     count = rows.shape[1]
     at = []
     for q in qs:  # Python floats: the same IEEE double arithmetic as numpy's float64
@@ -60,7 +67,7 @@ def _row_percentiles(rows: F64, qs: Sequence[float]) -> F64:
         low = -1 if virtual >= count - 1 else math.floor(virtual)
         high = -1 if low == -1 else low + 1
         at.append((low, high, virtual - low))
-    rows.partition(sorted({0, -1, *(a for a, _, _ in at), *(b for _, b, _ in at)}), axis=1)
+    rows.partition(sorted({-1, *(a for a, _, _ in at), *(b for _, b, _ in at)}), axis=1)
     out = np.empty((len(at), len(rows)))
     for i, (low, high, t) in enumerate(at):
         a, b = rows[:, low], rows[:, high]

@@ -36,6 +36,44 @@ def test_median_equals_numpys() -> None:
             assert stats.median(column) == float(np.median(column))
 
 
+def test_median_and_percentiles_tell_nan_from_infinities_and_overflow_as_numpy() -> None:
+    """The median's NaN check (the maximum, in place of numpy's partition at the last index)
+    and the percentiles' partition without index 0 give numpy's values, NaN included, with
+    infinities of both signs and sums that overflow."""
+    rng = np.random.default_rng(11)
+    tried = 0
+    for n in [*range(1, 60), 301, 2000]:
+        for kind in range(5):
+            values = rng.normal(size=n)
+            spots = rng.integers(0, n, 3)
+            if kind == 0:
+                values[spots[0]], values[spots[1]] = np.inf, -np.inf
+            elif kind == 1:
+                values[spots] = 1.5e308  # the sum overflows to inf, then inf - ...
+                values[spots[0]] = -np.inf
+            elif kind == 2:
+                values[spots[0]] = np.nan
+                values[spots[1]] = np.inf
+            elif kind == 3:
+                values[spots[0]] = -np.inf
+            got, want = stats.median(values), float(np.median(values))
+            assert got == want or (np.isnan(got) and np.isnan(want)), (n, kind)
+            for qs in ((1.0, 99.0), (2.0, 98.0), (99.0,), (1.0,), (0.0, 50.0, 100.0)):
+                pts = np.column_stack([values, rng.permutation(values), rng.normal(size=n)])
+                with np.errstate(invalid="ignore"):
+                    assert np.array_equal(
+                        stats.percentiles(values, qs), np.percentile(values, qs), equal_nan=True
+                    )
+                    assert np.array_equal(
+                        stats.column_percentiles(pts, qs),
+                        np.percentile(pts, qs, axis=0),
+                        equal_nan=True,
+                    )
+            with np.errstate(invalid="ignore", over="ignore"):
+                tried += kind < 2 and bool(np.isnan(values.sum())) and not np.isnan(values).any()
+    assert tried > 50  # sets whose sum is NaN without a NaN were tried
+
+
 def test_the_near_cut_equals_the_percentile_against_the_limit() -> None:
     p = FusionParams()
     limit = p.near_range_m + p.near_cut_m
