@@ -89,6 +89,18 @@ def column_minima(points: npt.ArrayLike) -> F64:
     return np.array([pts[:, j].min() for j in range(pts.shape[1])], pts.dtype)
 
 
+def column_counts(flags: npt.NDArray[np.bool_]) -> npt.NDArray[np.intp]:
+    """``np.count_nonzero(flags, axis=0)`` (``flags.sum(axis=0)``) of a 2-D boolean array of
+    few rows (a point's neighbours): its rows added as bytes, where numpy casts every flag to
+    int64 first (about ten times slower on such short, wide arrays); numpy's way from 256 rows."""
+    if flags.shape[0] >= 2**8:
+        wide: npt.NDArray[np.intp] = np.count_nonzero(flags, axis=0)
+        return wide
+    counts = np.add.reduce(flags.view(np.uint8), axis=0, dtype=np.uint8)
+    out: npt.NDArray[np.intp] = counts.astype(np.intp)
+    return out
+
+
 def finite_rows(points: npt.ArrayLike) -> npt.NDArray[np.bool_]:
     """``np.isfinite(points).all(axis=1)`` of (N, k) points."""
     pts = np.asarray(points)

@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from peoplepose.detectors import geometry as geo
-from peoplepose.detectors.stats import row_nanmedians
+from peoplepose.detectors.stats import column_counts, row_nanmedians
 
 Cells = npt.NDArray[np.bool_]
 F32 = npt.NDArray[np.float32]
@@ -147,7 +147,7 @@ def without_walls(
         judged = np.flatnonzero(in_walls & np.isfinite(wall_at))
         column = point_columns[judged]
         near = neighbours_lead(ahead, *image, judged)
-        count = np.isfinite(near).sum(axis=0)
+        count = column_counts(np.isfinite(near))
         noise = np.sqrt(1 / np.maximum(count, 1) + 1 / wall_n[column])
         limits = LEAD_SIGMAS * wall_at[judged] ** 2 * READING_SIGMA_PER_M2 * noise
         limits += column_steps(wall_range)[column]
@@ -238,9 +238,9 @@ def leading(near: F32, limits: F32) -> npt.NDArray[np.bool_]:
     than half of its neighbours with a lead, and their mean lead, exceed its ``limits``: the
     majority keeps a stray reading or a body's edge from carrying the wall beside it, the
     mean is free of the sensor's rounding."""
-    count = np.isfinite(near).sum(axis=0)
+    count = column_counts(np.isfinite(near))
     mean = np.nansum(near, axis=0) / np.maximum(count, 1)
-    out: npt.NDArray[np.bool_] = (2 * (near > limits).sum(axis=0) > count) & (mean > limits)
+    out: npt.NDArray[np.bool_] = (2 * column_counts(near > limits) > count) & (mean > limits)
     return out
 
 

@@ -151,3 +151,16 @@ def test_ppms_masks_on_their_box_equal_the_whole_image_ones() -> None:
             assert got.bbox == want.bbox
             assert got.user is not None and want.user is not None
             assert np.array_equal(got.user, want.user)
+
+
+def test_column_counts_equal_numpys_counts() -> None:
+    rng = np.random.default_rng(13)
+    for rows in (1, 2, 9, 255, 256, 300):
+        for cols in (1, 7, 1000):
+            flags = rng.random((rows, cols)) < rng.uniform(0.0, 1.0)
+            flags[:, 0] = True  # a column counting every row
+            want = np.count_nonzero(flags, axis=0)
+            got = stats.column_counts(flags)
+            assert np.array_equal(got, want) and got.dtype == want.dtype
+            assert np.array_equal(stats.column_counts(flags[:, ::2]), flags[:, ::2].sum(axis=0))
+    assert stats.column_counts(np.ones((255, 3), np.bool_)).tolist() == [255] * 3
