@@ -329,12 +329,15 @@ def column_range(flat: npt.NDArray[np.intp], width: int) -> tuple[int, int]:
 def members_by_label(
     pixels: npt.NDArray[np.intp], labels: npt.NDArray[np.integer]
 ) -> dict[int, npt.NDArray[np.intp]]:
-    """The pixels of each non-zero label, from parallel arrays of pixels and their labels."""
+    """The pixels of each non-zero label, from parallel arrays of pixels and their labels (in
+    their order: a stable sort by label, of 16-bit keys when they fit, which numpy sorts by
+    radix, in a third less time than 32-bit ones and in the same order)."""
     keep = labels > 0
     idx, lab = pixels[keep], labels[keep]
     if len(idx) == 0:
         return {}
-    order = np.argsort(lab, kind="stable")
+    key = lab.astype(np.uint16) if int(lab.max()) < 2**16 else lab
+    order = np.argsort(key, kind="stable")
     idx, lab = idx[order], lab[order]
     starts = np.flatnonzero(np.r_[True, lab[1:] != lab[:-1]])
     ends = np.r_[starts[1:], len(idx)]

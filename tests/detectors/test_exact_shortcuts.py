@@ -14,7 +14,7 @@ from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.ground import GroundPlane
 from peoplepose.detectors.hog.scan import similarity_labels
 from peoplepose.detectors.poses import pose_from_mask
-from peoplepose.detectors.ppm import PpmDetector, PpmParams
+from peoplepose.detectors.ppm import PpmDetector, PpmParams, members_by_label
 from peoplepose.frame import CameraModel, Frame
 from peoplepose.people import PeoplePose
 
@@ -164,3 +164,16 @@ def test_column_counts_equal_numpys_counts() -> None:
             assert np.array_equal(got, want) and got.dtype == want.dtype
             assert np.array_equal(stats.column_counts(flags[:, ::2]), flags[:, ::2].sum(axis=0))
     assert stats.column_counts(np.ones((255, 3), np.bool_)).tolist() == [255] * 3
+
+
+def test_members_by_label_keep_each_labels_pixels_in_order() -> None:
+    rng = np.random.default_rng(17)
+    for n, top in ((1, 1), (50, 3), (5000, 40), (3000, 2**16 - 1), (3000, 2**16 + 5)):
+        pixels = rng.permutation(10 * n)[:n].astype(np.intp)
+        labels = rng.integers(0, top + 1, n).astype(np.int32)
+        labels[0] = top  # the largest label is there
+        got = members_by_label(pixels, labels)
+        want = {int(k): pixels[labels == k] for k in np.unique(labels[labels > 0])}
+        assert got.keys() == want.keys()
+        assert all(np.array_equal(got[k], want[k]) and got[k].dtype == np.intp for k in want)
+    assert members_by_label(np.arange(3), np.zeros(3, np.int32)) == {}
