@@ -216,15 +216,21 @@ def _seated(
         if not limits.standing_heads:
             return None
         under = _beyond(depth, ends, 1, z, reach)
-        hidden = np.mean((under == NEARER) | (under == NO_DEPTH)) >= HIDDEN_FRAC
+        hidden = _hidden_share(under) >= HIDDEN_FRAC
         return top if hidden and _clear_beside(depth, xs, ys, z, reach) else None
     if standing:  # the legs hidden by what stands nearer, not going on in view
         forward = float(np.median(floor_xy[:, 1]))
         under = _beyond(plane.forward_image(frame), ends, 1, forward, reach)
-        hidden = np.mean((under == NEARER) | (under == NO_DEPTH)) >= STANDING_HIDDEN_FRAC
+        hidden = _hidden_share(under) >= STANDING_HIDDEN_FRAC
         return top if hidden and np.mean(under == SAME) <= GOING_ON_FRAC else None
     under = _beyond(depth, ends, 1, z, reach)
     return top if np.mean(under != FARTHER) >= HIDDEN_FRAC else None
+
+
+def _hidden_share(beyond: I64) -> float:
+    """The share of a blob's ends (``_beyond``'s kinds) beyond which something nearer stands or
+    no depth follows: what hides the body there."""
+    return float(np.mean((beyond == NEARER) | (beyond == NO_DEPTH)))
 
 
 def _clear_beside(depth: F32, xs: I64, ys: I64, z: float, reach: int) -> bool:
@@ -267,7 +273,7 @@ def _one_shoulder(
             continue
         ends = _column_ends(ys[rows], xs[rows], top=left)  # rows' left/right ends
         beyond = _beyond(depth.T, ends, -1 if left else 1, z, reach)
-        if np.mean((beyond == NEARER) | (beyond == NO_DEPTH)) >= HIDDEN_FRAC:
+        if _hidden_share(beyond) >= HIDDEN_FRAC:
             return True
     return False
 
