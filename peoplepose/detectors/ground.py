@@ -8,7 +8,8 @@ image (a slab through a wall can outvote a floor seen in a strip). When a floor'
 points lies below it, it is a desk, a seat or a table top (above the floor, never below): the
 lowest level parallel to it that enough points reach (legs, chairs and people stand on the
 floor) takes its place, refitted where it is a floor's worth, else at that level. Where no
-floor is fitted, one seen only in a strip may be (:mod:`strip`).
+floor is fitted, one seen only in a strip may be (:mod:`strip`), else one below a wall that
+fills the view (:mod:`wallfloor`).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import numpy.typing as npt
 from peoplepose.detectors.cache import cache_of
 from peoplepose.detectors.ransac import BELOW_SIGMAS, PlaneFit, ransac_plane
 from peoplepose.detectors.strip import strip_floor
+from peoplepose.detectors.wallfloor import wall_floor
 from peoplepose.frame import Frame
 
 log = logging.getLogger(__name__)
@@ -52,6 +54,7 @@ class FloorSettings:
     iterations: int = 200  # RANSAC hypotheses (it stops early once 60 % are explained)
     seed: int = 0  # fixed: the same frame gives the same floor
     method: str = "numpy"  # or "open3d" (segment_plane, several times slower)
+    wall_floor: bool = True  # where no floor is fitted, one from a wall filling the view
 
 
 @dataclass(frozen=True)
@@ -158,9 +161,10 @@ def ground_plane(frame: Frame, settings: FloorSettings | None = None) -> GroundP
     ``method="numpy"`` (default) is :func:`ransac.ransac_plane`: it tests the orientation of
     each hypothesis before scoring it (so a wall never wins), exits early and refines by least
     squares, about 1 ms a frame; where it finds no floor, a floor seen only in a strip (at the
-    foot of a wall, in an aisle between desks) is looked for (:mod:`strip`). ``method="open3d"``
-    is Open3D's ``segment_plane`` (``iterations`` always run, then walls removed and refitted),
-    several times slower.
+    foot of a wall, in an aisle between desks) is looked for (:mod:`strip`), and where none is
+    either, with ``wall_floor``, the floor of a view filled by a wall (:mod:`wallfloor`).
+    ``method="open3d"`` is Open3D's ``segment_plane`` (``iterations`` always run, then walls
+    removed and refitted), several times slower.
     """
     s = settings or FloorSettings()
     planes = cache_of(frame).planes
@@ -178,6 +182,8 @@ def ground_plane(frame: Frame, settings: FloorSettings | None = None) -> GroundP
     else:
         fitted = _fit_numpy(pts, total, s, CAMERA_UP)
         plane = _strip(pts, total, s) if fitted is None else _lowest(pts, total, s, fitted)
+        if plane is None and fitted is None and s.wall_floor:
+            plane = _wall(pts, total, s)
         if plane is None:
             log.info("frame %r: no ground plane", frame.frame_id)
     planes[s] = plane
@@ -219,6 +225,27 @@ def _strip(pts: F64, total: int, s: FloorSettings) -> GroundPlane | None:
         s.iterations,
         s.seed,
     )
+    return _found(found, total)
+
+
+def _wall(pts: F64, total: int, s: FloorSettings) -> GroundPlane | None:
+    """Where neither fit finds a floor, the floor of a view filled by a wall
+    (:func:`wallfloor.wall_floor`), its level reached by ``min_level_frac`` of the lower image."""
+    found = wall_floor(
+        pts,
+        s.distance_m,
+        CAMERA_UP,
+        s.max_tilt_deg,
+        s.min_camera_height_m,
+        s.min_level_frac * total,
+        s.iterations,
+        s.seed,
+    )
+    return _found(found, total)
+
+
+def _found(found: tuple[F64, float, int] | None, total: int) -> GroundPlane | None:
+    """A fallback's floor (normal, offset, support) as a plane over the lower image's grid."""
     if found is None:
         return None
     normal, offset, support = found

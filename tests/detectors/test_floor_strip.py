@@ -85,11 +85,12 @@ def test_the_floor_of_an_aisle_between_desk_fronts_is_found() -> None:
 
 
 @pytest.mark.parametrize("seed", [34, 64, 75])
-def test_a_high_camera_facing_a_wall_that_hides_the_floor_gets_no_wrong_floor(seed: int) -> None:
+def test_a_high_camera_facing_a_wall_that_hides_the_floor_gets_no_wrong_fit(seed: int) -> None:
     # wall seeds: a camera 2.1-2.6 m high pitched down at a wall filling the lower image,
-    # the floor out of view or in a sliver: no floor is better than a wrong one
+    # the floor out of view or in a sliver: neither the fit nor the strip gives a wrong floor
+    # (the wall's floor, tested in test_floor_wall.py, is off here)
     frame = next(iter(render_frames("wall", 1, seed, 10.0))).to_frame()
-    assert ground_plane(frame) is None
+    assert ground_plane(frame, FloorSettings(wall_floor=False)) is None
 
 
 def test_a_plane_tilted_through_patches_of_floor_between_desks_is_no_floor() -> None:
