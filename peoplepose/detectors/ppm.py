@@ -28,7 +28,7 @@ from peoplepose.detectors.polar import Binned, PolarCells
 from peoplepose.detectors.poses import fmt, pose_from_mask
 from peoplepose.detectors.profile import HeadAndShoulders
 from peoplepose.detectors.stats import column_percentiles
-from peoplepose.detectors.walls import PolarGrid, without_walls
+from peoplepose.detectors.walls import DEPTH_SPREAD_PER_M2, PolarGrid, without_walls
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose
 
@@ -37,6 +37,9 @@ F64 = npt.NDArray[np.float64]
 MAX_BOX_POINTS = 3000
 # a side-on chest is 0.18-0.28 m deep (anthropometry); the sampled front surface trims a few cm
 SIDE_ON_WIDTH_M = 0.15
+HIDDEN_ROWS = 0.8  # of a shoulder band's rows ending on something nearer: that side is hidden
+NEAREST_M = 0.5  # a PrimeSense sensor's nearest reading (sensor)
+SENSOR_BASELINE_M = 0.075  # projector to camera: the shadow a nearer edge casts (sensor)
 
 
 @dataclass(frozen=True)
@@ -111,6 +114,12 @@ class PpmParams(BodyBoxParams):
     floor_from_tf: bool = floor_from_tf_param()
     split_heads: bool = param(
         False, "split each group at its heads (Munaro et al. 2012); off: the paper's groups"
+    )
+    hidden_shoulder: bool = param(
+        True,
+        "with cut_walls, a group cut from a wall whose shoulder band ends on something nearer"
+        " at one side (a shoulder behind a nearer person) is judged on its other side: a head's"
+        " width, the other shoulder reaching half a shoulder width out; off: both shoulders",
     )
 
 
@@ -252,7 +261,8 @@ class PpmDetector(FloorHoldingDetector):
         slim = width < narrow and float(dims[2]) <= narrow
         if self.params.border_width and slim and at_side(members, seen(), shape[1]):
             width = narrow  # a body cut by the image side: only part of its width is seen
-        if not self._accepted(check, (width, height, float(dims[2])), local):
+        side = cache(lambda: hidden_side(frame, members, local, self.params.step_px))
+        if not self._accepted(check, (width, height, float(dims[2])), local, side):
             return None
         mask, box = self._mask(frame, members, shape)
         attributes = {"height_m": fmt(height), "floor_found": str(plane.found).lower()}
@@ -261,10 +271,18 @@ class PpmDetector(FloorHoldingDetector):
         centroid = local.mean(axis=0) @ basis
         return pose_from_mask(frame, mask, centroid, 1.0, attributes, box)
 
-    def _accepted(self, check: str, box: tuple[float, float, float], local: F64) -> bool:
+    def _accepted(
+        self,
+        check: str,
+        box: tuple[float, float, float],
+        local: F64,
+        side: Callable[[], bool | None],
+    ) -> bool:
         """True when a (width, height, thickness) box is a person's: human-sized (``box``),
-        human-sized with a head-and-shoulders profile (``cut`` from a wall), or a seated
-        person's head and shoulders over a desk (``seated``: topping seated_head_m at least)."""
+        human-sized with a head-and-shoulders profile (``cut`` from a wall; with
+        ``hidden_shoulder``, or one shoulder's where ``side()`` says the right (True) or left
+        one is hidden), or a seated person's head and shoulders over a desk (``seated``:
+        topping seated_head_m at least)."""
         p = self.params
         width, height, thickness = box
         if check == "seated":
@@ -273,7 +291,10 @@ class PpmDetector(FloorHoldingDetector):
             return seated and HeadAndShoulders().fits(local)
         if not self._human_sized(width, height, thickness):
             return False
-        return check != "cut" or HeadAndShoulders().fits(local)
+        if check != "cut" or HeadAndShoulders().fits(local):
+            return True
+        hidden = side() if p.hidden_shoulder else None
+        return hidden is not None and HeadAndShoulders().fits_one_side(local, hidden)
 
     def _human_sized(self, width: float, height: float, thickness: float) -> bool:
         """True when a box is a person's, facing the camera or (``side_on_width_m``) side-on."""
@@ -309,6 +330,43 @@ class PpmDetector(FloorHoldingDetector):
         left, right = int(across[0]), int(across[-1]) + 1
         box = (x0 + left, y0 + top, right - left, bottom - top)
         return mask[top:bottom, left:right], box
+
+
+def hidden_side(frame: Frame, members: npt.NDArray[np.intp], local: F64, step: int) -> bool | None:
+    """True when the right end of a group's shoulder band is hidden, False the left, None when
+    neither or both: at that end, ``HIDDEN_ROWS`` of the band's sampled rows (every ``step``-th
+    pixel) end where the first reading past them is nearer than the row's end by more than
+    the sensor's depth spread. Readings are looked for past the sensor's shadow a nearer
+    edge casts on what is behind it (no reading: no sign either way), no wider than the
+    shadow of an edge at the sensor's nearest range."""
+    profile = HeadAndShoulders()
+    z = geo.depth_of(frame)[::step, ::step]
+    band = members[profile.in_band(local, profile.shoulder_band_m)]
+    rows, cols = geo.index_pixels(band, z.shape[1])
+    if len(rows) == 0:
+        return None
+    order = np.lexsort((cols, rows))
+    rows, cols = rows[order], cols[order]
+    starts = np.flatnonzero(np.r_[True, rows[1:] != rows[:-1]])
+    ends = np.r_[starts[1:], len(rows)] - 1
+    line = rows[starts]
+    own_far = float(np.nanmax(z[line, cols[starts]]))
+    shadow_px = frame.camera.fx * SENSOR_BASELINE_M * (1 / NEAREST_M - 1 / own_far)
+    reach = np.arange(1, int(np.ceil(shadow_px / step)) + 2)
+    hidden = []
+    for end, sign in ((cols[starts], -1), (cols[ends], 1)):
+        own = z[line, end].astype(np.float64)
+        past = end[:, None] + sign * reach[None, :]
+        inside = (past >= 0) & (past < z.shape[1])
+        seen = np.where(inside, z[line[:, None], np.clip(past, 0, z.shape[1] - 1)], np.nan)
+        finite = np.isfinite(seen)
+        first = np.where(
+            finite.any(axis=1), seen[np.arange(len(line)), finite.argmax(axis=1)], np.inf
+        )
+        nearer = first < own - DEPTH_SPREAD_PER_M2 * own**2
+        hidden.append(bool(np.count_nonzero(nearer) >= HIDDEN_ROWS * len(line)))
+    left, right = hidden
+    return None if left == right else right
 
 
 def at_side(flat: npt.NDArray[np.intp], seen: tuple[int, int], width: int) -> bool:

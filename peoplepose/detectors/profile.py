@@ -34,21 +34,36 @@ class HeadAndShoulders:
     def widths(self, local: F64) -> tuple[float, float] | None:
         """The (head, shoulder) widths of floor-frame points (N, 3: right, up, forward), None
         when a band holds too few points."""
+        ends = self.band_ends(local)
+        if ends is None:
+            return None
+        (head_lo, head_hi), (sh_lo, sh_hi) = ends
+        return head_hi - head_lo, sh_hi - sh_lo
+
+    def band_ends(self, local: F64) -> tuple[tuple[float, float], tuple[float, float]] | None:
+        """The (left, right) ends across the line of sight (increasing to the camera's right)
+        of the head's and the shoulders' bands, None when a band holds too few points."""
         if len(local) < 2 * MIN_BAND_POINTS:
             return None
         centre = local[:, [0, 2]].mean(axis=0)
         norm = float(np.hypot(centre[0], centre[1]))
         across = np.array([1.0, 0.0]) if norm == 0 else np.array([centre[1], -centre[0]]) / norm
         lateral = local[:, [0, 2]] @ across
-        top = percentile(local[:, 1], 100.0 - self.trim / 2)
         out = []
-        for low, high in (self.head_band_m, self.shoulder_band_m):
-            band = lateral[(local[:, 1] <= top - low) & (local[:, 1] >= top - high)]
+        for band_m in (self.head_band_m, self.shoulder_band_m):
+            band = lateral[self.in_band(local, band_m)]
             if len(band) < MIN_BAND_POINTS:
                 return None
             lo, hi = percentiles(band, (self.trim, 100.0 - self.trim))
-            out.append(float(hi - lo))
+            out.append((float(lo), float(hi)))
         return out[0], out[1]
+
+    def in_band(self, local: F64, band_m: tuple[float, float]) -> npt.NDArray[np.bool_]:
+        """Per point, True within ``band_m`` (from, to) below the top of the points."""
+        top = percentile(local[:, 1], 100.0 - self.trim / 2)
+        low, high = band_m
+        inside: npt.NDArray[np.bool_] = (local[:, 1] <= top - low) & (local[:, 1] >= top - high)
+        return inside
 
     def fits(self, local: F64) -> bool:
         """True when the points have a head of a head's width over shoulders of a person's."""
@@ -59,3 +74,19 @@ class HeadAndShoulders:
         (head_lo, head_hi), (sh_lo, sh_hi) = self.head_width_m, self.shoulder_width_m
         narrower = head <= self.max_head_ratio * shoulders
         return narrower and head_lo <= head <= head_hi and sh_lo <= shoulders <= sh_hi
+
+    def fits_one_side(self, local: F64, right_hidden: bool) -> bool:
+        """True when the points have a head of a head's width and, with one shoulder hidden
+        (the right one, or the left), the other reaching out from the head's centre half the
+        narrowest shoulders (``shoulder_width_m``) at least and no farther than half the widest."""
+        ends = self.band_ends(local)
+        if ends is None:
+            return False
+        (head_left, head_right), (sh_left, sh_right) = ends
+        head = head_right - head_left
+        middle = (head_left + head_right) / 2
+        reach = middle - sh_left if right_hidden else sh_right - middle
+        sh_lo, sh_hi = self.shoulder_width_m
+        in_head = self.head_width_m[0] <= head <= self.head_width_m[1]
+        narrower = head <= self.max_head_ratio * 2 * reach
+        return in_head and narrower and sh_lo / 2 <= reach <= sh_hi / 2

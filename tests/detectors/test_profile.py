@@ -65,3 +65,22 @@ def test_strips_poles_and_broad_tops_have_not() -> None:
     assert not profile.fits(front([(0.0, 1.8, 0.15)]))  # a pole: no shoulders
     assert not profile.fits(front([(0.0, 1.5, 0.8), (1.5, 1.7, 0.15)]))  # too broad below
     assert profile.widths(front([(0.0, 1.8, 0.4)])[:8]) is None  # too few points to say
+
+
+def test_one_shoulder_hidden_the_other_side_still_makes_a_person() -> None:
+    # the left half of the shoulders hidden behind someone nearer: only 0.21 m of them seen
+    # to the head's right, narrower than any pair of shoulders
+    half = [(0.0, 1.42, 0.21), (1.42, 1.5, 0.12), (1.5, 1.72, 0.16)]
+    points = front(half)
+    points[points[:, 1] < 1.42, 0] += 0.105  # the body's seen half, right of the head
+    profile = HeadAndShoulders()
+    assert not profile.fits(points)
+    assert profile.fits_one_side(points, right_hidden=False)
+    assert not profile.fits_one_side(points, right_hidden=True)  # nothing left of the head
+
+
+def test_a_pole_or_a_strip_with_a_side_hidden_is_still_no_person() -> None:
+    profile = HeadAndShoulders()
+    for side in (False, True):
+        assert not profile.fits_one_side(front([(0.0, 1.8, 0.15)]), side)  # a pole
+        assert not profile.fits_one_side(front([(0.0, 1.8, 0.4)]), side)  # as wide at its top
