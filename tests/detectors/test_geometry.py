@@ -9,6 +9,7 @@ import pytest
 from detector_scenes import CAMERA_HEIGHT, box_scene, real
 
 from peoplepose.detectors import geometry as geo
+from peoplepose.detectors.ground import FloorSettings
 from peoplepose.frame import CameraModel, Frame
 
 
@@ -37,9 +38,10 @@ def test_ground_plane_skips_a_wall_to_find_the_floor() -> None:
 
 
 def test_no_floor_is_logged_and_returns_none(caplog: pytest.LogCaptureFixture) -> None:
+    # a wall filling the view, no floor: without the wall's floor (:mod:`wallfloor`), none
     frame = box_scene(person=False, floor=False, wall_z=3.0)
     with caplog.at_level(logging.INFO, logger="peoplepose.detectors.ground"):
-        assert geo.ground_plane(frame) is None
+        assert geo.ground_plane(frame, FloorSettings(wall_floor=False)) is None
     assert "no ground plane" in caplog.text
     fallback = geo.GroundPlane.camera_axes(1.2)
     assert not fallback.found and fallback.heights([[0.0, 1.2, 3.0]])[0] == pytest.approx(0.0)
