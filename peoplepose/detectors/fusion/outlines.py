@@ -10,7 +10,14 @@ from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion.domain import FrameDomain, attribute_m, domain_weight, human_blob
 from peoplepose.detectors.fusion.groups import DEPTH_SOURCES, Group, Hit
 from peoplepose.detectors.fusion.params import FusionParams
-from peoplepose.detectors.fusion.shape import PERSON, PLANE, POLE, BodyLimits, outline
+from peoplepose.detectors.fusion.shape import (
+    PERSON,
+    PLANE,
+    POLE,
+    BodyLimits,
+    Outline,
+    outline,
+)
 from peoplepose.detectors.heads import HeadSplit, floor_coordinates
 from peoplepose.frame import Frame
 
@@ -78,7 +85,7 @@ def group_shape(
             [replace(o, front_frac=1.0) for _, o, _ in measured], topped, p.flat_front_frac
         )
         if headless:  # only then is the front worth measuring
-            faces = [outline(h.pose, frame, plane, front=True) for h, _, _ in measured]
+            faces = [_front(h, frame, plane, p.corner_fronts) for h, _, _ in measured]
             if limits.plane([o for o in faces if o], topped, p.flat_front_frac):
                 return PLANE
     if not telling:
@@ -87,6 +94,15 @@ def group_shape(
         return verdict
     ppm = [h for h in depth if h.source == "ppm"]
     return PERSON if any(_head_at_side(h, frame, domain, plane, p) for h in ppm) else ""
+
+
+def _front(hit: Hit, frame: Frame, plane: geo.GroundPlane, corner: bool) -> Outline | None:
+    """A depth hit's outline with its front measured: with ``corner``, the share on one
+    vertical plane or on two at right angles (``corner_fraction``) as its front's."""
+    if not corner:
+        return outline(hit.pose, frame, plane, front=True)
+    shape = outline(hit.pose, frame, plane, corner=True)
+    return None if shape is None else replace(shape, front_frac=shape.corner_frac)
 
 
 def pedestal(

@@ -124,6 +124,12 @@ class FusionParams(BodyBoxParams):
         " head-wide top on a wall strip or a cabinet's face, where a body's front keeps its"
         " relief (people cut at the top only, walking away, show a back as flat at 4-5 m)",
     )
+    corner_fronts: bool = param(
+        True,
+        "a front counts as flat (flat_front_frac) on two vertical planes at right angles too:"
+        " a cupboard turned from the camera, a room's corner, show two faces; a body has no"
+        " edge that straight (its front and sides are rounded)",
+    )
     pole_weight: float = param(
         0.0,
         "weight of a group whose depth blobs stand on a stem narrower than pole_max_m between"

@@ -60,6 +60,7 @@ class Outline:
     trunk_m: float = float("nan")  # width of the trunk slice, below the shoulders
     front_frac: float = float("nan")  # share of the points on one vertical plane (front_fraction)
     stem_m: float = float("nan")  # how narrow it stands under the hips (stem_width)
+    corner_frac: float = float("nan")  # on two faces at right angles (corner_fraction)
 
 
 def _width(lateral: F64) -> float:
@@ -120,6 +121,36 @@ def front_fraction(ground: F64, z: float) -> float:
     return held / len(points)
 
 
+def _in_band(points: F64, bearing: float, band: float) -> npt.NDArray[np.bool_]:
+    """The points (N x 2) within ``band`` of the vertical plane with its normal at ``bearing``
+    (radians) that holds the most of them (``_held``'s plane at that bearing)."""
+    across = points @ np.array([np.cos(bearing), np.sin(bearing)])
+    ordered = np.sort(across)
+    held = np.searchsorted(ordered, ordered + band, side="right") - np.arange(len(ordered))
+    low = ordered[int(np.argmax(held))]
+    return (across >= low) & (across <= low + band)
+
+
+def corner_fraction(ground: F64, z: float) -> float:
+    """The share of a blob's points (``ground``: floor coordinates, N x 2) within the sensor's
+    depth spread of one vertical plane (as ``front_fraction``) or of a second one at right
+    angles to it (within ``FRONT_COARSE_DEG``) that holds the most of the rest: a box seen
+    across one of its vertical edges (a cupboard turned from the camera, a room's corner)
+    shows two faces, where a body's front and sides are rounded; NaN for too few points."""
+    if len(ground) < MIN_SLICE_POINTS:
+        return float("nan")
+    points = ground[:: max(1, len(ground) // FRONT_POINTS)]
+    band = DEPTH_SPREAD_PER_M2 * z * z
+    _, coarse = _held(points, np.radians(np.arange(0.0, 180.0, FRONT_COARSE_DEG)), band)
+    fine = np.radians(np.arange(-FRONT_COARSE_DEG, FRONT_COARSE_DEG + 1e-9, FRONT_STEP_DEG))
+    held, bearing = _held(points, coarse + fine, band)
+    rest = points[~_in_band(points, bearing, band)]
+    if len(rest) == 0:
+        return 1.0
+    second, _ = _held(rest, bearing + np.pi / 2 + fine, band)
+    return (held + second) / len(points)
+
+
 def stem_width(lateral: F64, heights: F64, top: float) -> float:
     """How narrow a blob stands under its hips: the ``STEM_QUANTILE`` percentile of the widths
     of its ``LAYER_M`` layers (of ``MIN_LAYER_POINTS`` or more) from ``STEM_FLOOR_M`` over the
@@ -157,6 +188,7 @@ class _Blob:
     columns: npt.NDArray[np.intp]
     front: float | None = None
     stem: float | None = None
+    corner: float | None = None
 
 
 Slices = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
@@ -185,6 +217,7 @@ def outline(
     trunk_m: tuple[float, float] = (0.5, 0.7),
     front: bool = False,
     stem: bool = False,
+    corner: bool = False,
 ) -> Outline | None:
     """The outline of a detection's mask points, None when its mask has no depth.
 
@@ -207,6 +240,8 @@ def outline(
     z = blob.z
     if front and blob.front is None:
         blob.front = front_fraction(blob.ground, z)
+    if corner and blob.corner is None:
+        blob.corner = corner_fraction(blob.ground, z)
     if stem and blob.stem is None:
         # a strip of a body left in view by something before it is as thin as a pole: only
         # rows with the background beside both their ends tell a stem's width
@@ -218,6 +253,7 @@ def outline(
         blob.shape,
         front_frac=blob.front if front and blob.front is not None else nan,
         stem_m=blob.stem if stem and blob.stem is not None else nan,
+        corner_frac=blob.corner if corner and blob.corner is not None else nan,
     )
 
 
