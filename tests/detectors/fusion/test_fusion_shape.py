@@ -18,7 +18,13 @@ from peoplepose.detectors.fusion.domain import FrameDomain
 from peoplepose.detectors.fusion.groups import Group, Hit
 from peoplepose.detectors.fusion.outlines import body_limits, pedestal
 from peoplepose.detectors.fusion.params import FusionParams
-from peoplepose.detectors.fusion.shape import BodyLimits, Outline, front_fraction, outline
+from peoplepose.detectors.fusion.shape import (
+    BodyLimits,
+    Outline,
+    corner_fraction,
+    front_fraction,
+    outline,
+)
 from peoplepose.detectors.heads import floor_coordinates
 from peoplepose.detectors.poses import pose_from_mask
 from peoplepose.frame import Frame
@@ -26,6 +32,7 @@ from peoplepose.people import PeoplePose
 from peoplepose.synth import render_frames
 from peoplepose.synth.bodies import Activity
 from peoplepose.synth.furniture import Pieces, coat_rack, cupboard, plant, robot
+from peoplepose.synth.meshes import rotation_z
 
 SPOT = (0.3, 3.5)  # floor x (right), y (away), metres: where the person or the object stands
 CAMERA_M = 1.3
@@ -37,7 +44,7 @@ def _limits() -> BodyLimits:
 
 def _blob(frame: Frame, reach_m: float = 0.6) -> tuple[PeoplePose, Outline | None]:
     """The pixels whose points stand within ``reach_m`` of SPOT above the floor, as a
-    detection, and their outline (its front and stem measured too)."""
+    detection, and their outline (its front, stem and corner measured too)."""
     plane = geo.ground_plane(frame)
     assert plane is not None
     points = frame.points().reshape(-1, 3)
@@ -47,7 +54,7 @@ def _blob(frame: Frame, reach_m: float = 0.6) -> tuple[PeoplePose, Outline | Non
     near = valid & (np.hypot(xy[:, 0] - SPOT[0], xy[:, 1] - SPOT[1]) <= reach_m)
     mask = (near & (heights > 0.05)).reshape(frame.shape)
     pose = pose_from_mask(frame, mask, (SPOT[0], 0.0, SPOT[1]), 1.0)
-    return pose, outline(pose, frame, plane, front=True, stem=True)
+    return pose, outline(pose, frame, plane, front=True, stem=True, corner=True)
 
 
 def _scene(extra: Pieces | None = None, activity: Activity | None = None) -> Frame:
@@ -169,6 +176,7 @@ def test_a_persons_front_is_not_flat(activity: Activity) -> None:
     _, shape = _blob(_scene(activity=activity))
     assert shape is not None
     assert shape.front_frac < FRONT, shape
+    assert shape.corner_frac < FRONT, shape  # nor on two faces at right angles
 
 
 @pytest.mark.parametrize("x", [0.3, 0.6])  # facing the camera, its side a little in view
@@ -196,6 +204,51 @@ def test_front_fraction_of_a_plane_and_of_a_bodys_front() -> None:
     chest = np.stack([0.2 * np.cos(angle), 3.0 - 0.125 * np.sin(angle)], axis=1)
     assert front_fraction(chest, 3.0) < FRONT
     assert np.isnan(front_fraction(wall[:5], 3.0))  # too few points to tell
+
+
+def test_corner_fraction_of_a_boxs_edge_and_of_a_bodys_front() -> None:
+    # two faces of a box seen across its vertical edge, turned 30 deg from the camera
+    turn = np.radians(30.0)
+    one = np.linspace(0.0, 0.5, 200)[:, None] * [np.cos(turn), np.sin(turn)]
+    two = np.linspace(0.0, 0.4, 200)[:, None] * [-np.sin(turn), np.cos(turn)]
+    edge = np.concatenate([one, two]) + np.array([0.0, 3.0])
+    assert front_fraction(edge, 3.0) < FRONT  # neither face alone holds the front
+    assert corner_fraction(edge, 3.0) == pytest.approx(1.0, abs=0.02)
+    assert corner_fraction(one + np.array([0.0, 3.0]), 3.0) == pytest.approx(1.0)  # one face
+    assert np.isnan(corner_fraction(edge[:5], 3.0))
+
+
+def _turned_cupboard(angle_deg: float) -> Pieces:
+    turn = rotation_z(np.radians(angle_deg))
+    centre = np.array([SPOT[0], SPOT[1], 0.0])
+    return [(m.transformed(turn, centre), s) for m, s in cupboard(0.0, 0.0, 0.7, 1.8)]
+
+
+@pytest.mark.parametrize("angle", [20.0, 40.0, 60.0])
+def test_a_turned_cupboards_two_faces_make_its_front_flat(angle: float) -> None:
+    frame = _scene(_turned_cupboard(angle))
+    plane = geo.ground_plane(frame)
+    assert plane is not None
+    pose, _ = _blob(frame)
+    shape = outline(pose, frame, plane, front=True, corner=True)
+    assert shape is not None
+    assert shape.front_frac < FRONT <= shape.corner_frac, shape
+
+
+# home family, frame 0: seed 5, a cupboard cut by the left side of the view, turned from the
+# camera (one face holds 0.62-0.66 of its blobs' points, the two 0.95-0.98), which tabletop
+# and ppm report; seed 7, a person whose head is above the view (its front on two planes:
+# 0.77-0.82 of its points) found by both
+@pytest.mark.parametrize(
+    ("seed", "where", "off", "on"),
+    [(5, np.array([-2.09, 0.17, 4.35]), 1, 0), (7, np.array([0.88, -0.8, 3.24]), 1, 1)],
+)
+def test_corner_fronts_drop_a_turned_cupboard_of_the_home_family(
+    seed: int, where: np.ndarray, off: int, on: int
+) -> None:
+    frame = next(iter(render_frames("home", 1, seed, 10.0))).to_frame()
+    assert _found([frame], FusionParams(corner_fronts=False), where) == off
+    assert _found([frame], FusionParams(), where) == on
 
 
 def test_a_plane_needs_a_flat_front_and_no_head_unless_cut_at_the_top() -> None:
