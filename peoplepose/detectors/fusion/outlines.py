@@ -85,7 +85,7 @@ def group_shape(
             [replace(o, front_frac=1.0) for _, o, _ in measured], topped, p.flat_front_frac
         )
         if headless:  # only then is the front worth measuring
-            faces = [_front(h, frame, plane, p.corner_fronts) for h, _, _ in measured]
+            faces = [_front(h, frame, plane, p) for h, _, _ in measured]
             if limits.plane([o for o in faces if o], topped, p.flat_front_frac):
                 return PLANE
     if not telling:
@@ -96,13 +96,14 @@ def group_shape(
     return PERSON if any(_head_at_side(h, frame, domain, plane, p) for h in ppm) else ""
 
 
-def _front(hit: Hit, frame: Frame, plane: geo.GroundPlane, corner: bool) -> Outline | None:
-    """A depth hit's outline with its front measured: with ``corner``, the share on one
-    vertical plane or on two at right angles (``corner_fraction``) as its front's."""
-    if not corner:
-        return outline(hit.pose, frame, plane, front=True)
-    shape = outline(hit.pose, frame, plane, corner=True)
-    return None if shape is None else replace(shape, front_frac=shape.corner_frac)
+def _front(hit: Hit, frame: Frame, plane: geo.GroundPlane, p: FusionParams) -> Outline | None:
+    """A depth hit's outline with its front measured: with ``corner_fronts``, a share of
+    ``corner_front_frac`` on two vertical planes at right angles (``corner_fraction``) is its
+    front's share."""
+    shape = outline(hit.pose, frame, plane, front=True, corner=p.corner_fronts)
+    if shape is None or not shape.corner_frac >= p.corner_front_frac:  # NaN: not measured
+        return shape
+    return replace(shape, front_frac=max(shape.front_frac, shape.corner_frac))
 
 
 def pedestal(

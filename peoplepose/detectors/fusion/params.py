@@ -126,9 +126,18 @@ class FusionParams(BodyBoxParams):
     )
     corner_fronts: bool = param(
         True,
-        "a front counts as flat (flat_front_frac) on two vertical planes at right angles too:"
-        " a cupboard turned from the camera, a room's corner, show two faces; a body has no"
-        " edge that straight (its front and sides are rounded)",
+        "a front counts as flat on two vertical planes at right angles too (corner_front_frac"
+        " of the points): a cupboard turned from the camera, a room's corner, show two faces;"
+        " a body has no edge that straight (its front and sides are rounded)",
+    )
+    corner_front_frac: float = param(
+        0.9,
+        "corner_fronts: share of a blob's points within the sensor's depth spread of one"
+        " vertical plane or of a second at right angles that makes its front flat; two planes"
+        " take in more of a rounded body than one (a body's slice at the side of the view, an"
+        " arm beside the torso: 0.84-0.87 on tuning seeds; a box's two faces 0.95-0.99)",
+        0,
+        1,
     )
     pole_weight: float = param(
         0.0,

@@ -235,18 +235,23 @@ def test_a_turned_cupboards_two_faces_make_its_front_flat(angle: float) -> None:
     assert shape.front_frac < FRONT <= shape.corner_frac, shape
 
 
-# home family, frame 0: seed 5, a cupboard cut by the left side of the view, turned from the
-# camera (one face holds 0.62-0.66 of its blobs' points, the two 0.95-0.98), which tabletop
-# and ppm report; seed 7, a person whose head is above the view (its front on two planes:
-# 0.77-0.82 of its points) found by both
+# frame 0 of: home seed 5, a cupboard cut by the left side of the view, turned from the camera
+# (one face holds 0.62-0.66 of its blobs' points, the two 0.95-0.98), which tabletop and ppm
+# report; home seed 7, a person whose head is above the view (its front on two planes: 0.77-0.82
+# of its points); border seed 16, a person cut by the left side, an arm beside the torso's
+# edge (0.84-0.87: under corner_front_frac), found by both
 @pytest.mark.parametrize(
-    ("seed", "where", "off", "on"),
-    [(5, np.array([-2.09, 0.17, 4.35]), 1, 0), (7, np.array([0.88, -0.8, 3.24]), 1, 1)],
+    ("family", "seed", "where", "off", "on"),
+    [
+        ("home", 5, np.array([-2.09, 0.17, 4.35]), 1, 0),
+        ("home", 7, np.array([0.88, -0.8, 3.24]), 1, 1),
+        ("border", 16, np.array([-1.29, 0.57, 2.65]), 1, 1),
+    ],
 )
-def test_corner_fronts_drop_a_turned_cupboard_of_the_home_family(
-    seed: int, where: np.ndarray, off: int, on: int
+def test_corner_fronts_drop_a_turned_cupboard_and_keep_people(
+    family: str, seed: int, where: np.ndarray, off: int, on: int
 ) -> None:
-    frame = next(iter(render_frames("home", 1, seed, 10.0))).to_frame()
+    frame = next(iter(render_frames(family, 1, seed, 10.0))).to_frame()
     assert _found([frame], FusionParams(corner_fronts=False), where) == off
     assert _found([frame], FusionParams(), where) == on
 
