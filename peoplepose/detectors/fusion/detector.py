@@ -352,7 +352,10 @@ class FusionDetector:
             PLANE: p.flat_front_weight,
             POLE: p.pole_weight,
         }
-        confidence = group.support() * weights.get(shape, 1.0)
+        # off the floor tabletop and ppm both lack it for the same blob: one source's evidence
+        as_one = p.off_floor_as_one and domain.floor_weight(p) < 1
+        support = group.support_as_one(DEPTH_SOURCES) if as_one else group.support()
+        confidence = support * weights.get(shape, 1.0)
         box = group.best().pose.bbox
         z = float(group.position()[2])
         # seated, or a slice at a side of the view: out of the depth ones' domain

@@ -71,6 +71,13 @@ class Group:
         """Noisy-OR of the sources' weights: the chance at least one is right."""
         return 1.0 - float(np.prod([1.0 - min(h.weight, 1.0) for h in self.hits]))
 
+    def support_as_one(self, sources: Collection[str]) -> float:
+        """``support`` with the hits of ``sources`` counted as one, their heaviest: sources
+        that judge the same evidence the same way are not independent."""
+        same = [min(h.weight, 1.0) for h in self.hits if h.source in sources]
+        rest = [1.0 - min(h.weight, 1.0) for h in self.hits if h.source not in sources]
+        return 1.0 - float(np.prod(rest)) * (1.0 - max(same, default=0.0))
+
     def best(self) -> Hit:
         """The hit with the highest weight among those with a mask, else the highest."""
         masked = [h for h in self.hits if h.pose.user is not None and h.pose.mask_pixels > 0]

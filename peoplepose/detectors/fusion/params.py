@@ -37,6 +37,12 @@ class FusionParams(BodyBoxParams):
         1,
     )
     off_floor_weight: float = param(0.4, "weight of tabletop and ppm when no floor is found", 0, 1)
+    off_floor_as_one: bool = param(
+        True,
+        "without a floor (off_floor_weight) tabletop and ppm count as one source on a group,"
+        " the heavier: both judge the same depth blob without the floor that tells its"
+        " height and shape, so their agreement is not independent evidence",
+    )
     clamp_margin_m: float = param(
         0.25, "tabletop blobs this close to its depth clamp are cut", 0, 2
     )
