@@ -124,11 +124,12 @@ def front_fraction(ground: F64, z: float) -> float:
 def _in_band(points: F64, bearing: float, band: float) -> npt.NDArray[np.bool_]:
     """The points (N x 2) within ``band`` of the vertical plane with its normal at ``bearing``
     (radians) that holds the most of them (``_held``'s plane at that bearing)."""
-    across = points @ np.array([np.cos(bearing), np.sin(bearing)])
+    across: F64 = points @ np.array([np.cos(bearing), np.sin(bearing)])
     ordered = np.sort(across)
     held = np.searchsorted(ordered, ordered + band, side="right") - np.arange(len(ordered))
-    low = ordered[int(np.argmax(held))]
-    return (across >= low) & (across <= low + band)
+    low = float(ordered[int(np.argmax(held))])
+    inside: npt.NDArray[np.bool_] = (across >= low) & (across <= low + band)
+    return inside
 
 
 def corner_fraction(ground: F64, z: float) -> float:
