@@ -37,6 +37,12 @@ class FusionParams(BodyBoxParams):
         1,
     )
     off_floor_weight: float = param(0.4, "weight of tabletop and ppm when no floor is found", 0, 1)
+    off_floor_as_one: bool = param(
+        True,
+        "without a floor (off_floor_weight) tabletop and ppm count as one source on a group,"
+        " the heavier: both judge the same depth blob without the floor that tells its"
+        " height and shape, so their agreement is not independent evidence",
+    )
     clamp_margin_m: float = param(
         0.25, "tabletop blobs this close to its depth clamp are cut", 0, 2
     )
@@ -123,6 +129,21 @@ class FusionParams(BodyBoxParams):
         " depth in view is still judged by its front (flat_front_weight): that corner leaves a"
         " head-wide top on a wall strip or a cabinet's face, where a body's front keeps its"
         " relief (people cut at the top only, walking away, show a back as flat at 4-5 m)",
+    )
+    corner_fronts: bool = param(
+        True,
+        "a front counts as flat on two vertical planes at right angles too (corner_front_frac"
+        " of the points): a cupboard turned from the camera, a room's corner, show two faces;"
+        " a body has no edge that straight (its front and sides are rounded)",
+    )
+    corner_front_frac: float = param(
+        0.9,
+        "corner_fronts: share of a blob's points within the sensor's depth spread of one"
+        " vertical plane or of a second at right angles that makes its front flat; two planes"
+        " take in more of a rounded body than one (a body's slice at the side of the view, an"
+        " arm beside the torso: 0.84-0.87 on tuning seeds; a box's two faces 0.95-0.99)",
+        0,
+        1,
     )
     pole_weight: float = param(
         0.0,
