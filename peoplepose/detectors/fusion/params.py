@@ -222,6 +222,21 @@ class FusionParams(BodyBoxParams):
         " inside the head's breadth (a monitor's edge hides that shoulder) and the other"
         " reaches half that width from the head's centre (not on a standing body's top)",
     )
+    seated_join_pieces: bool = param(
+        True,
+        "seated_heads: blobs that only one depth edge's line parts and whose mean depths agree"
+        " within a body's surface (0.15 m) are judged as one, each piece alone when the whole"
+        " fails: a far head's neck (0.1-0.12 m) or the sensor's noise draws Canny lines that"
+        " cut the head from the shoulders or into pieces",
+    )
+    standing_shoulder_ratio: float = param(
+        1.0,
+        "standing_behind: a standing body's shoulders in view are at least this x its head"
+        " wide: side-on, a chest 0.2-0.28 m deep with the arm beside it is no narrower than"
+        " the head's 0.17-0.2 m length (seated tops keep seated_shoulder_ratio)",
+        0,
+        5,
+    )
     seated_min_area_m2: float = param(
         0.0075, "seated_heads: smallest blob, a quarter of a head seen from the front", 0.0, 1.0
     )

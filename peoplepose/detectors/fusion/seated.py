@@ -27,6 +27,11 @@ still count when one side of them stops inside the head's breadth on something n
 without depth and the other reaches past the head as far as half a pair of shoulders does
 (not for a standing body's top: there a side cut that way is as often a slice of a body
 beside a nearer one).
+
+Far away the depth edges cut a body into pieces: the Canny lines at the two sides of a neck
+narrower than they are meet across it and part the head from the shoulders. With
+``join_pieces`` the pieces within a neck's length of each other whose depths agree are judged
+as one blob, and each on its own when that blob is no person (or is cut by a side of the view).
 """
 
 from __future__ import annotations
@@ -64,6 +69,8 @@ GOING_ON_FRAC = 0.2
 # m of that width) hidden; the hands' and arms' columns may end over the background
 STANDING_HIDDEN_FRAC = 1 / 3
 OPEN_FRAC = 0.8  # of the head's top columns, this share must see past it (background)
+NOISE_PER_M2 = 1.4e-3  # the depth's noise, 1.4e-3 z^2 m (Khoshelham and Elberink 2012)
+NECK_M = 0.15  # a neck's length, chin to the shoulders' top (0.1-0.15 m, anthropometry)
 SIDE_PX = 2  # a blob this close to a side of the depth in view is cut by it (edge and erosion)
 SAME, FARTHER, NEARER, NO_DEPTH = range(4)  # what lies beyond a blob's edge in a column
 
@@ -85,6 +92,8 @@ class SeatedLimits:
     standing_max_m: float = 0.0  # highest top of a standing body hidden below (0: none)
     standing_heads: bool = False  # a standing head alone over something nearer counts too
     hidden_shoulder: bool = False  # one shoulder hidden: judge the other one alone
+    join_pieces: bool = False  # blobs that one depth edge's line parts judged as one
+    standing_shoulder_ratio: float = 0.0  # a standing top's shoulders over its head (0: the ratio)
 
 
 def seated_found(
@@ -106,6 +115,8 @@ def seated_found(
         p.max_height_m if p.standing_behind else 0.0,
         p.standing_heads,
         p.seated_hidden_shoulder,
+        p.seated_join_pieces,
+        p.standing_shoulder_ratio,
     )
     found = seated_people(small, plane, geo.depth_canny(small, *canny), limits, frame.camera.fx)
     out = PeoplePoseList(SEATED, found, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
@@ -134,33 +145,115 @@ def seated_people(
     with np.errstate(invalid="ignore"):
         band = (free > 0) & (heights > limits.desk_m) & (depth <= limits.max_depth_m)
     labels, kept, stats = geo.components(band, MIN_SLICE_PX)
-    cam = frame.camera
-    top_row = _first_row_with_depth(depth)
-    first, last = _columns_with_depth(depth)
+    view = (_first_row_with_depth(depth), *_columns_with_depth(depth))
+    if limits.join_pieces:  # the joined blobs; a joined blob that fails, piece by piece
+        root = _joined(labels, stats, kept, depth, frame.camera.fy)
+        members: dict[int, list[int]] = {}
+        for label in kept:
+            members.setdefault(int(root[label]), []).append(label)
+        candidates = list(members.values())
+    else:
+        candidates = [[label] for label in kept]
     people = []
-    for label in kept:
-        x, y, w, h, area = (int(v) for v in stats[label])
-        if y <= top_row:  # cut by the top of the depth in view
-            continue
-        crop = labels[y : y + h, x : x + w] == label
-        ys, xs = np.nonzero(crop)
-        xs, ys = xs + x, ys + y
-        # the points' depths (their z) first: most blobs are too small for a seated body
-        z = median(depth.take(ys * depth.shape[1] + xs).astype(np.float64))
-        if area * z * z / (cam.fx * cam.fy) < limits.min_area_m2:
-            continue
-        points = geo.pixels_to_points(frame, xs, ys)
-        side = x <= first + SIDE_PX or x + w - 1 >= last - SIDE_PX
-        loss = limits.edge_loss_px * z / full_fx
-        person = _seated(frame, (xs, ys), points, plane, limits, loss, side)
-        if person is None:
-            continue
-        seated = person <= limits.top_max_m
-        attributes = {"height_m": fmt(person), "seated": str(seated).lower()}
-        people.append(
-            pose_from_mask(frame, crop, np.median(points, axis=0), 1.0, attributes, (x, y, w, h))
-        )
+    while candidates:
+        pieces = candidates.pop(0)
+        found = _judged(frame, plane, limits, full_fx, (labels, stats), pieces, view)
+        if found is not None:
+            people.append(found)
+        elif len(pieces) > 1:
+            candidates += [[k] for k in pieces]
     return people
+
+
+def _joined(
+    labels: npt.NDArray[np.int32],
+    stats: npt.NDArray[np.int32],
+    kept: list[int],
+    depth: F32,
+    fy: float,
+) -> I64:
+    """Per label, the label of the blob it joins (its lowest label): pieces (the ``kept``
+    labels) whose boxes lie within a neck's length (``NECK_M``, and the
+    erosion's pixel each side) of each other and whose mean depths agree within
+    ``SURFACE_M`` and the sensor's noise at that range (``NOISE_PER_M2`` z^2) are one body. A
+    far neck is narrower than the two depth edges at its sides: their Canny lines meet across
+    it and cut the head from the shoulders."""
+    count = len(stats)
+    root = np.arange(count, dtype=np.intp)
+    big = np.asarray(kept, np.intp)
+    if len(big) < 2:
+        return root
+    valid = (labels > 0) & np.isfinite(depth)
+    flat = labels[valid]
+    sums = np.bincount(flat, weights=depth[valid].astype(np.float64), minlength=count)
+    z = (sums / np.maximum(np.bincount(flat, minlength=count), 1))[big]
+    x0, y0 = stats[big, 0], stats[big, 1]
+    x1, y1 = x0 + stats[big, 2] - 1, y0 + stats[big, 3] - 1
+    gap_x = np.maximum(x0[:, None], x0[None, :]) - np.minimum(x1[:, None], x1[None, :])
+    gap_y = np.maximum(y0[:, None], y0[None, :]) - np.minimum(y1[:, None], y1[None, :])
+    near = np.minimum(z[:, None], z[None, :])
+    reach = NECK_M * fy / np.maximum(near, 1e-6) + 2
+    tolerance = SURFACE_M + NOISE_PER_M2 * near * near
+    close = (np.maximum(gap_x, gap_y) <= reach) & (np.abs(z[:, None] - z[None, :]) <= tolerance)
+    for i, j in zip(*np.nonzero(np.triu(close, 1)), strict=True):
+        ri, rj = _root(root, int(big[i])), _root(root, int(big[j]))
+        root[max(ri, rj)] = min(ri, rj)
+    while True:  # every label straight to its root
+        up = root[root]
+        if np.array_equal(up, root):
+            return root
+        root = up
+
+
+def _root(root: I64, k: int) -> int:
+    """The root of ``k`` in the union-find array ``root``."""
+    while root[k] != k:
+        k = int(root[k])
+    return k
+
+
+def _judged(
+    frame: Frame,
+    plane: geo.GroundPlane,
+    limits: SeatedLimits,
+    full_fx: float,
+    components: tuple[npt.NDArray[np.int32], npt.NDArray[np.int32]],
+    pieces: list[int],
+    view: tuple[int, int, int],
+) -> PeoplePose | None:
+    """The person a blob (the union of the ``pieces`` labels of ``components``: labels,
+    stats) is, or None; ``view`` holds the first row and the first and last columns with
+    depth."""
+    labels, stats = components
+    top_row, first, last = view
+    boxes = stats[pieces]
+    x, y = int(boxes[:, 0].min()), int(boxes[:, 1].min())
+    w = int((boxes[:, 0] + boxes[:, 2]).max()) - x
+    h = int((boxes[:, 1] + boxes[:, 3]).max()) - y
+    area = int(boxes[:, 4].sum())
+    if y <= top_row:  # cut by the top of the depth in view
+        return None
+    inside = labels[y : y + h, x : x + w]
+    crop = inside == pieces[0] if len(pieces) == 1 else np.isin(inside, pieces)
+    ys, xs = np.nonzero(crop)
+    xs, ys = xs + x, ys + y
+    depth = geo.depth_of(frame)
+    cam = frame.camera
+    # the points' depths (their z) first: most blobs are too small for a seated body
+    z = median(depth.take(ys * depth.shape[1] + xs).astype(np.float64))
+    if area * z * z / (cam.fx * cam.fy) < limits.min_area_m2:
+        return None
+    points = geo.pixels_to_points(frame, xs, ys)
+    side = x <= first + SIDE_PX or x + w - 1 >= last - SIDE_PX
+    if side and len(pieces) > 1:  # what a side cuts shows no outline to join pieces into
+        return None
+    loss = limits.edge_loss_px * z / full_fx
+    person = _seated(frame, (xs, ys), points, plane, limits, loss, side)
+    if person is None:
+        return None
+    seated = person <= limits.top_max_m
+    attributes = {"height_m": fmt(person), "seated": str(seated).lower()}
+    return pose_from_mask(frame, crop, np.median(points, axis=0), 1.0, attributes, (x, y, w, h))
 
 
 def _seated(
@@ -200,7 +293,8 @@ def _seated(
     lo, hi = SHOULDER_SLICE_M
     slice_px = lateral[(below >= lo) & (below <= hi)]
     shown = len(slice_px) >= MIN_SLICE_PX
-    narrow = shown and float(np.ptp(slice_px)) + loss_m < limits.shoulder_ratio * head
+    ratio = limits.standing_shoulder_ratio if standing else 0.0
+    narrow = shown and float(np.ptp(slice_px)) + loss_m < (ratio or limits.shoulder_ratio) * head
     if narrow and not (
         limits.hidden_shoulder
         and not standing

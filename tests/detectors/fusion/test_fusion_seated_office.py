@@ -41,8 +41,10 @@ def test_a_seated_person_whose_monitor_hides_one_shoulder_is_found() -> None:
     near = _near(FusionDetector().detect(frame), truth[2])
     assert len(near) == 1
     assert SEATED in near[0].split(",")
-    off = FusionDetector(FusionParams(seated_hidden_shoulder=False)).detect(frame)
-    assert _near(off, truth[2]) == []
+    # (the seated_join_pieces join of its pieces finds it without the rule as well)
+    off = FusionParams(seated_hidden_shoulder=False, seated_join_pieces=False)
+    off_found = FusionDetector(off).detect(frame)
+    assert _near(off_found, truth[2]) == []
 
 
 def _alarms(found: PeoplePoseList, truth: dict[int, np.ndarray]) -> list[str]:
@@ -66,3 +68,28 @@ def test_a_desk_merged_with_the_person_seated_behind_it_is_no_person() -> None:
     found = FusionDetector().detect(frame)
     assert _alarms(found, truth) == []
     assert len(_near(found, seated)) == 1
+
+
+def test_a_far_head_cut_from_its_shoulders_by_the_depth_edges_is_joined_to_them() -> None:
+    # seed 5, person 4, a walker 6.5 m away behind the desks: the Canny lines at the sides of
+    # the far neck meet across it, so the head is a piece of its own, too small for a seated
+    # head, over a body whose top is no head's; joined, head and shoulders are one person
+    frame, truth = _office(5)
+    near = _near(FusionDetector().detect(frame), truth[4])
+    assert len(near) == 1
+    assert SEATED in near[0].split(",")
+    assert (
+        _near(FusionDetector(FusionParams(seated_join_pieces=False)).detect(frame), truth[4]) == []
+    )
+
+
+def test_a_standing_top_with_shoulders_as_wide_as_the_head_is_found() -> None:
+    # seed 16, person 3, standing 4.9 m away behind a row of desks and a monitor: the
+    # shoulders in view are 1.1-1.2 x the head (one of them half behind the monitor); at the
+    # seated ratio (1.2) the top is no person's
+    frame, truth = _office(16)
+    near = _near(FusionDetector().detect(frame), truth[3])
+    assert len(near) == 1
+    assert SEATED in near[0].split(",")
+    seated_ratio = FusionParams(standing_shoulder_ratio=FusionParams().seated_shoulder_ratio)
+    assert _near(FusionDetector(seated_ratio).detect(frame), truth[3]) == []
