@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from peoplepose.detectors.cache import cache_of
-from peoplepose.detectors.ransac import BELOW_SIGMAS, PlaneFit, ransac_plane
+from peoplepose.detectors.ransac import BELOW_SIGMAS, PlaneFit, ransac_plane, wins_within
 from peoplepose.detectors.strip import strip_floor
 from peoplepose.frame import Frame
 
@@ -190,9 +190,11 @@ def _fit_numpy(pts: F64, total: int, s: FloorSettings, up: F64) -> GroundPlane |
     points off those planes unless the first explains nearly as many (``WALL_TIE``) of them."""
     fit = _ransac(pts, s, up, s.max_tilt_deg)
     if fit is None or len(fit.inliers) < MAJORITY * len(pts):
-        rest = _off_walls(pts, total, s, up)
+        rest, floor = _walls_and_floor(pts, total, s, up)
         support = 0 if fit is None else _support(rest, fit, s)
-        off = _ransac(rest, s, up, s.max_tilt_deg) if len(rest) < len(pts) else None
+        off = None
+        if len(rest) < len(pts):  # the wall search's last plane, when it is this search's
+            off = floor if floor is not None else _ransac(rest, s, up, s.max_tilt_deg)
         off_support = 0 if off is None else _support(rest, off, s)
         if support < WALL_TIE * off_support:
             fit = off
@@ -230,15 +232,27 @@ def _off_walls(pts: F64, total: int, s: FloorSettings, up: F64) -> F64:
     """The points once the steep planes that dominate them are set aside: of a plane at most
     ``max_tilt_deg`` off a wall, a slab of the inlier distance cuts a band through the wall
     that can outvote a floor seen only in a strip."""
+    return _walls_and_floor(pts, total, s, up)[0]
+
+
+def _walls_and_floor(
+    pts: F64, total: int, s: FloorSettings, up: F64
+) -> tuple[F64, PlaneFit | None]:
+    """:func:`_off_walls`'s points, and the floor-oriented plane its search stopped at when a
+    search within ``max_tilt_deg`` on those points would fit the same (``ransac.wins_within``:
+    the same seed draws the same hypotheses), else None."""
     min_cos = float(np.cos(np.radians(s.max_tilt_deg)))
     for _ in range(MAX_PLANES):
         if len(pts) < max(3, s.min_inlier_frac * total):
             break
         fit = _ransac(pts, s, up, ANY_TILT_DEG)
-        if fit is None or float(fit.normal @ up) >= min_cos:
+        if fit is None:
             break
+        if float(fit.normal @ up) >= min_cos:
+            same = wins_within(fit, up, s.max_tilt_deg, s.min_camera_height_m)
+            return pts, fit if same else None
         pts = np.delete(pts, fit.inliers, axis=0)
-    return pts
+    return pts, None
 
 
 def _ransac(pts: F64, s: FloorSettings, up: F64, max_tilt_deg: float) -> PlaneFit | None:

@@ -203,6 +203,7 @@ class PpmDetector(FloorHoldingDetector):
         seen = cache(lambda: column_range(pixels, z.shape[1]))  # worked out once, if asked
         flat_z = z.reshape(-1)
         flat_coeff = [c.reshape(-1) for c in coeff]
+        lowest_top = self._lowest_top(seated) if plane.found else -np.inf
         people = []
         for label in kept:
             members = groups.get(label)
@@ -210,12 +211,21 @@ class PpmDetector(FloorHoldingDetector):
                 continue
             zm = flat_z[members].astype(np.float64)
             local = np.stack([c[members] * zm for c in flat_coeff], 1)  # right, up, forward
+            if float(local[:, 1].max()) + plane.offset < lowest_top:
+                continue  # no part of it reaches a person's height: none would be accepted
             for part, part_local in self._parts(members, local, plane):
                 check = "seated" if seated else ("cut" if label in cut else "box")
                 pose = self._pose(frame, part, part_local, plane, (z.shape, seen), check)
                 if pose is not None:
                     people.append(pose)
         return people
+
+    def _lowest_top(self, seated: bool) -> float:
+        """Below this top (metres over a found floor) no group or part is accepted: the lowest
+        top ``_accepted`` takes, less a micrometre for the rounding of the trimmed top (a
+        percentile of a part's heights, never above their maximum)."""
+        p = self.params
+        return (p.seated_head_m if seated else p.min_height_m) - 1e-6
 
     def _parts(
         self, members: npt.NDArray[np.intp], local: F64, plane: geo.GroundPlane

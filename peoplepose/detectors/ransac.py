@@ -21,11 +21,13 @@ BELOW_SIGMAS = 3.0
 
 @dataclass(frozen=True)
 class PlaneFit:
-    """A plane ``normal . p + offset = 0`` (unit normal, ``offset >= 0``) and its inliers."""
+    """A plane ``normal . p + offset = 0`` (unit normal, ``offset >= 0``) and its inliers;
+    ``hypothesis``: the winning hypothesis's normal and offset, before refinement."""
 
     normal: F64
     offset: float
     inliers: npt.NDArray[np.intp]
+    hypothesis: tuple[F64, float] | None = None
 
 
 def _oriented(normals: F64, offsets: F64) -> tuple[F64, F64]:
@@ -38,10 +40,21 @@ def _hypotheses(points: F64, count: int, rng: np.random.Generator) -> tuple[F64,
     """Unit normals (k, 3) and offsets (k,) of planes through random point triples."""
     a, b, c = (points[i] for i in rng.integers(0, len(points), (3, count)))
     normals = _cross(b - a, c - a)
-    norms = np.linalg.norm(normals, axis=1)
+    norms = np.sqrt(np.add.reduce(normals * normals, axis=1))  # np.linalg.norm's arithmetic
     good = norms > 1e-9
     normals = normals[good] / norms[good, None]
     return _oriented(normals, -np.einsum("ij,ij->i", normals, a[good]))
+
+
+def _column_votes(inside: npt.NDArray[np.bool_]) -> npt.NDArray[np.integer]:
+    """``np.count_nonzero(inside, axis=0)``: the flags of each column added as 16-bit counts
+    (their rows, the scored points, are far fewer than 2**16), where numpy widens every flag
+    to 64 bits first; numpy's way for more rows."""
+    if inside.shape[0] >= 2**16:
+        wide: npt.NDArray[np.integer] = np.count_nonzero(inside, axis=0)
+        return wide
+    counts: npt.NDArray[np.integer] = np.add.reduce(inside.view(np.uint8), axis=0, dtype=np.uint16)
+    return counts
 
 
 def _cross(u: F64, v: F64) -> F64:
@@ -99,7 +112,7 @@ def ransac_plane(
         normals, offsets = normals[keep], offsets[keep]
         distances = subset @ normals.T
         distances += offsets
-        votes = np.count_nonzero(np.abs(distances, out=distances) < distance_m, axis=0)
+        votes = _column_votes(np.abs(distances, out=distances) < distance_m)
         top = int(np.argmax(votes))
         if best is None or votes[top] > best[0]:
             best = (int(votes[top]), normals[top], float(offsets[top]))
@@ -108,6 +121,7 @@ def ransac_plane(
     if best is None:
         return None
     _, normal, offset = best
+    hypothesis = (normal, offset)
     inliers = np.flatnonzero(np.abs(pts @ normal + offset) < distance_m)
     for _ in range(REFINE_ROUNDS):
         if len(inliers) < 3:
@@ -116,4 +130,19 @@ def ransac_plane(
         inliers = np.flatnonzero(np.abs(pts @ normal + offset) < distance_m)
     if normal @ up_vec < min_cos or offset < min_offset_m:
         return None
-    return PlaneFit(normal, offset, inliers)
+    return PlaneFit(normal, offset, inliers, hypothesis)
+
+
+def wins_within(fit: PlaneFit, up: npt.ArrayLike, max_tilt_deg: float, min_offset_m: float) -> bool:
+    """True when :func:`ransac_plane` with ``max_tilt_deg`` and ``min_offset_m`` on the points,
+    seed and hypotheses that gave ``fit`` under looser limits (or none) gives ``fit`` too: its
+    winning hypothesis and refined plane both pass the tighter limits. The same seed draws the
+    same hypotheses; the tighter search scores only those within its limits, the winner among
+    them (the first of most votes), and the batches up to it, so it stops at the same one."""
+    if fit.hypothesis is None:
+        return False
+    up_vec = np.asarray(up, np.float64)
+    min_cos = float(np.cos(np.radians(max_tilt_deg)))
+    normal, offset = fit.hypothesis
+    seeded = normal @ up_vec >= min_cos and offset >= min_offset_m
+    return bool(seeded and fit.normal @ up_vec >= min_cos and fit.offset >= min_offset_m)

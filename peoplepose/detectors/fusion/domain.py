@@ -140,6 +140,16 @@ def _readings(pose: PeoplePose) -> npt.NDArray[np.float32] | None:
     return depth
 
 
+def _crop_beyond(pose: PeoplePose, limit: float) -> bool:
+    """True when every reading of a detection's depth crop (under its mask or not) is beyond
+    ``limit`` (metres > 0): the crop's least depth, NaN ignored (NaN for one without any, and
+    False), in one pass where picking the mask's readings takes several."""
+    crop = pose.depth
+    if crop is None or crop.size == 0:
+        return False
+    return bool(np.fmin.reduce(crop, axis=None) > limit)
+
+
 def nearest_m(pose: PeoplePose) -> float:
     """Depth of a detection's nearest mask pixels (2nd percentile), metres; infinite when its
     mask or depth crop is missing or has no reading."""
@@ -160,6 +170,8 @@ def cut_near(pose: PeoplePose, p: FusionParams) -> bool:
     than rounding) decides unless one of those ranks is that close to it.
     """
     limit = p.near_range_m + p.near_cut_m
+    if _crop_beyond(pose, limit + TIE_M):
+        return False  # no reading of the mask is within the limit either: as counted below
     depth = _readings(pose)
     if depth is None or not depth.size:
         return False

@@ -1,0 +1,145 @@
+"""Session 13's shortcuts for speed give what the plain ways give, bit for bit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from detector_scenes import real
+from test_ransac import UP, floor_and_wall
+
+from peoplepose.detectors import ransac
+from peoplepose.detectors.fusion.domain import cut_near, nearest_m
+from peoplepose.detectors.fusion.params import FusionParams
+from peoplepose.detectors.ground import (
+    ANY_TILT_DEG,
+    FloorSettings,
+    _off_walls,
+    _ransac,
+    _walls_and_floor,
+    lower_points,
+)
+from peoplepose.detectors.ppm import PpmDetector, PpmParams
+from peoplepose.frame import Frame
+from peoplepose.people import PeoplePose
+from peoplepose.synth import render_frames
+
+
+def test_column_votes_equal_numpys_counts() -> None:
+    rng = np.random.default_rng(4)
+    for rows in (1, 3, 255, 256, 1999, 2**16 - 1, 2**16):
+        flags = rng.random((rows, 7)) < rng.uniform(0.0, 1.0)
+        flags[:, 0] = True  # a column counting every row
+        want = np.count_nonzero(flags, axis=0)
+        assert np.array_equal(ransac._column_votes(flags), want)
+
+
+def test_a_tighter_search_fits_the_looser_ones_plane_when_its_winner_is_within() -> None:
+    points, _, _ = floor_and_wall()
+    floor_only = points[:2000]
+    loose = ransac.ransac_plane(floor_only, 0.05, UP, ANY_TILT_DEG, 0.2)
+    assert loose is not None and ransac.wins_within(loose, UP, 30.0, 0.2)
+    tight = ransac.ransac_plane(floor_only, 0.05, UP, 30.0, 0.2)
+    assert tight is not None
+    assert np.array_equal(tight.normal, loose.normal) and tight.offset == loose.offset
+    assert np.array_equal(tight.inliers, loose.inliers)
+    wall = ransac.ransac_plane(points[2000:], 0.05, UP, ANY_TILT_DEG, 0.2)
+    assert wall is not None and not ransac.wins_within(wall, UP, 30.0, 0.2)
+
+
+def _same_fit(a: ransac.PlaneFit | None, b: ransac.PlaneFit | None) -> bool:
+    if a is None or b is None:
+        return a is b
+    same = np.array_equal(a.normal, b.normal) and a.offset == b.offset
+    return same and np.array_equal(a.inliers, b.inliers)
+
+
+def _hands_on_the_floor_search_fit(pts: np.ndarray, total: int) -> bool:
+    """Whether the wall search handed on a floor; asserts it is the one a search within the
+    floor's tilt fits on the points off the walls, and the points are :func:`_off_walls`'s."""
+    s = FloorSettings()
+    rest, floor = _walls_and_floor(pts, total, s, UP)
+    assert np.array_equal(rest, _off_walls(pts, total, s, UP))
+    if floor is not None:
+        assert _same_fit(floor, _ransac(rest, s, UP, s.max_tilt_deg))
+    return floor is not None
+
+
+def test_the_wall_search_hands_on_the_floor_beside_a_bigger_wall() -> None:
+    points, _, _ = floor_and_wall()
+    assert _hands_on_the_floor_search_fit(points, len(points))
+
+
+def test_the_wall_search_hands_on_the_floor_search_fit_on_the_real_frames() -> None:
+    s = FloorSettings()
+    handed = 0
+    for folder, name in (("depth", "alberto1"), ("depth", "david_arnaud1"), ("height", "height01")):
+        pts, total = lower_points(real(folder, name), s.lower_frac, s.step)
+        handed += _hands_on_the_floor_search_fit(pts, total)
+    assert handed >= 1
+
+
+class _Plain(PpmDetector):
+    """ppm judging every group, however low (the way before the height shortcut)."""
+
+    judged = 0
+
+    def _lowest_top(self, seated: bool) -> float:
+        return -np.inf
+
+    def _pose(self, *args, **kwargs):  # type: ignore[no-untyped-def]
+        type(self).judged += 1
+        return super()._pose(*args, **kwargs)
+
+
+class _Fast(_Plain):
+    """ppm as it runs, counting the groups it judges."""
+
+    judged = 0
+
+    def _lowest_top(self, seated: bool) -> float:
+        return PpmDetector._lowest_top(self, seated)
+
+
+def _poses(detector: PpmDetector, frames: list[Frame]) -> list[tuple[object, ...]]:
+    out = []
+    for frame in frames:
+        frame.cache.clear()
+        for pose in detector.detect(frame).poses:
+            attributes = tuple(sorted(pose.attributes.items()))
+            out.append((tuple(map(float, pose.position)), pose.bbox, attributes))
+    return out
+
+
+@pytest.mark.parametrize("params", [PpmParams(), PpmParams(split_heads=True, seated_pass=True)])
+def test_ppm_skipping_groups_below_a_persons_height_finds_the_same_people(
+    params: PpmParams,
+) -> None:
+    frames = [f.to_frame() for scene in ("office", "home") for f in render_frames(scene, 2, 1, 5.0)]
+    _Plain.judged = _Fast.judged = 0
+    assert _poses(_Fast(params), frames) == _poses(_Plain(params), frames)
+    assert _Fast.judged < _Plain.judged  # groups were skipped
+
+
+def test_the_near_cut_of_crops_beyond_the_limit_equals_the_percentile() -> None:
+    """Crops whose every reading is beyond the near limit (the shortcut) and crops with a
+    nearer reading under the mask or only outside it (counted the plain way)."""
+    p = FusionParams()
+    limit = p.near_range_m + p.near_cut_m
+    rng = np.random.default_rng(9)
+    cut = kept = 0
+    for k in range(300):
+        h, w = (int(v) for v in rng.integers(1, 30, 2))
+        depth = rng.uniform(limit + 0.0005, limit + 4.0, (h, w)).astype(np.float32)
+        depth[rng.random(depth.shape) < 0.2] = np.nan
+        user = (rng.random(depth.shape) < 0.6).astype(np.uint8) * 255
+        if k % 3 == 1:  # a near reading somewhere in the crop
+            depth[rng.integers(0, h), rng.integers(0, w)] = limit - 0.1
+        if k % 3 == 2:
+            depth[(rng.random(depth.shape) < 0.5)] = limit - 0.01
+        pose = PeoplePose(position=(0.0, 0.0, 1.0), depth=depth, user=user)
+        want = nearest_m(pose) <= limit
+        assert cut_near(pose, p) == want
+        cut, kept = cut + want, kept + (not want)
+    empty = PeoplePose(position=(0.0, 0.0, 1.0), depth=np.full((3, 3), np.nan, np.float32))
+    assert not cut_near(empty, p)
+    assert cut > 30 and kept > 100
