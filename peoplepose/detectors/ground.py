@@ -112,6 +112,17 @@ class GroundPlane:
         """(right, forward, up) unit vectors of the floor frame in camera coordinates."""
         return self._axes
 
+    def floor_basis(self) -> F64:
+        """The (right, forward, up) axes as the columns of one 3x3 matrix: points (N, 3) times
+        it are floor coordinates (computed once per plane; read-only: shared)."""
+        return self._basis
+
+    @cached_property
+    def _basis(self) -> F64:
+        basis = np.stack(self.axes(), 1)
+        basis.setflags(write=False)
+        return basis
+
     @cached_property
     def _axes(self) -> tuple[F64, F64, F64]:
         """The floor frame's axes, computed once per plane (read-only arrays: shared)."""

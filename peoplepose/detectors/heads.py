@@ -9,7 +9,9 @@ heads: every point goes to the nearest head on the floor.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from functools import cache
 
 import cv2
 import numpy as np
@@ -49,8 +51,9 @@ class HeadSplit:
         np.maximum.at(flat, cells[:, 1] * cols + cells[:, 0], h.astype(np.float32))
         height_map = flat.reshape(rows, cols)
         radius = max(1, round(self.min_gap_m / 2 / self.cell_m))
-        disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
-        peaks = (height_map >= cv2.dilate(height_map, disk)) & (height_map >= self.min_head_m)
+        peaks = (height_map >= cv2.dilate(height_map, _disk(radius))) & (
+            height_map >= self.min_head_m
+        )
         peaks &= height_map <= self.max_head_m
         kept: list[tuple[float, int, int]] = []
         for candidate in self._candidates(height_map, peaks):
@@ -87,7 +90,7 @@ class HeadSplit:
         not the top of a wall or a cupboard (a plateau) nor a lone spike (nothing around it)."""
         height, r, c = peak
         inner, outer = self.ring_m
-        reach = int(np.ceil(outer / self.cell_m)) + 1
+        reach = math.ceil(outer / self.cell_m) + 1
         rows, cols = height_map.shape
         r0, r1 = max(r - reach, 0), min(r + reach + 1, rows)
         c0, c1 = max(c - reach, 0), min(c + reach + 1, cols)
@@ -139,6 +142,16 @@ class HeadSplit:
         return None
 
 
+@cache
+def _disk(radius: int) -> npt.NDArray[np.uint8]:
+    """The elliptic structuring element of ``radius`` cells (made once; read-only)."""
+    disk = np.asarray(
+        cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1)), np.uint8
+    )
+    disk.setflags(write=False)
+    return disk
+
+
 def _percentile_90(values: npt.NDArray[np.float32]) -> float:
     """The 90th percentile of ``values`` as ``np.percentile`` gives it (linear), by partition."""
     at = 0.9 * (len(values) - 1)
@@ -150,5 +163,5 @@ def _percentile_90(values: npt.NDArray[np.float32]) -> float:
 
 def floor_coordinates(points: npt.ArrayLike, plane: GroundPlane) -> tuple[F64, F64]:
     """Camera points (N, 3) as floor coordinates (N, 2: right, forward) and heights (N,)."""
-    local = np.asarray(points, np.float64) @ np.stack(plane.axes(), 1)  # one product, 3 axes
+    local = np.asarray(points, np.float64) @ plane.floor_basis()  # one product, 3 axes
     return local[:, :2], local[:, 2] + plane.offset

@@ -118,6 +118,8 @@ def without_walls(
     touched = np.zeros_like(big)  # the groups with a backdrop cell
     touched[flat[high]] = True
     walls = (big & touched)[flat] & occupied
+    if not walls.any():  # no group to cut: every point stays, as below
+        return np.ones(len(cells), np.bool_), walls
     in_walls = walls[cells]  # per point: in a cut group
     point_columns = cells % grid.angle_bins
     on_wall = backdrop & in_walls

@@ -13,12 +13,15 @@ from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.ground import (
     ANY_TILT_DEG,
     FloorSettings,
+    GroundPlane,
     _off_walls,
     _ransac,
     _walls_and_floor,
     lower_points,
 )
+from peoplepose.detectors.heads import floor_coordinates
 from peoplepose.detectors.ppm import PpmDetector, PpmParams
+from peoplepose.detectors.walls import PolarGrid, without_walls
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose
 from peoplepose.synth import render_frames
@@ -143,3 +146,39 @@ def test_the_near_cut_of_crops_beyond_the_limit_equals_the_percentile() -> None:
     empty = PeoplePose(position=(0.0, 0.0, 1.0), depth=np.full((3, 3), np.nan, np.float32))
     assert not cut_near(empty, p)
     assert cut > 30 and kept > 100
+
+
+def test_the_floor_basis_is_the_stacked_axes_made_once() -> None:
+    plane = GroundPlane((0.0, -0.96, -0.28), 1.2, 100, 0.5)
+    basis = plane.floor_basis()
+    assert np.array_equal(basis, np.stack(plane.axes(), 1)) and not basis.flags.writeable
+    assert plane.floor_basis() is basis
+    points = np.random.default_rng(2).normal(size=(50, 3))
+    ground, heights = floor_coordinates(points, plane)
+    want = points @ np.stack(plane.axes(), 1)
+    assert np.array_equal(ground, want[:, :2]) and np.array_equal(heights, want[:, 2] + 1.2)
+
+
+def test_the_wall_cut_keeps_every_point_when_no_group_is_bigger_than_a_person() -> None:
+    """A person-sized group seen at the image's top edge (a backdrop) is not cut: every
+    point stays and no cell is a wall's, the full cut's answer for groups too small."""
+    grid = PolarGrid(200, 200, 0.0, 15.0, 60.0, 1)
+    rows, cols = np.meshgrid(np.arange(40, 43), np.arange(100, 103), indexing="ij")
+    cells = np.repeat((rows * grid.angle_bins + cols).reshape(-1), 20)
+    occupied = np.bincount(cells, minlength=200 * 200) > 5
+    ranges = (cells // grid.angle_bins * grid.bin_m + 0.03).astype(np.float32)
+    heights = np.linspace(0.1, 1.8, len(cells)).astype(np.float32)
+    backdrop = np.zeros(len(cells), np.bool_)
+    backdrop[:10] = True  # seen at the top edge
+    pixels = np.arange(len(cells))
+    keep, walls = without_walls(
+        grid,
+        occupied,
+        (cells, ranges, heights),
+        backdrop,
+        (1.0, 0.6),
+        np.zeros(0, np.intp),
+        (pixels, (60, 80)),
+        np.zeros(len(cells), np.bool_),
+    )
+    assert keep.all() and len(keep) == len(cells) and not walls.any()
