@@ -72,8 +72,10 @@ def pixels_to_points(frame: Frame, xs: npt.ArrayLike, ys: npt.ArrayLike) -> F64:
     z = depth.take(y * depth.shape[1] + x).astype(np.float64)
     cam = frame.camera
     points = np.empty((len(z), 3))
-    np.multiply(np.divide(np.subtract(x, cam.cx), cam.fx), z, out=points[:, 0])
-    np.multiply(np.divide(np.subtract(y, cam.cy), cam.fy), z, out=points[:, 1])
+    for column, (pixel, centre, focal) in enumerate(((x, cam.cx, cam.fx), (y, cam.cy, cam.fy))):
+        ray = np.subtract(pixel, centre)  # the same operations, in place on one temporary
+        np.divide(ray, focal, out=ray)
+        np.multiply(ray, z, out=points[:, column])
     points[:, 2] = z
     return points
 
@@ -112,12 +114,10 @@ def depth_canny(frame: Frame, low: float = 30.0, high: float = 90.0) -> npt.NDAr
     cached = free.get((low, high))
     if cached is None:
         depth = depth_of(frame)
-        valid = depth == depth  # not NaN
-        valid8 = valid.view(np.uint8)
-        valid255 = valid8 * np.uint8(255)
+        valid255 = cv2.compare(depth, depth, cv2.CMP_EQ)  # 255 where not NaN, else 0
         filled = np.array(depth, np.float32, order="C")  # NaN as 0: np.where's, 4x faster
         cv2.patchNaNs(filled, 0.0)
-        lo, hi, _, _ = cv2.minMaxLoc(filled, valid8)
+        lo, hi, _, _ = cv2.minMaxLoc(filled, valid255)
         scale = 255.0 / max(hi - lo, 1e-6)
         # (depth - lo) * scale truncated to 8 bits (rounding after -0.5), 0 without depth
         d8 = cv2.convertScaleAbs(filled, alpha=scale, beta=-lo * scale - 0.5)

@@ -154,7 +154,7 @@ def without_walls(
         limits = LEAD_SIGMAS * wall_at[judged] ** 2 * READING_SIGMA_PER_M2 * noise
         limits += column_steps(wall_range)[column]
         before_wall = np.zeros(len(cells), np.bool_)
-        before_wall[judged] = leading(near, limits)
+        before_wall[judged] = leading(near, limits, count)
     keep = np.where(np.isfinite(wall_at), before_wall, in_front[cells])
     keep |= ~in_walls
     return keep, walls
@@ -235,12 +235,16 @@ def column_steps(wall_range: F32, window: int = 7) -> F32:
     return out
 
 
-def leading(near: F32, limits: F32) -> npt.NDArray[np.bool_]:
+def leading(
+    near: F32, limits: F32, count: npt.NDArray[np.intp] | None = None
+) -> npt.NDArray[np.bool_]:
     """Per point (columns of ``near``: its neighbours' leads, NaN where none), True when more
     than half of its neighbours with a lead, and their mean lead, exceed its ``limits``: the
     majority keeps a stray reading or a body's edge from carrying the wall beside it, the
-    mean is free of the sensor's rounding."""
-    count = column_counts(np.isfinite(near))
+    mean is free of the sensor's rounding. ``count``: each point's neighbours with a lead,
+    when the caller has counted them already."""
+    if count is None:
+        count = column_counts(np.isfinite(near))
     mean = np.nansum(near, axis=0) / np.maximum(count, 1)
     out: npt.NDArray[np.bool_] = (2 * column_counts(near > limits) > count) & (mean > limits)
     return out

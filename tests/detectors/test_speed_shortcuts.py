@@ -10,6 +10,7 @@ from test_ransac import UP, floor_and_wall
 from peoplepose.detectors import ransac
 from peoplepose.detectors.fusion.domain import cut_near, nearest_m
 from peoplepose.detectors.fusion.params import FusionParams
+from peoplepose.detectors.geometry import pixels_to_points
 from peoplepose.detectors.ground import (
     ANY_TILT_DEG,
     FloorSettings,
@@ -21,8 +22,9 @@ from peoplepose.detectors.ground import (
 )
 from peoplepose.detectors.heads import floor_coordinates
 from peoplepose.detectors.ppm import PpmDetector, PpmParams
-from peoplepose.detectors.walls import PolarGrid, without_walls
-from peoplepose.frame import Frame
+from peoplepose.detectors.stats import column_counts
+from peoplepose.detectors.walls import PolarGrid, leading, without_walls
+from peoplepose.frame import CameraModel, Frame
 from peoplepose.people import PeoplePose
 from peoplepose.synth import render_frames
 
@@ -182,3 +184,24 @@ def test_the_wall_cut_keeps_every_point_when_no_group_is_bigger_than_a_person() 
         np.zeros(len(cells), np.bool_),
     )
     assert keep.all() and len(keep) == len(cells) and not walls.any()
+
+
+def test_leading_with_the_callers_count_equals_its_own() -> None:
+    rng = np.random.default_rng(12)
+    near = rng.normal(0.2, 0.2, (9, 500)).astype(np.float32)
+    near[rng.random(near.shape) < 0.3] = np.nan
+    limits = rng.uniform(0.0, 0.4, 500).astype(np.float32)
+    count = column_counts(np.isfinite(near))
+    assert np.array_equal(leading(near, limits, count), leading(near, limits))
+
+
+def test_pixels_to_points_equal_the_frames_reprojection() -> None:
+    rng = np.random.default_rng(14)
+    depth = rng.uniform(0.5, 6.0, (48, 64)).astype(np.float32)
+    depth[rng.random(depth.shape) < 0.2] = np.nan
+    frame = Frame(None, depth, CameraModel(52.5, 51.0, 31.7, 24.2, 64, 48))
+    ys, xs = np.nonzero(rng.random(depth.shape) < 0.5)
+    got = pixels_to_points(frame, xs, ys)
+    z = depth[ys, xs].astype(np.float64)
+    want = np.stack([(xs - 31.7) / 52.5 * z, (ys - 24.2) / 51.0 * z, z], 1)
+    assert np.array_equal(got, want, equal_nan=True)
