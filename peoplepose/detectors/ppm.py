@@ -26,7 +26,7 @@ from peoplepose.detectors.humans import BodyBoxParams, body_limit, dims_text
 from peoplepose.detectors.params import param
 from peoplepose.detectors.polar import Binned, PolarCells
 from peoplepose.detectors.poses import fmt, pose_from_mask
-from peoplepose.detectors.profile import HeadAndShoulders
+from peoplepose.detectors.profile import PROFILE_CHECKED, HeadAndShoulders
 from peoplepose.detectors.stats import column_percentiles
 from peoplepose.detectors.walls import DEPTH_SPREAD_PER_M2, PolarGrid, without_walls
 from peoplepose.frame import Frame
@@ -266,6 +266,8 @@ class PpmDetector(FloorHoldingDetector):
             return None
         mask, box = self._mask(frame, members, shape)
         attributes = {"height_m": fmt(height), "floor_found": str(plane.found).lower()}
+        if check != "box":  # accepted on its head-and-shoulders profile
+            attributes["profile"] = PROFILE_CHECKED
         attributes |= dims_text(dims) | {"points": str(len(members))}
         basis = np.stack(plane.axes())[[0, 2, 1]]  # rows: right, up, forward
         centroid = local.mean(axis=0) @ basis

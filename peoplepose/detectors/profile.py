@@ -18,6 +18,8 @@ from peoplepose.detectors.stats import percentile, percentiles
 
 F64 = npt.NDArray[np.float64]
 MIN_BAND_POINTS = 6  # fewer points in a band than this say nothing about its width
+# a detection's "profile" attribute when it was accepted on a head-and-shoulders profile
+PROFILE_CHECKED = "head_and_shoulders"
 
 
 @dataclass(frozen=True)

@@ -33,7 +33,7 @@ from peoplepose.detectors.fusion.domain import (
     silence_weight,
 )
 from peoplepose.detectors.fusion.groups import DEPTH_SOURCES, RGB_SOURCES, Group, Hit, group_hits
-from peoplepose.detectors.fusion.outlines import as_person, group_shape, pedestal
+from peoplepose.detectors.fusion.outlines import as_person, group_shape, pedestal, profiled
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.pieces import (
     beside,
@@ -344,8 +344,13 @@ class FusionDetector:
         a pole's stem (``POLE``) by ``pole_weight``."""
         p = self.params
         # tabletop's silence does not count on a person's outline (its blob there was merged
-        # or cut apart) nor on a ppm slice of a body cut by the image side (its blob is too small)
-        tabletop_blind = shape == PERSON or (p.side_ppm and side_cut_ppm(group.hits, domain, p))
+        # or cut apart), on a ppm slice of a body cut by the image side (its blob is too small)
+        # nor on a head and shoulders ppm cut from a wall (tabletop's blob holds the wall too)
+        tabletop_blind = (
+            shape == PERSON
+            or (p.side_ppm and side_cut_ppm(group.hits, domain, p))
+            or (p.profiled_tabletop_blind and profiled(group))
+        )
         weights = {
             FLAT: p.flat_top_weight,
             PEDESTAL: p.pedestal_weight,

@@ -19,6 +19,7 @@ from peoplepose.detectors.fusion.shape import (
     outline,
 )
 from peoplepose.detectors.heads import HeadSplit, floor_coordinates
+from peoplepose.detectors.profile import PROFILE_CHECKED
 from peoplepose.frame import Frame
 
 
@@ -85,7 +86,9 @@ def group_shape(
             [replace(o, front_frac=1.0) for _, o, _ in measured], topped, p.flat_front_frac
         )
         if headless:  # only then is the front worth measuring
-            faces = [_front(h, frame, plane, p) for h, _, _ in measured]
+            # a head-and-shoulders profile ppm checked: the second face is a wall's, not an edge's
+            corner = p.corner_fronts and not (p.profiled_no_corner and profiled(group))
+            faces = [_front(h, frame, plane, p, corner) for h, _, _ in measured]
             if limits.plane([o for o in faces if o], topped, p.flat_front_frac):
                 return PLANE
     if not telling:
@@ -96,11 +99,22 @@ def group_shape(
     return PERSON if any(_head_at_side(h, frame, domain, plane, p) for h in ppm) else ""
 
 
-def _front(hit: Hit, frame: Frame, plane: geo.GroundPlane, p: FusionParams) -> Outline | None:
-    """A depth hit's outline with its front measured: with ``corner_fronts``, a share of
+def profiled(group: Group) -> bool:
+    """True when one of the group's ppm hits was accepted on its head-and-shoulders profile
+    (``HeadAndShoulders``: a blob cut from a wall, a seated person's top)."""
+    return any(
+        h.source == "ppm" and h.pose.attributes.get("profile") == PROFILE_CHECKED
+        for h in group.hits
+    )
+
+
+def _front(
+    hit: Hit, frame: Frame, plane: geo.GroundPlane, p: FusionParams, corner: bool
+) -> Outline | None:
+    """A depth hit's outline with its front measured: with ``corner``, a share of
     ``corner_front_frac`` on two vertical planes at right angles (``corner_fraction``) is its
     front's share."""
-    shape = outline(hit.pose, frame, plane, front=True, corner=p.corner_fronts)
+    shape = outline(hit.pose, frame, plane, front=True, corner=corner)
     if shape is None or not shape.corner_frac >= p.corner_front_frac:  # NaN: not measured
         return shape
     return replace(shape, front_frac=max(shape.front_frac, shape.corner_frac))

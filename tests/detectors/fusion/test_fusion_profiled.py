@@ -1,0 +1,91 @@
+"""A group whose ppm blob has a head-and-shoulders profile: not judged by its corner front,
+nor by tabletop's silence (ppm cut it from a wall that tabletop's blob there holds too)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+from peoplepose.detectors.fusion import detector as fusion_detector
+from peoplepose.detectors.fusion.detector import FusionDetector
+from peoplepose.detectors.fusion.outlines import group_shape
+from peoplepose.detectors.fusion.params import FusionParams
+from peoplepose.detectors.fusion.shape import PLANE
+from peoplepose.detectors.ppm import PpmDetector
+from peoplepose.detectors.profile import PROFILE_CHECKED
+from peoplepose.frame import Frame
+from peoplepose.metrics.truth import frame_truth
+from peoplepose.synth import render_frames
+
+# home seed 5, frame 0: a cupboard cut by the left side of the view, turned from the camera
+# (its two faces hold 0.95-0.98 of its blobs' points), reported by tabletop and ppm
+CUPBOARD = np.array([-2.09, 0.17, 4.35])
+
+
+def _frame(family: str, seed: int) -> Frame:
+    return next(iter(render_frames(family, 1, seed, 10.0))).to_frame()
+
+
+def test_ppm_marks_a_person_cut_from_the_wall_and_not_a_walker() -> None:
+    # wall seed 44: a person against the wall (cut from it, accepted on a head-and-shoulders
+    # profile) and a walker 2.7 m away in the open (accepted on its box)
+    frame = _frame("wall", 44)
+    truth = frame_truth(frame).positions
+    poses = PpmDetector().detect(frame).poses
+    profile = {}
+    for pose in poses:
+        k = int(np.argmin(np.linalg.norm(truth - np.asarray(pose.position), axis=1)))
+        profile[k] = pose.attributes.get("profile")
+    assert profile[0] == PROFILE_CHECKED  # against the wall
+    assert len(profile) == 2 and None in profile.values()  # the walker's box sufficed
+
+
+def _cupboard_group(monkeypatch: pytest.MonkeyPatch) -> tuple[Any, ...]:
+    """The arguments of the real group_shape call on the cupboard's group."""
+    calls: list[tuple[Any, ...]] = []
+
+    def spy(*args: Any) -> str:
+        calls.append(args)
+        return group_shape(*args)
+
+    monkeypatch.setattr(fusion_detector, "group_shape", spy)
+    FusionDetector(FusionParams()).detect(_frame("home", 5))
+    near = [
+        c for c in calls if np.linalg.norm(c[1].position() - CUPBOARD) < 0.5 and len(c[1].hits) > 1
+    ]
+    assert near
+    return near[0]
+
+
+def test_a_profiled_group_is_not_a_corners_plane(monkeypatch: pytest.MonkeyPatch) -> None:
+    frame, group, domain, plane, p = _cupboard_group(monkeypatch)
+    assert {h.source for h in group.hits} >= {"tabletop", "ppm"}
+    assert group_shape(frame, group, domain, plane, p) == PLANE  # its two faces: flat
+    for hit in group.hits:
+        if hit.source == "ppm":  # as if ppm had accepted it on a head-and-shoulders profile
+            hit.pose.attributes["profile"] = PROFILE_CHECKED
+    assert group_shape(frame, group, domain, plane, p) != PLANE
+    off = FusionParams(profiled_no_corner=False)
+    assert group_shape(frame, group, domain, plane, off) == PLANE
+
+
+def _found(frame: Frame, params: FusionParams, where: np.ndarray) -> bool:
+    positions = FusionDetector(params).detect(frame).positions().reshape(-1, 3)
+    return bool(len(positions)) and bool(np.linalg.norm(positions - where, axis=1).min() < 0.5)
+
+
+def test_tabletops_silence_does_not_drop_a_person_ppm_cut_from_the_wall() -> None:
+    # wall seed 67, frame 0: a person against the wall 3.3 m away, 0.42 of the body in view
+    # (the rest behind a walker 2.2 m away); ppm cuts the head and shoulders from the wall,
+    # tabletop's blob there is the wall with them (3.8 m wide), 0.57 m from the person
+    frame = _frame("wall", 67)
+    person = frame_truth(frame).positions[1]
+    ppm = [
+        p for p in PpmDetector().detect(frame).poses if np.linalg.norm(p.position - person) < 0.5
+    ]
+    assert [p.attributes.get("profile") for p in ppm] == [PROFILE_CHECKED]
+    assert _found(frame, FusionParams(), person)
+    frame.cache.clear()
+    assert not _found(frame, FusionParams(profiled_tabletop_blind=False), person)
