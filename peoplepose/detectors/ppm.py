@@ -26,7 +26,7 @@ from peoplepose.detectors.humans import BodyBoxParams, body_limit, dims_text
 from peoplepose.detectors.params import param
 from peoplepose.detectors.polar import Binned, PolarCells
 from peoplepose.detectors.poses import fmt, pose_from_mask
-from peoplepose.detectors.profile import PROFILE_CHECKED, HeadAndShoulders
+from peoplepose.detectors.profile import PROFILE_CHECKED, PROFILE_ONE_SIDE, HeadAndShoulders
 from peoplepose.detectors.stats import column_percentiles
 from peoplepose.detectors.walls import DEPTH_SPREAD_PER_M2, PolarGrid, without_walls
 from peoplepose.frame import Frame
@@ -262,12 +262,13 @@ class PpmDetector(FloorHoldingDetector):
         if self.params.border_width and slim and at_side(members, seen(), shape[1]):
             width = narrow  # a body cut by the image side: only part of its width is seen
         side = cache(lambda: hidden_side(frame, members, local, self.params.step_px))
-        if not self._accepted(check, (width, height, float(dims[2])), local, side):
+        accepted = self._accepted(check, (width, height, float(dims[2])), local, side)
+        if accepted is None:
             return None
         mask, box = self._mask(frame, members, shape)
         attributes = {"height_m": fmt(height), "floor_found": str(plane.found).lower()}
-        if check != "box":  # accepted on its head-and-shoulders profile
-            attributes["profile"] = PROFILE_CHECKED
+        if accepted:  # the profile it was accepted on
+            attributes["profile"] = accepted
         attributes |= dims_text(dims) | {"points": str(len(members))}
         basis = np.stack(plane.axes())[[0, 2, 1]]  # rows: right, up, forward
         centroid = local.mean(axis=0) @ basis
@@ -279,24 +280,28 @@ class PpmDetector(FloorHoldingDetector):
         box: tuple[float, float, float],
         local: F64,
         side: Callable[[], bool | None],
-    ) -> bool:
-        """True when a (width, height, thickness) box is a person's: human-sized (``box``),
-        human-sized with a head-and-shoulders profile (``cut`` from a wall; with
-        ``hidden_shoulder``, or one shoulder's where ``side()`` says the right (True) or left
-        one is hidden), or a seated person's head and shoulders over a desk (``seated``:
-        topping seated_head_m at least)."""
+    ) -> str | None:
+        """The profile a (width, height, thickness) box is a person's on, None when it is not:
+        "" human-sized (``box``); ``PROFILE_CHECKED`` human-sized with a head-and-shoulders
+        profile (``cut`` from a wall), or ``PROFILE_ONE_SIDE`` (with ``hidden_shoulder``) one
+        shoulder's where ``side()`` says the right (True) or left one is hidden by something
+        nearer; ``PROFILE_CHECKED`` a seated person's head and shoulders over a desk
+        (``seated``: topping seated_head_m at least)."""
         p = self.params
         width, height, thickness = box
         if check == "seated":
             seated = p.seated_head_m <= height <= p.max_height_m
             seated &= width <= p.max_width_m and thickness <= p.max_thickness_m
-            return seated and HeadAndShoulders().fits(local)
+            return PROFILE_CHECKED if seated and HeadAndShoulders().fits(local) else None
         if not self._human_sized(width, height, thickness):
-            return False
-        if check != "cut" or HeadAndShoulders().fits(local):
-            return True
+            return None
+        if check != "cut":
+            return ""
+        if HeadAndShoulders().fits(local):
+            return PROFILE_CHECKED
         hidden = side() if p.hidden_shoulder else None
-        return hidden is not None and HeadAndShoulders().fits_one_side(local, hidden)
+        one = hidden is not None and HeadAndShoulders().fits_one_side(local, hidden)
+        return PROFILE_ONE_SIDE if one else None
 
     def _human_sized(self, width: float, height: float, thickness: float) -> bool:
         """True when a box is a person's, facing the camera or (``side_on_width_m``) side-on."""

@@ -18,8 +18,10 @@ from peoplepose.detectors.stats import percentile, percentiles
 
 F64 = npt.NDArray[np.float64]
 MIN_BAND_POINTS = 6  # fewer points in a band than this say nothing about its width
-# a detection's "profile" attribute when it was accepted on a head-and-shoulders profile
+# a detection's "profile" attribute when it was accepted on a head-and-shoulders profile, or
+# on a head and one shoulder, the other hidden by something nearer (HeadAndShoulders.fits_one_side)
 PROFILE_CHECKED = "head_and_shoulders"
+PROFILE_ONE_SIDE = "head_and_one_shoulder"
 
 
 @dataclass(frozen=True)

@@ -52,6 +52,7 @@ from peoplepose.detectors.hog import HogDetector
 from peoplepose.detectors.multimask import MultimaskDetector
 from peoplepose.detectors.poses import missing_stream, unavailable
 from peoplepose.detectors.ppm import PpmDetector
+from peoplepose.detectors.profile import PROFILE_ONE_SIDE
 from peoplepose.detectors.tabletop import TabletopDetector
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
@@ -345,11 +346,12 @@ class FusionDetector:
         p = self.params
         # tabletop's silence does not count on a person's outline (its blob there was merged
         # or cut apart), on a ppm slice of a body cut by the image side (its blob is too small)
-        # nor on a head and shoulders ppm cut from a wall (tabletop's blob holds the wall too)
+        # nor on ppm's head and one shoulder, the other hidden by something nearer (tabletop's
+        # blob of a body cut that way is too small)
         tabletop_blind = (
             shape == PERSON
             or (p.side_ppm and side_cut_ppm(group.hits, domain, p))
-            or (p.profiled_tabletop_blind and profiled(group))
+            or (p.one_shoulder_tabletop_blind and profiled(group, (PROFILE_ONE_SIDE,)))
         )
         weights = {
             FLAT: p.flat_top_weight,

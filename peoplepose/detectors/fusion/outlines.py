@@ -19,7 +19,7 @@ from peoplepose.detectors.fusion.shape import (
     outline,
 )
 from peoplepose.detectors.heads import HeadSplit, floor_coordinates
-from peoplepose.detectors.profile import PROFILE_CHECKED
+from peoplepose.detectors.profile import PROFILE_CHECKED, PROFILE_ONE_SIDE
 from peoplepose.frame import Frame
 
 
@@ -99,12 +99,11 @@ def group_shape(
     return PERSON if any(_head_at_side(h, frame, domain, plane, p) for h in ppm) else ""
 
 
-def profiled(group: Group) -> bool:
-    """True when one of the group's ppm hits was accepted on its head-and-shoulders profile
-    (``HeadAndShoulders``: a blob cut from a wall, a seated person's top)."""
+def profiled(group: Group, profiles: tuple[str, ...] = (PROFILE_CHECKED, PROFILE_ONE_SIDE)) -> bool:
+    """True when one of the group's ppm hits was accepted on one of ``profiles`` (ppm's
+    ``HeadAndShoulders`` checks: a blob cut from a wall, a seated person's top)."""
     return any(
-        h.source == "ppm" and h.pose.attributes.get("profile") == PROFILE_CHECKED
-        for h in group.hits
+        h.source == "ppm" and h.pose.attributes.get("profile") in profiles for h in group.hits
     )
 
 

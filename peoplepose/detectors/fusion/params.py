@@ -151,11 +151,11 @@ class FusionParams(BodyBoxParams):
         " head-and-shoulders profile (cut from a wall): a cupboard's top has no head, and a"
         " person standing beside a wall shows the wall's face as one of the two",
     )
-    profiled_tabletop_blind: bool = param(
+    one_shoulder_tabletop_blind: bool = param(
         True,
-        "tabletop's silence does not count on a group whose ppm blob was accepted on a"
-        " head-and-shoulders profile: ppm cut it from a wall it stands against, which"
-        " tabletop's blob there holds too (or, seated, the desk)",
+        "tabletop's silence does not count on a group whose ppm blob was accepted on a head"
+        " and one shoulder, the other hidden by something nearer (ppm's hidden_shoulder):"
+        " tabletop's blob of a body cut that way is too small to report, as at the image side",
     )
     pole_weight: float = param(
         0.0,

@@ -1,5 +1,6 @@
-"""A group whose ppm blob has a head-and-shoulders profile: not judged by its corner front,
-nor by tabletop's silence (ppm cut it from a wall that tabletop's blob there holds too)."""
+"""A group whose ppm blob has a head-and-shoulders profile is not judged by its corner front;
+one with a head and one shoulder, the other hidden by someone nearer, not by tabletop's
+silence."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ from peoplepose.detectors.fusion.outlines import group_shape
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.shape import PLANE
 from peoplepose.detectors.ppm import PpmDetector
-from peoplepose.detectors.profile import PROFILE_CHECKED
+from peoplepose.detectors.profile import PROFILE_CHECKED, PROFILE_ONE_SIDE
 from peoplepose.frame import Frame
 from peoplepose.metrics.truth import frame_truth
 from peoplepose.synth import render_frames
@@ -28,18 +29,25 @@ def _frame(family: str, seed: int) -> Frame:
     return next(iter(render_frames(family, 1, seed, 10.0))).to_frame()
 
 
-def test_ppm_marks_a_person_cut_from_the_wall_and_not_a_walker() -> None:
-    # wall seed 44: a person against the wall (cut from it, accepted on a head-and-shoulders
-    # profile) and a walker 2.7 m away in the open (accepted on its box)
+def test_ppm_marks_the_profile_a_person_was_accepted_on() -> None:
+    # wall seed 44: a person 4.2 m away against the wall, cut from it, their left shoulder
+    # behind a walker 2.7 m away (accepted on a head and one shoulder); the walker, in the
+    # open, accepted on its box
     frame = _frame("wall", 44)
     truth = frame_truth(frame).positions
-    poses = PpmDetector().detect(frame).poses
     profile = {}
-    for pose in poses:
+    for pose in PpmDetector().detect(frame).poses:
         k = int(np.argmin(np.linalg.norm(truth - np.asarray(pose.position), axis=1)))
         profile[k] = pose.attributes.get("profile")
-    assert profile[0] == PROFILE_CHECKED  # against the wall
-    assert len(profile) == 2 and None in profile.values()  # the walker's box sufficed
+    assert profile[0] == PROFILE_ONE_SIDE
+    assert len(profile) == 2 and None in profile.values()
+    # wall seed 67: two people against the wall, one in full view (both shoulders)
+    frame = _frame("wall", 67)
+    whole = frame_truth(frame).positions[0]
+    poses = PpmDetector().detect(frame).poses
+    assert [
+        p.attributes.get("profile") for p in poses if np.linalg.norm(p.position - whole) < 0.5
+    ] == [PROFILE_CHECKED]
 
 
 def _cupboard_group(monkeypatch: pytest.MonkeyPatch) -> tuple[Any, ...]:
@@ -76,16 +84,16 @@ def _found(frame: Frame, params: FusionParams, where: np.ndarray) -> bool:
     return bool(len(positions)) and bool(np.linalg.norm(positions - where, axis=1).min() < 0.5)
 
 
-def test_tabletops_silence_does_not_drop_a_person_ppm_cut_from_the_wall() -> None:
+def test_tabletops_silence_does_not_drop_a_person_with_one_shoulder_hidden() -> None:
     # wall seed 67, frame 0: a person against the wall 3.3 m away, 0.42 of the body in view
-    # (the rest behind a walker 2.2 m away); ppm cuts the head and shoulders from the wall,
-    # tabletop's blob there is the wall with them (3.8 m wide), 0.57 m from the person
+    # (the rest behind a walker 2.2 m away); ppm cuts their head and one shoulder from the
+    # wall, tabletop reports nothing there
     frame = _frame("wall", 67)
     person = frame_truth(frame).positions[1]
     ppm = [
         p for p in PpmDetector().detect(frame).poses if np.linalg.norm(p.position - person) < 0.5
     ]
-    assert [p.attributes.get("profile") for p in ppm] == [PROFILE_CHECKED]
+    assert [p.attributes.get("profile") for p in ppm] == [PROFILE_ONE_SIDE]
     assert _found(frame, FusionParams(), person)
     frame.cache.clear()
-    assert not _found(frame, FusionParams(profiled_tabletop_blind=False), person)
+    assert not _found(frame, FusionParams(one_shoulder_tabletop_blind=False), person)
