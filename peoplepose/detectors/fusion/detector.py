@@ -351,7 +351,7 @@ class FusionDetector:
         tabletop_blind = (
             shape == PERSON
             or (p.side_ppm and side_cut_ppm(group.hits, domain, p))
-            or (p.one_shoulder_tabletop_blind and profiled(group, (PROFILE_ONE_SIDE,)))
+            or (p.one_shoulder_tabletop_blind and profiled(group, PROFILE_ONE_SIDE))
         )
         weights = {
             FLAT: p.flat_top_weight,

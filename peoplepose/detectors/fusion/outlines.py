@@ -19,7 +19,6 @@ from peoplepose.detectors.fusion.shape import (
     outline,
 )
 from peoplepose.detectors.heads import HeadSplit, floor_coordinates
-from peoplepose.detectors.profile import PROFILE_CHECKED, PROFILE_ONE_SIDE
 from peoplepose.frame import Frame
 
 
@@ -86,9 +85,7 @@ def group_shape(
             [replace(o, front_frac=1.0) for _, o, _ in measured], topped, p.flat_front_frac
         )
         if headless:  # only then is the front worth measuring
-            # a head-and-shoulders profile ppm checked: the second face is a wall's, not an edge's
-            corner = p.corner_fronts and not (p.profiled_no_corner and profiled(group))
-            faces = [_front(h, frame, plane, p, corner) for h, _, _ in measured]
+            faces = [_front(h, frame, plane, p) for h, _, _ in measured]
             if limits.plane([o for o in faces if o], topped, p.flat_front_frac):
                 return PLANE
     if not telling:
@@ -99,21 +96,19 @@ def group_shape(
     return PERSON if any(_head_at_side(h, frame, domain, plane, p) for h in ppm) else ""
 
 
-def profiled(group: Group, profiles: tuple[str, ...] = (PROFILE_CHECKED, PROFILE_ONE_SIDE)) -> bool:
-    """True when one of the group's ppm hits was accepted on one of ``profiles`` (ppm's
-    ``HeadAndShoulders`` checks: a blob cut from a wall, a seated person's top)."""
+def profiled(group: Group, profile: str) -> bool:
+    """True when one of the group's ppm hits was accepted on ``profile`` (the ``profile``
+    attribute of ppm's ``HeadAndShoulders`` checks: a blob cut from a wall, a seated top)."""
     return any(
-        h.source == "ppm" and h.pose.attributes.get("profile") in profiles for h in group.hits
+        h.source == "ppm" and h.pose.attributes.get("profile") == profile for h in group.hits
     )
 
 
-def _front(
-    hit: Hit, frame: Frame, plane: geo.GroundPlane, p: FusionParams, corner: bool
-) -> Outline | None:
-    """A depth hit's outline with its front measured: with ``corner``, a share of
+def _front(hit: Hit, frame: Frame, plane: geo.GroundPlane, p: FusionParams) -> Outline | None:
+    """A depth hit's outline with its front measured: with ``corner_fronts``, a share of
     ``corner_front_frac`` on two vertical planes at right angles (``corner_fraction``) is its
     front's share."""
-    shape = outline(hit.pose, frame, plane, front=True, corner=corner)
+    shape = outline(hit.pose, frame, plane, front=True, corner=p.corner_fronts)
     if shape is None or not shape.corner_frac >= p.corner_front_frac:  # NaN: not measured
         return shape
     return replace(shape, front_frac=max(shape.front_frac, shape.corner_frac))

@@ -145,12 +145,6 @@ class FusionParams(BodyBoxParams):
         0,
         1,
     )
-    profiled_no_corner: bool = param(
-        True,
-        "corner_fronts leave a group alone when its ppm blob was accepted on a"
-        " head-and-shoulders profile (cut from a wall): a cupboard's top has no head, and a"
-        " person standing beside a wall shows the wall's face as one of the two",
-    )
     one_shoulder_tabletop_blind: bool = param(
         True,
         "tabletop's silence does not count on a group whose ppm blob was accepted on a head"

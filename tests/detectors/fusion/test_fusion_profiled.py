@@ -1,28 +1,17 @@
-"""A group whose ppm blob has a head-and-shoulders profile is not judged by its corner front;
-one with a head and one shoulder, the other hidden by someone nearer, not by tabletop's
-silence."""
+"""ppm marks the profile it accepted a person on; fusion does not judge a group with a head and
+one shoulder, the other hidden by someone nearer, by tabletop's silence."""
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
-import pytest
 
-from peoplepose.detectors.fusion import detector as fusion_detector
 from peoplepose.detectors.fusion.detector import FusionDetector
-from peoplepose.detectors.fusion.outlines import group_shape
 from peoplepose.detectors.fusion.params import FusionParams
-from peoplepose.detectors.fusion.shape import PLANE
 from peoplepose.detectors.ppm import PpmDetector
 from peoplepose.detectors.profile import PROFILE_CHECKED, PROFILE_ONE_SIDE
 from peoplepose.frame import Frame
 from peoplepose.metrics.truth import frame_truth
 from peoplepose.synth import render_frames
-
-# home seed 5, frame 0: a cupboard cut by the left side of the view, turned from the camera
-# (its two faces hold 0.95-0.98 of its blobs' points), reported by tabletop and ppm
-CUPBOARD = np.array([-2.09, 0.17, 4.35])
 
 
 def _frame(family: str, seed: int) -> Frame:
@@ -48,35 +37,6 @@ def test_ppm_marks_the_profile_a_person_was_accepted_on() -> None:
     assert [
         p.attributes.get("profile") for p in poses if np.linalg.norm(p.position - whole) < 0.5
     ] == [PROFILE_CHECKED]
-
-
-def _cupboard_group(monkeypatch: pytest.MonkeyPatch) -> tuple[Any, ...]:
-    """The arguments of the real group_shape call on the cupboard's group."""
-    calls: list[tuple[Any, ...]] = []
-
-    def spy(*args: Any) -> str:
-        calls.append(args)
-        return group_shape(*args)
-
-    monkeypatch.setattr(fusion_detector, "group_shape", spy)
-    FusionDetector(FusionParams()).detect(_frame("home", 5))
-    near = [
-        c for c in calls if np.linalg.norm(c[1].position() - CUPBOARD) < 0.5 and len(c[1].hits) > 1
-    ]
-    assert near
-    return near[0]
-
-
-def test_a_profiled_group_is_not_a_corners_plane(monkeypatch: pytest.MonkeyPatch) -> None:
-    frame, group, domain, plane, p = _cupboard_group(monkeypatch)
-    assert {h.source for h in group.hits} >= {"tabletop", "ppm"}
-    assert group_shape(frame, group, domain, plane, p) == PLANE  # its two faces: flat
-    for hit in group.hits:
-        if hit.source == "ppm":  # as if ppm had accepted it on a head-and-shoulders profile
-            hit.pose.attributes["profile"] = PROFILE_CHECKED
-    assert group_shape(frame, group, domain, plane, p) != PLANE
-    off = FusionParams(profiled_no_corner=False)
-    assert group_shape(frame, group, domain, plane, off) == PLANE
 
 
 def _found(frame: Frame, params: FusionParams, where: np.ndarray) -> bool:
