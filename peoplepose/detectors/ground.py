@@ -227,25 +227,23 @@ def _fit_numpy(pts: F64, total: int, s: FloorSettings, up: F64) -> GroundPlane |
 def _strip(pts: F64, total: int, s: FloorSettings) -> GroundPlane | None:
     """Where no floor is fitted, the floor seen only in a strip beside a wall or desk fronts
     (:func:`strip.strip_floor`), of at least ``min_level_frac`` of the lower image."""
-    found = strip_floor(
-        _off_walls(pts, total, s, CAMERA_UP),
-        pts,
-        s.distance_m,
-        CAMERA_UP,
-        s.max_tilt_deg,
-        s.min_camera_height_m,
-        s.min_level_frac * total,
-        s.iterations,
-        s.seed,
-    )
+    found = strip_floor(_off_walls(pts, total, s, CAMERA_UP), pts, *_fallback_args(s, total))
     return _found(found, total)
 
 
 def _wall(pts: F64, total: int, s: FloorSettings) -> GroundPlane | None:
     """Where neither fit finds a floor, the floor of a view filled by a wall
     (:func:`wallfloor.wall_floor`), its level reached by ``min_level_frac`` of the lower image."""
-    found = wall_floor(
-        pts,
+    return _found(wall_floor(pts, *_fallback_args(s, total)), total)
+
+
+def _fallback_args(
+    s: FloorSettings, total: int
+) -> tuple[float, F64, float, float, float, int, int]:
+    """What the fallback floors (strip, wall) take after their points: the inlier distance,
+    the camera's up, the tilt limit, the least camera height, the support they need
+    (``min_level_frac`` of the ``total`` lower-image points), RANSAC's iterations and seed."""
+    return (
         s.distance_m,
         CAMERA_UP,
         s.max_tilt_deg,
@@ -254,7 +252,6 @@ def _wall(pts: F64, total: int, s: FloorSettings) -> GroundPlane | None:
         s.iterations,
         s.seed,
     )
-    return _found(found, total)
 
 
 def _found(found: tuple[F64, float, int] | None, total: int) -> GroundPlane | None:

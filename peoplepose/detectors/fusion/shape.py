@@ -45,6 +45,7 @@ STEM_QUANTILE = 10.0  # percentile of its layers' widths a stem is as narrow as 
 FRONT_POINTS = 400  # points a front's flatness is judged on: a share to a few percent
 FRONT_COARSE_DEG = 10.0  # bearings first tried for a flat front
 FRONT_STEP_DEG = 2.0  # then around the best: a metre-wide face within a centimetre
+_FINE_BEARINGS = np.radians(np.arange(-FRONT_COARSE_DEG, FRONT_COARSE_DEG + 1e-9, FRONT_STEP_DEG))
 
 
 @dataclass(frozen=True)
@@ -111,14 +112,32 @@ def front_fraction(ground: F64, z: float) -> float:
     one vertical plane: bearings every ``FRONT_COARSE_DEG``, then every ``FRONT_STEP_DEG``
     around the best; NaN for too few points. A body's front has relief (a chest 0.2-0.3 m
     deep, the head and arms before or behind it), a cabinet's face or a wall none."""
+    front = _best_front(ground, z)
+    return float("nan") if front is None else front.held / len(front.points)
+
+
+@dataclass(frozen=True)
+class _Front:
+    """The vertical plane holding most of a blob's (subsampled) ``points`` within ``band``:
+    its normal's ``bearing`` (radians) and the number of points it ``held``."""
+
+    points: F64
+    band: float
+    held: int
+    bearing: float
+
+
+def _best_front(ground: F64, z: float) -> _Front | None:
+    """The best vertical plane of a blob's floor coordinates (N x 2) seen ``z`` metres away:
+    bearings every ``FRONT_COARSE_DEG``, then every ``FRONT_STEP_DEG`` around the best; None
+    for too few points."""
     if len(ground) < MIN_SLICE_POINTS:
-        return float("nan")
+        return None
     points = ground[:: max(1, len(ground) // FRONT_POINTS)]
     band = DEPTH_SPREAD_PER_M2 * z * z
     _, coarse = _held(points, np.radians(np.arange(0.0, 180.0, FRONT_COARSE_DEG)), band)
-    fine = np.radians(np.arange(-FRONT_COARSE_DEG, FRONT_COARSE_DEG + 1e-9, FRONT_STEP_DEG))
-    held, _ = _held(points, coarse + fine, band)
-    return held / len(points)
+    held, bearing = _held(points, coarse + _FINE_BEARINGS, band)
+    return _Front(points, band, held, bearing)
 
 
 def _in_band(points: F64, bearing: float, band: float) -> npt.NDArray[np.bool_]:
@@ -138,18 +157,14 @@ def corner_fraction(ground: F64, z: float) -> float:
     angles to it (within ``FRONT_COARSE_DEG``) that holds the most of the rest: a box seen
     across one of its vertical edges (a cupboard turned from the camera, a room's corner)
     shows two faces, where a body's front and sides are rounded; NaN for too few points."""
-    if len(ground) < MIN_SLICE_POINTS:
+    front = _best_front(ground, z)
+    if front is None:
         return float("nan")
-    points = ground[:: max(1, len(ground) // FRONT_POINTS)]
-    band = DEPTH_SPREAD_PER_M2 * z * z
-    _, coarse = _held(points, np.radians(np.arange(0.0, 180.0, FRONT_COARSE_DEG)), band)
-    fine = np.radians(np.arange(-FRONT_COARSE_DEG, FRONT_COARSE_DEG + 1e-9, FRONT_STEP_DEG))
-    held, bearing = _held(points, coarse + fine, band)
-    rest = points[~_in_band(points, bearing, band)]
+    rest = front.points[~_in_band(front.points, front.bearing, front.band)]
     if len(rest) == 0:
         return 1.0
-    second, _ = _held(rest, bearing + np.pi / 2 + fine, band)
-    return (held + second) / len(points)
+    second, _ = _held(rest, front.bearing + np.pi / 2 + _FINE_BEARINGS, front.band)
+    return (front.held + second) / len(front.points)
 
 
 def stem_width(lateral: F64, heights: F64, top: float) -> float:
