@@ -243,6 +243,13 @@ class FusionParams(BodyBoxParams):
         " inside the head's breadth (a monitor's edge hides that shoulder) and the other"
         " reaches half that width from the head's centre (not on a standing body's top)",
     )
+    seated_side_span: bool = param(
+        True,
+        "seated_heads: a blob cut by the left or right side of the view must span down the"
+        " image (its camera-frame height, with the edges' loss) at least as far as a head's"
+        " slice reaches below the top (0.15 m, brow to mouth): a shorter one shows the side's"
+        " cut, not a head's width (the edge of a table or a shelf)",
+    )
     seated_join_pieces: bool = param(
         True,
         "seated_heads: blobs that only one depth edge's line parts and whose mean depths agree"

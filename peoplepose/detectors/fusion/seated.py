@@ -94,6 +94,7 @@ class SeatedLimits:
     hidden_shoulder: bool = False  # one shoulder hidden: judge the other one alone
     join_pieces: bool = False  # blobs that one depth edge's line parts judged as one
     standing_shoulder_ratio: float = 0.0  # a standing top's shoulders over its head (0: the ratio)
+    side_span: bool = False  # a blob cut by a side must span a head's slice down the image
 
 
 def seated_found(
@@ -117,6 +118,7 @@ def seated_found(
         p.seated_hidden_shoulder,
         p.seated_join_pieces,
         p.standing_shoulder_ratio,
+        p.seated_side_span,
     )
     found = seated_people(small, plane, geo.depth_canny(small, *canny), limits, frame.camera.fx)
     out = PeoplePoseList(SEATED, found, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
@@ -276,6 +278,8 @@ def _seated(
     standing = limits.top_max_m < top <= limits.standing_max_m and not side
     if not (limits.top_min_m <= top <= limits.top_max_m or standing):
         return None
+    if side and limits.side_span and float(np.ptp(points[:, 1])) + loss_m < HEAD_SLICE_M[1]:
+        return None  # cut by the side, too short to hold a head's slice: no head to measure
     cam = frame.camera
     z = median(points[:, 2])
     lateral = ((xs - cam.cx) / cam.fx * z).astype(np.float64)

@@ -192,3 +192,24 @@ def test_a_person_whose_head_alone_shows_over_a_cupboard_in_a_home_frame_is_foun
 
     assert near(FusionParams()) == 1
     assert near(FusionParams(standing_heads=False)) == 0
+
+
+def test_a_blob_cut_by_the_side_and_shorter_than_a_head_slice_is_no_seated_head() -> None:
+    # home seed 42, frame 1: 0.08 m of something 3 m away, cut by the right side of the view,
+    # as wide as a head at a seated head's height
+    frame = list(render_frames("home", 3, 42, 10.0))[1].to_frame()
+    cut = np.array([1.73, -0.77, 2.97])
+
+    def near(**params: object) -> int:
+        return sum(np.linalg.norm(np.asarray(p) - cut) <= 0.3 for p in _seated(frame, **params))
+
+    assert near(seated_side_span=False) == 1
+    assert near() == 0
+
+
+def test_a_seated_head_cut_by_the_side_of_an_office_frame_is_still_proposed() -> None:
+    # office seed 3, frame 0: a seated person 4.6 m away whose head and shoulder show at the
+    # right side of the view (0.2 m of them down the image)
+    frame = next(iter(render_frames("office", 1, 3, 10.0))).to_frame()
+    head = np.array([2.67, -0.43, 4.57])
+    assert any(np.linalg.norm(np.asarray(p) - head) <= 0.3 for p in _seated(frame))
