@@ -258,10 +258,11 @@ class FusionParams(BodyBoxParams):
     )
     seated_join_pieces: bool = param(
         True,
-        "seated_heads: blobs that only one depth edge's line parts and whose mean depths agree"
-        " within a body's surface (0.15 m) are judged as one, each piece alone when the whole"
-        " fails: a far head's neck (0.1-0.12 m) or the sensor's noise draws Canny lines that"
-        " cut the head from the shoulders or into pieces",
+        "seated_heads: blobs whose boxes lie within a neck's length (0.15 m, and the erosion's"
+        " 2 px) of each other and whose mean depths agree within a body's surface (0.15 m) and"
+        " the sensor's noise there are judged as one, each piece alone when the joined blob"
+        " fails or is cut by a side of the view: far off, the depth edges either side of a neck"
+        " meet and cut the head from the shoulders",
     )
     standing_shoulder_ratio: float = param(
         1.0,
