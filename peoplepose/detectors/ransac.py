@@ -7,6 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from peoplepose.detectors.stats import column_counts
+
 F64 = npt.NDArray[np.float64]
 
 BATCH = 50
@@ -44,17 +46,6 @@ def _hypotheses(points: F64, count: int, rng: np.random.Generator) -> tuple[F64,
     good = norms > 1e-9
     normals = normals[good] / norms[good, None]
     return _oriented(normals, -np.einsum("ij,ij->i", normals, a[good]))
-
-
-def _column_votes(inside: npt.NDArray[np.bool_]) -> npt.NDArray[np.integer]:
-    """``np.count_nonzero(inside, axis=0)``: the flags of each column added as 16-bit counts
-    (their rows, the scored points, are far fewer than 2**16), where numpy widens every flag
-    to 64 bits first; numpy's way for more rows."""
-    if inside.shape[0] >= 2**16:
-        wide: npt.NDArray[np.integer] = np.count_nonzero(inside, axis=0)
-        return wide
-    counts: npt.NDArray[np.integer] = np.add.reduce(inside.view(np.uint8), axis=0, dtype=np.uint16)
-    return counts
 
 
 def _cross(u: F64, v: F64) -> F64:
@@ -112,7 +103,7 @@ def ransac_plane(
         normals, offsets = normals[keep], offsets[keep]
         distances = subset @ normals.T
         distances += offsets
-        votes = _column_votes(np.abs(distances, out=distances) < distance_m)
+        votes = column_counts(np.abs(distances, out=distances) < distance_m)
         top = int(np.argmax(votes))
         if best is None or votes[top] > best[0]:
             best = (int(votes[top]), normals[top], float(offsets[top]))

@@ -90,13 +90,16 @@ def column_minima(points: npt.ArrayLike) -> F64:
 
 
 def column_counts(flags: npt.NDArray[np.bool_]) -> npt.NDArray[np.intp]:
-    """``np.count_nonzero(flags, axis=0)`` (``flags.sum(axis=0)``) of a 2-D boolean array of
-    few rows (a point's neighbours): its rows added as bytes, where numpy casts every flag to
-    int64 first (about ten times slower on such short, wide arrays); numpy's way from 256 rows."""
-    if flags.shape[0] >= 2**8:
+    """``np.count_nonzero(flags, axis=0)`` (``flags.sum(axis=0)``) of a 2-D boolean array: its
+    rows added as bytes (under 256 rows: a point's neighbours) or 16-bit counts (under 2**16:
+    RANSAC's scored points), where numpy casts every flag to int64 first (several times slower
+    on short, wide arrays); numpy's way for more rows."""
+    rows = flags.shape[0]
+    if rows >= 2**16:
         wide: npt.NDArray[np.intp] = np.count_nonzero(flags, axis=0)
         return wide
-    counts = np.add.reduce(flags.view(np.uint8), axis=0, dtype=np.uint8)
+    narrow = np.uint8 if rows < 2**8 else np.uint16
+    counts = np.add.reduce(flags.view(np.uint8), axis=0, dtype=narrow)
     out: npt.NDArray[np.intp] = counts.astype(np.intp)
     return out
 

@@ -164,6 +164,10 @@ def test_column_counts_equal_numpys_counts() -> None:
             assert np.array_equal(got, want) and got.dtype == want.dtype
             assert np.array_equal(stats.column_counts(flags[:, ::2]), flags[:, ::2].sum(axis=0))
     assert stats.column_counts(np.ones((255, 3), np.bool_)).tolist() == [255] * 3
+    for rows in (1999, 2**16 - 1, 2**16):  # RANSAC's scored points: 16-bit counts, then numpy's
+        flags = rng.random((rows, 7)) < rng.uniform(0.0, 1.0)
+        flags[:, 0] = True
+        assert np.array_equal(stats.column_counts(flags), np.count_nonzero(flags, axis=0))
 
 
 def test_members_by_label_keep_each_labels_pixels_in_order() -> None:

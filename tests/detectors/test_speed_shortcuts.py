@@ -29,15 +29,6 @@ from peoplepose.people import PeoplePose
 from peoplepose.synth import render_frames
 
 
-def test_column_votes_equal_numpys_counts() -> None:
-    rng = np.random.default_rng(4)
-    for rows in (1, 3, 255, 256, 1999, 2**16 - 1, 2**16):
-        flags = rng.random((rows, 7)) < rng.uniform(0.0, 1.0)
-        flags[:, 0] = True  # a column counting every row
-        want = np.count_nonzero(flags, axis=0)
-        assert np.array_equal(ransac._column_votes(flags), want)
-
-
 def test_a_tighter_search_fits_the_looser_ones_plane_when_its_winner_is_within() -> None:
     points, _, _ = floor_and_wall()
     floor_only = points[:2000]
