@@ -112,8 +112,7 @@ def front_fraction(ground: F64, z: float) -> float:
     one vertical plane: bearings every ``FRONT_COARSE_DEG``, then every ``FRONT_STEP_DEG``
     around the best; NaN for too few points. A body's front has relief (a chest 0.2-0.3 m
     deep, the head and arms before or behind it), a cabinet's face or a wall none."""
-    front = _best_front(ground, z)
-    return float("nan") if front is None else front.held / len(front.points)
+    return _front_share(_best_front(ground, z))
 
 
 @dataclass(frozen=True)
@@ -157,7 +156,16 @@ def corner_fraction(ground: F64, z: float) -> float:
     angles to it (within ``FRONT_COARSE_DEG``) that holds the most of the rest: a box seen
     across one of its vertical edges (a cupboard turned from the camera, a room's corner)
     shows two faces, where a body's front and sides are rounded; NaN for too few points."""
-    front = _best_front(ground, z)
+    return _corner_share(_best_front(ground, z))
+
+
+def _front_share(front: _Front | None) -> float:
+    """``front_fraction`` of a blob's best vertical plane (None: too few points, NaN)."""
+    return float("nan") if front is None else front.held / len(front.points)
+
+
+def _corner_share(front: _Front | None) -> float:
+    """``corner_fraction`` of a blob's best vertical plane (None: too few points, NaN)."""
     if front is None:
         return float("nan")
     rest = front.points[~_in_band(front.points, front.bearing, front.band)]
@@ -254,10 +262,12 @@ def outline(
     if blob is None:
         return None
     z = blob.z
-    if front and blob.front is None:
-        blob.front = front_fraction(blob.ground, z)
-    if corner and blob.corner is None:
-        blob.corner = corner_fraction(blob.ground, z)
+    if (front and blob.front is None) or (corner and blob.corner is None):
+        best = _best_front(blob.ground, z)  # searched once for both shares
+        if front and blob.front is None:
+            blob.front = _front_share(best)
+        if corner and blob.corner is None:
+            blob.corner = _corner_share(best)
     if stem and blob.stem is None:
         # a strip of a body left in view by something before it is as thin as a pole: only
         # rows with the background beside both their ends tell a stem's width
