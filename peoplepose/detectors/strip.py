@@ -51,15 +51,22 @@ def strip_floor(
     )
     if fit is None or fit.offset > MAX_CAMERA_HEIGHT_M:
         return None
-    heights = pts @ fit.normal + fit.offset
-    on = np.abs(heights) < distance_m
-    support = int(np.count_nonzero(on))
-    below = int(np.count_nonzero(heights < -BELOW_SIGMAS * distance_m))
-    if support < min_points or below > OUTLIER_FRAC * support:
+    on = floor_inliers(pts @ fit.normal + fit.offset, distance_m)
+    support = 0 if on is None else int(np.count_nonzero(on))
+    if on is None or support < min_points:
         return None
     if _width(pts[on], fit.normal) < MIN_WIDTH_M:
         return None
     return fit.normal, fit.offset, support
+
+
+def floor_inliers(heights: F64, distance_m: float) -> npt.NDArray[np.bool_] | None:
+    """Per point (``heights`` over a candidate floor), True within ``distance_m`` of it; None
+    when more than ``OUTLIER_FRAC`` as many lie ``BELOW_SIGMAS`` inlier distances below it:
+    nothing stands under a floor."""
+    on: npt.NDArray[np.bool_] = np.abs(heights) < distance_m
+    below = int(np.count_nonzero(heights < -BELOW_SIGMAS * distance_m))
+    return None if below > OUTLIER_FRAC * max(int(np.count_nonzero(on)), 1) else on
 
 
 def _width(points: F64, normal: F64) -> float:

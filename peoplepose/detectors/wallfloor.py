@@ -19,15 +19,13 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from peoplepose.detectors.ransac import BELOW_SIGMAS, ransac_plane
+from peoplepose.detectors.ransac import ransac_plane
+from peoplepose.detectors.strip import MAX_CAMERA_HEIGHT_M, floor_inliers
 
 F64 = npt.NDArray[np.float64]
 
 ANY_TILT_DEG = 180.0  # the wall is looked for among planes of any orientation
 MAJORITY = 0.5  # a wall fills the view: it explains at least half of the lower image's points
-MAX_CAMERA_HEIGHT_M = 3.0  # the issue's highest camera (2.8 m) and slack: a ceiling mount
-OUTLIER_FRAC = 0.05  # nothing stands under a floor: of its own points, this share below it
-# (the sensor's stray pixels) at most
 
 
 def wall_floor(
@@ -48,8 +46,8 @@ def wall_floor(
     ``pts``. The floor's level is the deepest one that ``min_points`` of the points off the
     wall reach, taken when it is at least as deep as the wall's own ``min_points`` deepest
     (less ``distance_m``); else the wall's deepest level (the floor is out of view, no higher
-    than that). Refused when more than ``OUTLIER_FRAC`` of the floor's
-    support lies ``BELOW_SIGMAS`` inlier distances below it, or the camera is not
+    than that). Refused when points lie below it (:func:`strip.floor_inliers`: more
+    than a twentieth of its support), or the camera is not
     ``min_camera_height_m``-``MAX_CAMERA_HEIGHT_M`` above it.
     """
     if len(pts) < max(3.0, min_points):
@@ -76,12 +74,8 @@ def wall_floor(
         height = wall_level
     if not min_camera_height_m <= height <= MAX_CAMERA_HEIGHT_M:
         return None
-    heights = height - below
-    support = int(np.count_nonzero(np.abs(heights) < distance_m))
-    under = int(np.count_nonzero(heights < -BELOW_SIGMAS * distance_m))
-    if under > OUTLIER_FRAC * max(support, 1):
-        return None
-    return normal, height, support
+    on = floor_inliers(height - below, distance_m)
+    return None if on is None else (normal, height, int(np.count_nonzero(on)))
 
 
 def _deepest(depths: F64, min_points: float) -> float | None:
