@@ -213,11 +213,16 @@ def bridged(wall_range: F32, column_rad: float, width_m: float) -> F32:
         return wall_range
     out = wall_range.copy()
     gaps = np.flatnonzero(np.diff(known) > 1)
-    for left, right in zip(known[gaps], known[gaps + 1], strict=True):
-        near = float(min(wall_range[left], wall_range[right]))
-        if (right - left) * column_rad * near <= width_m:
-            between = np.arange(left + 1, right)
-            out[between] = np.interp(between, (left, right), wall_range[[left, right]])
+    left, right = known[gaps], known[gaps + 1]
+    near = np.minimum(wall_range[left], wall_range[right]).astype(np.float64)
+    narrow = (right - left) * column_rad * near <= width_m
+    # every column of the narrow gaps at once: np.interp over the known columns takes each
+    # between its gap's two ends, by the same slope and arithmetic as on those two alone
+    fill = np.zeros(len(wall_range) + 1, np.intp)
+    np.add.at(fill, left[narrow] + 1, 1)
+    np.add.at(fill, right[narrow], -1)
+    between = np.flatnonzero(np.cumsum(fill[:-1]))
+    out[between] = np.interp(between, known, wall_range[known])
     return out
 
 
