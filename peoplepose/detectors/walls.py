@@ -122,12 +122,12 @@ def without_walls(
         return np.ones(len(cells), np.bool_), walls
     in_walls = walls[cells]  # per point: in a cut group
     point_columns = cells % grid.angle_bins
-    on_wall = backdrop & in_walls
-    columns = point_columns[on_wall]
-    medians = column_medians(columns, ranges[on_wall], grid.angle_bins)
-    wall_range, wall_n = column_means(columns, ranges[on_wall], medians)
+    on_wall = np.flatnonzero(backdrop & in_walls)
+    columns, wall_ranges = point_columns.take(on_wall), ranges.take(on_wall)
+    medians = column_medians(columns, wall_ranges, grid.angle_bins)
+    wall_range, wall_n = column_means(columns, wall_ranges, medians)
     column_rad = np.radians(grid.fov_deg) / grid.angle_bins
-    sure = np.bincount(columns[tall[on_wall]], minlength=grid.angle_bins) > 0
+    sure = np.bincount(columns[tall.take(on_wall)], minlength=grid.angle_bins) > 0
     wall_range = without_bodies(wall_range, sure, column_rad, person_m[0])
     wall_n[np.isnan(wall_range)] = np.nan
     wall_range, wall_n = smoothed(wall_range, wall_n)
