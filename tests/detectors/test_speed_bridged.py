@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import numpy as np
 import numpy.typing as npt
 
@@ -18,7 +20,7 @@ def _gap_by_gap(
     if len(known) < 2:
         return wall_range
     out = wall_range.copy()
-    for left, right in zip(known[:-1], known[1:], strict=True):
+    for left, right in pairwise(known):
         near = float(min(wall_range[left], wall_range[right]))
         if right - left > 1 and (right - left) * column_rad * near <= width_m:
             between = np.arange(left + 1, right)
