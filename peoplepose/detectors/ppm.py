@@ -179,10 +179,8 @@ class PpmDetector(FloorHoldingDetector):
         p = self.params
         z, coeff = sampled
         low = p.desk_height_m if seated else p.min_point_height_m
-        # the band's points by index: one scan of the mask for the four gathers (numpy
-        # indexes by a mask once per array, scanning it each time)
-        in_band = np.flatnonzero((binned[2] >= low) & (binned[2] <= p.max_point_height_m))
-        pixels, cells, heights = (binned[k].take(in_band) for k in range(3))
+        in_band = (binned[2] >= low) & (binned[2] <= p.max_point_height_m)
+        pixels, cells, heights = binned[0][in_band], binned[1][in_band], binned[2][in_band]
         threshold = p.min_bin_points / p.step_px**2
         occupied = np.bincount(cells, minlength=p.range_bins * p.angle_bins) > threshold
         walls = np.zeros_like(occupied)
@@ -193,7 +191,7 @@ class PpmDetector(FloorHoldingDetector):
             person = (p.max_width_m, p.max_thickness_m)
             # the ceiling over a person's head is behind them too
             over = binned[2] > p.max_point_height_m
-            points = (cells, binned[3].take(in_band), heights)
+            points = (cells, binned[3][in_band], heights)
             keep, walls = without_walls(
                 self.grid,
                 occupied,
@@ -204,9 +202,7 @@ class PpmDetector(FloorHoldingDetector):
                 (pixels, z.shape),
                 tall,
             )
-            counts = np.bincount(
-                cells.take(np.flatnonzero(keep)), minlength=p.range_bins * p.angle_bins
-            )
+            counts = np.bincount(cells[keep], minlength=p.range_bins * p.angle_bins)
             occupied = counts > threshold
         labels, kept, _ = geo.components(self.grid.dilated(occupied))
         # reverse map: every sampled pixel takes the component of its (undilated) cell
@@ -411,8 +407,8 @@ def members_by_label(
     """The pixels of each non-zero label, from parallel arrays of pixels and their labels (in
     their order: a stable sort by label, of 16-bit keys when they fit, which numpy sorts by
     radix, in a third less time than 32-bit ones and in the same order)."""
-    keep = np.flatnonzero(labels > 0)
-    idx, lab = pixels.take(keep), labels.take(keep)
+    keep = labels > 0
+    idx, lab = pixels[keep], labels[keep]
     if len(idx) == 0:
         return {}
     key = lab.astype(np.uint16) if int(lab.max()) < 2**16 else lab

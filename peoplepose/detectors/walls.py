@@ -122,12 +122,12 @@ def without_walls(
         return np.ones(len(cells), np.bool_), walls
     in_walls = walls[cells]  # per point: in a cut group
     point_columns = cells % grid.angle_bins
-    on_wall = np.flatnonzero(backdrop & in_walls)
-    columns, wall_ranges = point_columns.take(on_wall), ranges.take(on_wall)
-    medians = column_medians(columns, wall_ranges, grid.angle_bins)
-    wall_range, wall_n = column_means(columns, wall_ranges, medians)
+    on_wall = backdrop & in_walls
+    columns = point_columns[on_wall]
+    medians = column_medians(columns, ranges[on_wall], grid.angle_bins)
+    wall_range, wall_n = column_means(columns, ranges[on_wall], medians)
     column_rad = np.radians(grid.fov_deg) / grid.angle_bins
-    sure = np.bincount(columns[tall.take(on_wall)], minlength=grid.angle_bins) > 0
+    sure = np.bincount(columns[tall[on_wall]], minlength=grid.angle_bins) > 0
     wall_range = without_bodies(wall_range, sure, column_rad, person_m[0])
     wall_n[np.isnan(wall_range)] = np.nan
     wall_range, wall_n = smoothed(wall_range, wall_n)
@@ -260,11 +260,9 @@ def column_means(columns: npt.NDArray[np.intp], values: F32, medians: F32) -> tu
     median (``medians``; NaN in a column without values), and how many it averages (NaN
     there): the readings are rounded to disparity steps (8 cm at 5 m) and their median keeps
     up to half a step of that rounding, while the sensor's noise dithers it out of their mean."""
-    median = medians[columns]
-    near = np.flatnonzero(np.abs(values - median) <= median**2 * DEPTH_SPREAD_PER_M2)
-    near_columns = columns.take(near)
-    count = np.bincount(near_columns, minlength=len(medians)).astype(np.float32)
-    total = np.bincount(near_columns, values.take(near), minlength=len(medians))
+    near = np.abs(values - medians[columns]) <= medians[columns] ** 2 * DEPTH_SPREAD_PER_M2
+    count = np.bincount(columns[near], minlength=len(medians)).astype(np.float32)
+    total = np.bincount(columns[near], values[near], minlength=len(medians))
     with np.errstate(invalid="ignore", divide="ignore"):
         means = np.where(count > 0, total / count, np.nan).astype(np.float32)
     return means, np.where(count > 0, count, np.nan).astype(np.float32)
@@ -305,8 +303,7 @@ def wall_lean(heights: F32, ahead: F32, on_wall: npt.NDArray[np.bool_]) -> F32:
     fitted to its points (``on_wall``: those near it) over height. A vertical wall's range
     changes with height when the floor under the map is tilted (a floor fitted a few degrees
     off moves it ~5 cm a metre); none fitted on less than a person's height of wall."""
-    at = np.flatnonzero(on_wall)
-    x, y = heights.take(at).astype(np.float64), ahead.take(at).astype(np.float64)
+    x, y = heights[on_wall].astype(np.float64), ahead[on_wall].astype(np.float64)
     if len(x) < 2 or float(np.ptp(x)) < MIN_LEAN_SPAN_M:
         return np.zeros_like(heights)
     x_mean, y_mean = float(x.mean()), float(y.mean())

@@ -185,11 +185,9 @@ def _joined(
     big = np.asarray(kept, np.intp)
     if len(big) < 2:
         return root
-    valid = np.flatnonzero((labels > 0) & np.isfinite(depth))
-    flat = labels.reshape(-1).take(valid)
-    sums = np.bincount(
-        flat, weights=depth.reshape(-1).take(valid).astype(np.float64), minlength=count
-    )
+    valid = (labels > 0) & np.isfinite(depth)
+    flat = labels[valid]
+    sums = np.bincount(flat, weights=depth[valid].astype(np.float64), minlength=count)
     z = (sums / np.maximum(np.bincount(flat, minlength=count), 1))[big]
     x0, y0 = stats[big, 0], stats[big, 1]
     x1, y1 = x0 + stats[big, 2] - 1, y0 + stats[big, 3] - 1
