@@ -11,6 +11,7 @@ from peoplepose.detectors.fusion.domain import FrameDomain, attribute_m, domain_
 from peoplepose.detectors.fusion.groups import DEPTH_SOURCES, Group, Hit
 from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.shape import (
+    LAYER_M,
     PERSON,
     PLANE,
     POLE,
@@ -56,13 +57,20 @@ def group_shape(
         return ""
     depth = [h for h in group.hits if h.source in DEPTH_SOURCES]
     poles = weighed and p.pole_weight < 1
-    outlines = [(outline(h.pose, frame, plane, stem=poles), _cut(h, domain, p)) for h in depth]
+    ends, layers = p.stem_mask_ends, round(p.pole_length_m / LAYER_M)
+    outlines = [
+        (
+            outline(h.pose, frame, plane, stem=poles, stem_ends=ends, stem_layers=layers),
+            _cut(h, domain, p),
+        )
+        for h in depth
+    ]
     looked = float(group.position()[2]) <= domain.clamp_m - p.clamp_margin_m
     limits = body_limits(p, p.hidden_shoulders and looked)
     verdict = limits.verdict(
         [o for o, _ in outlines if o], [o for o, cut in outlines if o and not cut]
     )
-    if poles and limits.pole([o for o, _ in outlines if o], p.pole_max_m):
+    if poles and limits.pole([o for o, _ in outlines if o], p.pole_max_m, p.pole_measured_only):
         return POLE
     # a head seen only on blobs cut at the top and a side, in a corner of the view, may be the
     # corner's: across a wall strip or a cabinet's face it leaves a head-wide top over wider

@@ -159,11 +159,35 @@ class FusionParams(BodyBoxParams):
         1,
     )
     pole_max_m: float = param(
-        0.04,
-        "widest stem of a pole: a person's narrowest, an ankle (0.06 m, 5th percentile), less a"
-        " depth sample either side at 5 m (0.01 m)",
+        0.045,
+        "widest stem of a pole: a person's narrowest, an ankle (0.06 m, 5th percentile), less"
+        " the sample a width between pixel centres loses at 5 m (0.0095 m) and the spacing of a"
+        " blob's sampled points (0.005 m); 0.04 (a sample either side) while a stem was one"
+        " layer in ten, which a strip at a leg's edge narrows (pole_length_m 0)",
         0,
         1,
+    )
+    stem_mask_ends: bool = param(
+        True,
+        "a stem's row is clear of anything beside it when the first readings past the ends of"
+        " the blob's mask row (not of its sampled points: one in every few pixels, so the next"
+        " pixel past the last can be the blob's own) are farther than a body's depth",
+    )
+    pole_length_m: float = param(
+        0.15,
+        "a pole's stem is narrower than pole_max_m over this much of its height (its layers"
+        " of 0.025 m, not one in ten of them): a coat stand's pole or a plant's stalk runs"
+        " 0.4-0.65 m from its foot or pot to the coat or the leaves, where what a body shows"
+        " as narrow there, a hand or a strip at the edge of its legs, spans less (0: the"
+        " 10th percentile of the layers' widths)",
+        0,
+        1,
+    )
+    pole_measured_only: bool = param(
+        True,
+        "a group is a pole when every depth blob whose stem was measured (one or more) stands on"
+        " one: a blob without one measured (tabletop's mask, eroded inside a thin stem's"
+        " silhouette, never shows the background beside it; legs behind furniture) abstains",
     )
     floating_m: float = param(
         0.5, "a ppm cluster whose lowest points are this high does not stand on the floor", 0, 3

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import threading
 import weakref
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -175,12 +175,13 @@ def _corner_share(front: _Front | None) -> float:
     return (front.held + second) / len(front.points)
 
 
-def stem_width(lateral: F64, heights: F64, top: float) -> float:
+def stem_width(lateral: F64, heights: F64, top: float, layers: int = 0) -> float:
     """How narrow a blob stands under its hips: the ``STEM_QUANTILE`` percentile of the widths
     of its ``LAYER_M`` layers (of ``MIN_LAYER_POINTS`` or more) from ``STEM_FLOOR_M`` over the
-    floor to ``HIPS_M`` under its ``top``; NaN with fewer than ``MIN_STEM_LAYERS`` layers in
-    view (legs hidden by furniture). A person's legs are nowhere narrower than an ankle
-    (0.06-0.075 m)."""
+    floor to ``HIPS_M`` under its ``top``, or with ``layers`` the ``layers``-th narrowest
+    (as narrow as it stands over that many layers); NaN with fewer than ``MIN_STEM_LAYERS``
+    (or ``layers``) layers in view (legs hidden by furniture). A person's legs are nowhere
+    narrower than an ankle (0.06-0.075 m)."""
     starts = np.arange(STEM_FLOOR_M, top - HIPS_M - 1e-9, LAYER_M)
     # each layer a run of the points sorted by height: from the first at or over its start to
     # the first at or over its end
@@ -192,8 +193,10 @@ def stem_width(lateral: F64, heights: F64, top: float) -> float:
         for lo, hi in zip(np.searchsorted(heights, starts), ends, strict=True)
         if hi - lo >= MIN_LAYER_POINTS
     ]
-    if len(widths) < MIN_STEM_LAYERS:
+    if len(widths) < max(MIN_STEM_LAYERS, layers):
         return float("nan")
+    if layers > 0:
+        return float(np.partition(widths, layers - 1)[layers - 1])
     return percentile(np.array(widths), STEM_QUANTILE)
 
 
@@ -211,7 +214,7 @@ class _Blob:
     rows: npt.NDArray[np.intp]
     columns: npt.NDArray[np.intp]
     front: float | None = None
-    stem: float | None = None
+    stems: dict[tuple[bool, int], float] = field(default_factory=dict)  # by (ends, layers)
     corner: float | None = None
 
 
@@ -242,15 +245,19 @@ def outline(
     front: bool = False,
     stem: bool = False,
     corner: bool = False,
+    stem_ends: bool = False,
+    stem_layers: int = 0,
 ) -> Outline | None:
     """The outline of a detection's mask points, None when its mask has no depth.
 
     ``head_m``: the slice (metres below the top) that holds the head at its widest;
     ``shoulders_m``: the slice that holds the shoulders; ``trunk_m``: the slice under them
     (chest to waist standing, the trunk seated), with the arms hanging beside it; ``front``,
-    ``stem``: also measure ``front_frac`` and ``stem_m`` (NaN otherwise). Measured once per
-    frame for a pose, plane and slices (memoised for the last frame outlined), front and stem
-    when first asked.
+    ``stem``: also measure ``front_frac`` and ``stem_m`` (NaN otherwise); ``stem_ends``: judge
+    the stem's rows clear past the ends of the mask's own rows (``_mask_row_ends``), not of
+    its sampled points'; ``stem_layers``: the stem's width as ``stem_width``'s ``layers``.
+    Measured once per frame for a pose, plane and slices (memoised for the last frame
+    outlined), front and stem when first asked.
     """
     memo = _memo_of(frame)
     key = (id(pose), id(plane), head_m, shoulders_m, trunk_m)
@@ -268,17 +275,22 @@ def outline(
             blob.front = _front_share(best)
         if corner and blob.corner is None:
             blob.corner = _corner_share(best)
-    if stem and blob.stem is None:
+    how = (stem_ends, stem_layers)
+    if stem and how not in blob.stems:
         # a strip of a body left in view by something before it is as thin as a pole: only
         # rows with the background beside both their ends tell a stem's width
         legs = np.flatnonzero((blob.heights >= STEM_FLOOR_M) & (blob.below >= HIPS_M))
-        clear = legs[_against_background(frame, blob.rows[legs], blob.columns[legs], z)]
-        blob.stem = stem_width(blob.lateral[clear], blob.heights[clear], blob.shape.top_m)
+        rows = blob.rows[legs]
+        ends = _mask_row_ends(pose, rows) if stem_ends else None
+        clear = legs[_against_background(frame, rows, blob.columns[legs], z, ends)]
+        blob.stems[how] = stem_width(
+            blob.lateral[clear], blob.heights[clear], blob.shape.top_m, stem_layers
+        )
     nan = float("nan")
     return replace(
         blob.shape,
         front_frac=blob.front if front and blob.front is not None else nan,
-        stem_m=blob.stem if stem and blob.stem is not None else nan,
+        stem_m=blob.stems[how] if stem else nan,
         corner_frac=blob.corner if corner and blob.corner is not None else nan,
     )
 
@@ -316,20 +328,43 @@ def _measured(pose: PeoplePose, frame: Frame, plane: GroundPlane, slices: Slices
     return _Blob(shape, z, ground, heights, below, lateral, rows, columns)
 
 
+def _mask_row_ends(
+    pose: PeoplePose, rows: npt.NDArray[np.intp]
+) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
+    """The first and the last image column of ``pose``'s mask on each of ``rows`` (image rows
+    the mask holds pixels on)."""
+    assert pose.user is not None
+    held = pose.user.astype(np.bool_)
+    first = np.argmax(held, axis=1)
+    last = held.shape[1] - 1 - np.argmax(held[:, ::-1], axis=1)
+    inside = rows - pose.offset_y
+    return first[inside] + pose.offset_x, last[inside] + pose.offset_x
+
+
 def _against_background(
-    frame: Frame, rows: npt.NDArray[np.intp], columns: npt.NDArray[np.intp], z: float
+    frame: Frame,
+    rows: npt.NDArray[np.intp],
+    columns: npt.NDArray[np.intp],
+    z: float,
+    ends: tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]] | None = None,
 ) -> npt.NDArray[np.bool_]:
     """Per point of a blob (``rows``, ``columns``, in raster order; ``z`` metres away), True
     when the first reading beyond both ends of its image row (within ``SHADOW_PX``, past the
     sensor's shadow and lost edges) is farther than the blob by more than a body's depth
     (``NEARER_M``): the row's width is the blob's own, not what something nearer, a
-    neighbour, a lack of readings or the image's side leaves of it."""
+    neighbour, a lack of readings or the image's side leaves of it. A row's ends are its
+    first and last point's columns, or per point the mask row's ``ends`` (left, right): the
+    points are one in every few of the mask's pixels, so past the last the next pixel can
+    still be the blob's own, which reads as something beside it as near."""
     if len(rows) == 0:
         return np.zeros(0, np.bool_)
     # the points come in raster order: a row's first is its left end, its last its right
     starts = np.flatnonzero(np.diff(rows, prepend=rows[0] - 1))
-    lines, left = rows[starts], columns[starts]
-    right = columns[np.append(starts[1:], len(rows)) - 1]
+    lines = rows[starts]
+    if ends is None:
+        left, right = columns[starts], columns[np.append(starts[1:], len(rows)) - 1]
+    else:
+        left, right = ends[0][starts], ends[1][starts]
     inverse = np.repeat(np.arange(len(starts)), np.diff(np.append(starts, len(rows))))
     depth = geo.depth_of(frame)
     width = depth.shape[1]
@@ -414,11 +449,14 @@ class BodyLimits:
             cut or s.head_m > self.head_max_m for s, cut in zip(shapes, topped, strict=True)
         )
 
-    def pole(self, shapes: list[Outline], max_m: float) -> bool:
+    def pole(self, shapes: list[Outline], max_m: float, measured_only: bool = False) -> bool:
         """True when every one of a group's outlines (one or more) stands on a stem narrower
         than ``max_m`` (``stem_width``): a coat stand's pole, a plant's stalk; never a
         person's legs. One not measured (its legs out of view, or beside something nearer:
-        a mask that holds only part of them) leaves the group as it is."""
+        a mask that holds only part of them) leaves the group as it is, or with
+        ``measured_only`` abstains: then every measured one (one or more) must be a pole."""
+        if measured_only:
+            shapes = [s for s in shapes if not np.isnan(s.stem_m)]
         return bool(shapes) and all(s.stem_m < max_m for s in shapes)  # False for NaN
 
     def verdict(self, shapes: list[Outline], whole: list[Outline]) -> str:
