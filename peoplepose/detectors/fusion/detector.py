@@ -32,6 +32,7 @@ from peoplepose.detectors.fusion.domain import (
     human_blob,
     silence_weight,
 )
+from peoplepose.detectors.fusion.flatsides import without_faces
 from peoplepose.detectors.fusion.groups import DEPTH_SOURCES, RGB_SOURCES, Group, Hit, group_hits
 from peoplepose.detectors.fusion.outlines import as_person, group_shape, pedestal, profiled
 from peoplepose.detectors.fusion.params import FusionParams
@@ -52,7 +53,7 @@ from peoplepose.detectors.hog import HogDetector
 from peoplepose.detectors.multimask import MultimaskDetector
 from peoplepose.detectors.poses import missing_stream, unavailable
 from peoplepose.detectors.ppm import PpmDetector
-from peoplepose.detectors.profile import PROFILE_ONE_SIDE
+from peoplepose.detectors.profile import PROFILE_CHECKED, PROFILE_ONE_SIDE
 from peoplepose.detectors.tabletop import TabletopDetector
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
@@ -200,6 +201,10 @@ class FusionDetector:
             )
             side = side_found(frame, small, floor.plane, table.params, limits, p.depth_step_px)
             hits[SIDE] = beside(self._hits(SIDE, side, domain), hits, floor.plane, p)
+            if p.side_flat_faces:
+                hits[SIDE] = without_faces(
+                    frame, hits[SIDE], floor.plane, p.flat_front_frac, p.side_top_min_m
+                )
         if p.seated_heads and floor.plane is not None:
             seated = seated_found(frame, small, floor.plane, p, self._canny)
             bodies = hits.get("ppm", []) + [
@@ -352,6 +357,7 @@ class FusionDetector:
             shape == PERSON
             or (p.side_ppm and side_cut_ppm(group.hits, domain, p))
             or (p.one_shoulder_tabletop_blind and profiled(group, PROFILE_ONE_SIDE))
+            or (p.wall_cut_tabletop_blind and profiled(group, PROFILE_CHECKED))
         )
         weights = {
             FLAT: p.flat_top_weight,

@@ -151,6 +151,14 @@ class FusionParams(BodyBoxParams):
         " and one shoulder, the other hidden by something nearer (ppm's hidden_shoulder):"
         " tabletop's blob of a body cut that way is too small to report, as at the image side",
     )
+    wall_cut_tabletop_blind: bool = param(
+        True,
+        "tabletop's silence does not count on a group whose ppm blob was cut from a wall and"
+        " accepted on its head-and-shoulders profile (ppm's cut_walls): a body standing a few"
+        " cm before a wall is nearer than it by less than the depth edges tabletop cuts at"
+        " resolve 3-6 m away (the sensor's spread, 1.4e-3 z^2 m: 0.05 m at 6 m, and the step"
+        " of 1/8 px), so tabletop's blob there is the wall's, not a person's",
+    )
     pole_weight: float = param(
         0.0,
         "weight of a group whose depth blobs stand on a stem narrower than pole_max_m between"
@@ -327,6 +335,13 @@ class FusionParams(BodyBoxParams):
         " piece of that body: half a body's width (0.2-0.25 m)",
         0.0,
         2.0,
+    )
+    side_flat_faces: bool = param(
+        True,
+        "side_slices: a slice topping side_top_min_m (a shoulder's height) with"
+        " flat_front_frac of its points within the sensor's depth spread of one vertical plane"
+        " is a cupboard's face or a wall strip cut by the side: a body's slice that high holds"
+        " an arm beside a cut torso, with a body's relief (flatsides.py)",
     )
     side_ppm: bool = param(
         True,
