@@ -49,11 +49,12 @@ from peoplepose.detectors.fusion.shape import FLAT, PEDESTAL, PERSON, PLANE, POL
 from peoplepose.detectors.fusion.sides import SIDE, SliceLimits, side_cut_ppm, side_found
 from peoplepose.detectors.fusion.tracked import coasted_pose, depth_supports, group_pose
 from peoplepose.detectors.fusion.tracking import Tracker, TrackerConfig
+from peoplepose.detectors.fusion.wallcut import standing_wall_cut
 from peoplepose.detectors.hog import HogDetector
 from peoplepose.detectors.multimask import MultimaskDetector
 from peoplepose.detectors.poses import missing_stream, unavailable
 from peoplepose.detectors.ppm import PpmDetector
-from peoplepose.detectors.profile import PROFILE_CHECKED, PROFILE_ONE_SIDE
+from peoplepose.detectors.profile import PROFILE_ONE_SIDE
 from peoplepose.detectors.tabletop import TabletopDetector
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
@@ -357,7 +358,7 @@ class FusionDetector:
             shape == PERSON
             or (p.side_ppm and side_cut_ppm(group.hits, domain, p))
             or (p.one_shoulder_tabletop_blind and profiled(group, PROFILE_ONE_SIDE))
-            or (p.wall_cut_tabletop_blind and profiled(group, PROFILE_CHECKED))
+            or (p.wall_cut_tabletop_blind and standing_wall_cut(group, p.seated_top_max_m))
         )
         weights = {
             FLAT: p.flat_top_weight,

@@ -154,10 +154,11 @@ class FusionParams(BodyBoxParams):
     wall_cut_tabletop_blind: bool = param(
         True,
         "tabletop's silence does not count on a group whose ppm blob was cut from a wall and"
-        " accepted on its head-and-shoulders profile (ppm's cut_walls): a body standing a few"
-        " cm before a wall is nearer than it by less than the depth edges tabletop cuts at"
-        " resolve 3-6 m away (the sensor's spread, 1.4e-3 z^2 m: 0.05 m at 6 m, and the step"
-        " of 1/8 px), so tabletop's blob there is the wall's, not a person's",
+        " accepted on its head-and-shoulders profile (ppm's cut_walls) with its top at a"
+        " standing head's height (seated_top_max_m or more): a body standing a few cm before"
+        " a wall 3-6 m away is nearer than it by less than the depth edges tabletop cuts at"
+        " resolve there (the sensor's spread, walls.DEPTH_SPREAD_PER_M2 x z^2), so tabletop's"
+        " blob there is the wall's (wallcut.py)",
     )
     pole_weight: float = param(
         0.0,
