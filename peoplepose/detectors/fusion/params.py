@@ -342,7 +342,8 @@ class FusionParams(BodyBoxParams):
         "side_slices: a slice topping side_top_min_m (a shoulder's height) with"
         " flat_front_frac of its points within the sensor's depth spread of one vertical plane"
         " is a cupboard's face or a wall strip cut by the side: a body's slice that high holds"
-        " an arm beside a cut torso, with a body's relief (flatsides.py)",
+        " an arm beside a cut torso, with a body's relief; judged only where the sensor's"
+        " spread is under an arm's thickness (0.08 m: within 3.5 m; flatsides.py)",
     )
     side_ppm: bool = param(
         True,
