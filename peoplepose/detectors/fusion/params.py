@@ -151,6 +151,15 @@ class FusionParams(BodyBoxParams):
         " and one shoulder, the other hidden by something nearer (ppm's hidden_shoulder):"
         " tabletop's blob of a body cut that way is too small to report, as at the image side",
     )
+    wall_cut_tabletop_blind: bool = param(
+        True,
+        "tabletop's silence does not count on a group whose ppm blob was cut from a wall and"
+        " accepted on its head-and-shoulders profile (ppm's cut_walls) with its top at a"
+        " standing head's height (seated_top_max_m or more): a body standing a few cm before"
+        " a wall 3-6 m away is nearer than it by less than the depth edges tabletop cuts at"
+        " resolve there (the sensor's spread, walls.DEPTH_SPREAD_PER_M2 x z^2), so tabletop's"
+        " blob there is the wall's (wallcut.py)",
+    )
     pole_weight: float = param(
         0.0,
         "weight of a group whose depth blobs stand on a stem narrower than pole_max_m between"
@@ -351,6 +360,14 @@ class FusionParams(BodyBoxParams):
         " piece of that body: half a body's width (0.2-0.25 m)",
         0.0,
         2.0,
+    )
+    side_flat_faces: bool = param(
+        True,
+        "side_slices: a slice topping side_top_min_m (a shoulder's height) with"
+        " flat_front_frac of its points within the sensor's depth spread of one vertical plane"
+        " is a cupboard's face or a wall strip cut by the side: a body's slice that high holds"
+        " an arm beside a cut torso, with a body's relief; judged only where the sensor's"
+        " spread is under an arm's thickness (0.08 m: within 3.5 m; flatsides.py)",
     )
     side_ppm: bool = param(
         True,
