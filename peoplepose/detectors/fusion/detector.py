@@ -201,7 +201,8 @@ class FusionDetector:
             side = side_found(frame, small, floor.plane, table.params, limits, p.depth_step_px)
             hits[SIDE] = beside(self._hits(SIDE, side, domain), hits, floor.plane, p)
         if p.seated_heads and floor.plane is not None:
-            seated = seated_found(frame, small, floor.plane, p, self._canny)
+            top_cut = domain.clamp_m - p.clamp_margin_m if p.top_cut_bodies else 0.0
+            seated = seated_found(frame, small, floor.plane, p, self._canny, top_cut)
             bodies = hits.get("ppm", []) + [
                 h for h in hits.get("tabletop", []) if human_blob(h.pose, domain, p)
             ]

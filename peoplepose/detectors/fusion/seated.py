@@ -7,7 +7,10 @@ top form blobs cut at the depth edges; a blob is a seated person when its top is
 head's height, its top slice is as wide as a head with nothing nearer above it, and below the
 head there are shoulders at least as wide, or something nearer or without depth (a monitor,
 the desk's far edge) hides the body. A blob reaching the top of the depth in view is cut
-there, its top no head's. Every bound comes from the human body or the sensor (FusionParams).
+there, its top no head's; with ``top_cut_from_m`` (fusion's ``top_cut_bodies``) such a blob at
+least that far away (beyond tabletop's clamp, where no depth detector sees a body without its
+head) is a person when it spans a body's upper part: as wide as a trunk, its top in view over a
+seated head's least height. Every bound comes from the human body or the sensor (FusionParams).
 
 People standing or walking behind a row of desks show the same: an upper body over the desk
 top, the legs hidden by the desk's front panel, a chair or a monitor. ppm sees only that part
@@ -71,6 +74,9 @@ STANDING_HIDDEN_FRAC = 1 / 3
 OPEN_FRAC = 0.8  # of the head's top columns, this share must see past it (background)
 NOISE_PER_M2 = 1.4e-3  # the depth's noise, 1.4e-3 z^2 m (Khoshelham and Elberink 2012)
 NECK_M = 0.15  # a neck's length, chin to the shoulders' top (0.1-0.15 m, anthropometry)
+# across the line of sight, a body cut by the top of the view below the head: a trunk side-on
+# (a chest 0.2 m deep) to one with the arms at its sides (0.45-0.6 m, and a swing)
+TOP_CUT_WIDTH_M = (0.2, 0.7)
 SIDE_PX = 2  # a blob this close to a side of the depth in view is cut by it (edge and erosion)
 SAME, FARTHER, NEARER, NO_DEPTH = range(4)  # what lies beyond a blob's edge in a column
 
@@ -95,13 +101,21 @@ class SeatedLimits:
     join_pieces: bool = False  # blobs that one depth edge's line parts judged as one
     standing_shoulder_ratio: float = 0.0  # a standing top's shoulders over its head (0: the ratio)
     side_span: bool = False  # a blob cut by a side must span a head's slice down the image
+    top_cut_from_m: float = 0.0  # nearest depth of a body cut by the top of the view (0: none)
+    top_cut_to_m: float = np.inf  # its farthest reading (short of the clamp: not cut by it)
 
 
 def seated_found(
-    frame: Frame, small: Frame, plane: geo.GroundPlane, p: FusionParams, canny: tuple[float, float]
+    frame: Frame,
+    small: Frame,
+    plane: geo.GroundPlane,
+    p: FusionParams,
+    canny: tuple[float, float],
+    top_cut_from_m: float = 0.0,
 ) -> PeoplePoseList:
     """The seated people of ``frame`` found on its sub-sampled depth ``small`` (fusion's
-    ``depth_step_px``, ``canny`` its depth-edge thresholds), at full size."""
+    ``depth_step_px``, ``canny`` its depth-edge thresholds), at full size; with
+    ``top_cut_from_m`` also bodies cut by the top of the view at least that far away."""
     limits = SeatedLimits(
         p.desk_m,
         p.seated_top_min_m,
@@ -119,6 +133,8 @@ def seated_found(
         p.seated_join_pieces,
         p.standing_shoulder_ratio,
         p.seated_side_span,
+        top_cut_from_m,
+        p.seated_max_depth_m - p.clamp_margin_m,
     )
     found = seated_people(small, plane, geo.depth_canny(small, *canny), limits, frame.camera.fx)
     out = PeoplePoseList(SEATED, found, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
@@ -233,7 +249,8 @@ def _judged(
     w = int((boxes[:, 0] + boxes[:, 2]).max()) - x
     h = int((boxes[:, 1] + boxes[:, 3]).max()) - y
     area = int(boxes[:, 4].sum())
-    if y <= top_row:  # cut by the top of the depth in view
+    cut_top = y <= top_row  # cut by the top of the depth in view: its top no head's
+    if cut_top and not limits.top_cut_from_m:
         return None
     inside = labels[y : y + h, x : x + w]
     crop = inside == pieces[0] if len(pieces) == 1 else np.isin(inside, pieces)
@@ -250,11 +267,16 @@ def _judged(
     if side and len(pieces) > 1:  # what a side cuts shows no outline to join pieces into
         return None
     loss = limits.edge_loss_px * z / full_fx
-    person = _seated(frame, (xs, ys), points, plane, limits, loss, side)
+    if cut_top:
+        person = None if side else _top_cut(frame, xs, points, plane, limits, loss)
+    else:
+        person = _seated(frame, (xs, ys), points, plane, limits, loss, side)
     if person is None:
         return None
-    seated = person <= limits.top_max_m
+    seated = person <= limits.top_max_m and not cut_top  # a cut top is no head's height
     attributes = {"height_m": fmt(person), "seated": str(seated).lower()}
+    if cut_top:
+        attributes["cut_top"] = "true"
     return pose_from_mask(frame, crop, np.median(points, axis=0), 1.0, attributes, (x, y, w, h))
 
 
@@ -323,6 +345,31 @@ def _seated(
         return top if hidden and np.mean(under == SAME) <= GOING_ON_FRAC else None
     under = _beyond(depth, ends, 1, z, reach)
     return top if np.mean(under != FARTHER) >= HIDDEN_FRAC else None
+
+
+def _top_cut(
+    frame: Frame, xs: I64, points: F64, plane: geo.GroundPlane, limits: SeatedLimits, loss_m: float
+) -> float | None:
+    """The top in view (metres over the floor) of a blob cut by the top of the depth in view
+    that is a body's upper part, else None: at least ``limits.top_cut_from_m`` away (nearer,
+    tabletop sees such a body) with its farthest readings (98th percentile) within
+    ``top_cut_to_m`` (else the depth clamp cuts it too: a band of a far wall), its top in view
+    over ``top_min_m`` and at most ``standing_max_m``, ``TOP_CUT_WIDTH_M`` wide and reaching
+    a head's slice down (the image's top takes nothing off that span, its lower edge half the
+    edges' ``loss_m``)."""
+    z = median(points[:, 2])
+    if z < limits.top_cut_from_m or percentile(points[:, 2], 98.0) > limits.top_cut_to_m:
+        return None
+    _, heights = floor_coordinates(points, plane)
+    top = percentile(heights, 99.0)
+    if not limits.top_min_m <= top <= max(limits.standing_max_m, limits.top_max_m):
+        return None
+    if top - percentile(heights, 1.0) + loss_m / 2 < HEAD_SLICE_M[1]:
+        return None  # a band under the image's top: a shelf's or a cupboard's edge
+    cam = frame.camera
+    width = float(np.ptp((xs - cam.cx) / cam.fx * z)) + loss_m
+    low, high = TOP_CUT_WIDTH_M
+    return top if low <= width <= high else None
 
 
 def _hidden_share(beyond: I64) -> float:
