@@ -260,12 +260,12 @@ class FusionParams(BodyBoxParams):
         True,
         "seated_heads: a blob cut by the top of the depth in view (not by a side) beyond"
         " tabletop's clamp (max_depth_m less clamp_margin_m: there neither tabletop nor ppm,"
-        " which needs a head, sees a body whose head is out of view) and short of the"
-        " seated pass's own (seated_max_depth_m less clamp_margin_m) is a person when it"
+        " which needs a head, sees a body whose head is out of view) is a person when it"
         " spans a body's upper part: its top over seated_top_min_m and at most max_height_m,"
         " as wide as a trunk side-on to a trunk with the arms at its sides (0.2-0.7 m, with"
-        " the edges' loss) and reaching down at least a head's slice (0.15 m): a walker 5-7 m"
-        " away under a camera pitched down over the desks",
+        " the edges' loss), reaching down at least a head's slice (0.15 m), its readings no"
+        " deeper than a trunk (0.3 m) and the sensor's spread: a walker 5-7 m away under a"
+        " camera pitched down over the desks",
     )
     seated_join_pieces: bool = param(
         True,

@@ -50,7 +50,8 @@ from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.fusion.shape import layered_width
 from peoplepose.detectors.heads import floor_coordinates
 from peoplepose.detectors.poses import fmt, pose_from_mask
-from peoplepose.detectors.stats import median, percentile
+from peoplepose.detectors.stats import median, percentile, percentiles
+from peoplepose.detectors.walls import DEPTH_SPREAD_PER_M2
 from peoplepose.frame import Frame
 from peoplepose.people import PeoplePose, PeoplePoseList
 
@@ -77,6 +78,11 @@ NECK_M = 0.15  # a neck's length, chin to the shoulders' top (0.1-0.15 m, anthro
 # across the line of sight, a body cut by the top of the view below the head: a trunk side-on
 # (a chest 0.2 m deep) to one with the arms at its sides (0.45-0.6 m, and a swing)
 TOP_CUT_WIDTH_M = (0.2, 0.7)
+# front to back, such a body's readings lie within a trunk's depth (0.2-0.3 m) and the sensor's
+# spread at its range (walls.DEPTH_SPREAD_PER_M2 z^2); and it covers at least the least width
+# over a head's slice (0.2 x 0.15 m)
+TOP_CUT_DEPTH_M = 0.3
+TOP_CUT_AREA_M2 = TOP_CUT_WIDTH_M[0] * 0.15
 SIDE_PX = 2  # a blob this close to a side of the depth in view is cut by it (edge and erosion)
 SAME, FARTHER, NEARER, NO_DEPTH = range(4)  # what lies beyond a blob's edge in a column
 
@@ -102,7 +108,6 @@ class SeatedLimits:
     standing_shoulder_ratio: float = 0.0  # a standing top's shoulders over its head (0: the ratio)
     side_span: bool = False  # a blob cut by a side must span a head's slice down the image
     top_cut_from_m: float = 0.0  # nearest depth of a body cut by the top of the view (0: none)
-    top_cut_to_m: float = np.inf  # its farthest reading (short of the clamp: not cut by it)
 
 
 def seated_found(
@@ -134,7 +139,6 @@ def seated_found(
         p.standing_shoulder_ratio,
         p.seated_side_span,
         top_cut_from_m,
-        p.seated_max_depth_m - p.clamp_margin_m,
     )
     found = seated_people(small, plane, geo.depth_canny(small, *canny), limits, frame.camera.fx)
     out = PeoplePoseList(SEATED, found, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
@@ -352,13 +356,19 @@ def _top_cut(
 ) -> float | None:
     """The top in view (metres over the floor) of a blob cut by the top of the depth in view
     that is a body's upper part, else None: at least ``limits.top_cut_from_m`` away (nearer,
-    tabletop sees such a body) with its farthest readings (98th percentile) within
-    ``top_cut_to_m`` (else the depth clamp cuts it too: a band of a far wall), its top in view
+    tabletop sees such a body), its readings (2nd to 98th percentile) no deeper than a body
+    (``TOP_CUT_DEPTH_M``), its area at least ``TOP_CUT_AREA_M2``, its top in view
     over ``top_min_m`` and at most ``standing_max_m``, ``TOP_CUT_WIDTH_M`` wide and reaching
     a head's slice down (the image's top takes nothing off that span, its lower edge half the
     edges' ``loss_m``)."""
     z = median(points[:, 2])
-    if z < limits.top_cut_from_m or percentile(points[:, 2], 98.0) > limits.top_cut_to_m:
+    near, far = percentiles(points[:, 2], (2.0, 98.0))
+    if z < limits.top_cut_from_m:
+        return None
+    if far - near > TOP_CUT_DEPTH_M + DEPTH_SPREAD_PER_M2 * z * z:
+        return None  # deeper than a body: a corridor's wall running away, a row of things
+    cam = frame.camera
+    if len(xs) * z * z / (cam.fx * cam.fy) < TOP_CUT_AREA_M2:
         return None
     _, heights = floor_coordinates(points, plane)
     top = percentile(heights, 99.0)
@@ -366,7 +376,6 @@ def _top_cut(
         return None
     if top - percentile(heights, 1.0) + loss_m / 2 < HEAD_SLICE_M[1]:
         return None  # a band under the image's top: a shelf's or a cupboard's edge
-    cam = frame.camera
     width = float(np.ptp((xs - cam.cx) / cam.fx * z)) + loss_m
     low, high = TOP_CUT_WIDTH_M
     return top if low <= width <= high else None

@@ -33,11 +33,10 @@ def _person(frame: Frame, person_id: int) -> np.ndarray:
     return place
 
 
-def _top_cut(frame: Frame, from_m: float, **overrides: float) -> list[np.ndarray]:
+def _top_cut(frame: Frame, from_m: float) -> list[np.ndarray]:
     """The places of what fusion's seated pass proposes on a frame with bodies cut by the top
-    taken from ``from_m`` on (its own floor fit, depth step and edges; ``overrides``: fusion's
-    parameters)."""
-    params = FusionParams(**overrides)
+    taken from ``from_m`` on (its own floor fit, depth step and edges)."""
+    params = FusionParams()
     plane = geo.ground_plane(frame)
     assert plane is not None
     step = params.depth_step_px
@@ -79,10 +78,9 @@ def test_within_tabletops_clamp_a_top_cut_blob_is_left_to_tabletop() -> None:
     assert _near(_top_cut(frame, CLAMP_M), panel) == 0
 
 
-def test_a_band_of_the_far_wall_under_the_image_top_is_no_body() -> None:
-    # office seed 66, frame 2: a band of the far wall 7.9 m away under the image top, 0.4 m
-    # wide, at the seated pass's depth clamp (8 m): cut by it as much as by the image top
-    frame = _frame(66, 2)
-    bands = _top_cut(frame, CLAMP_M, clamp_margin_m=0.0)
-    assert any(p[2] > 7.5 for p in bands)
-    assert not any(p[2] > 7.5 for p in _top_cut(frame, CLAMP_M))
+def test_what_runs_away_deeper_than_a_body_under_the_image_top_is_no_body() -> None:
+    # corridor seed 0, frame 1: 0.7 m wide under the image top 6.3 m away, its readings 2.4 m
+    # deep (a body's are a trunk's depth and the sensor's spread: 0.5 m there)
+    frame = list(render_frames("corridor", 2, 0, 10.0))[1].to_frame()
+    strip = np.array([-1.22, -2.55, 6.3])
+    assert _near(_top_cut(frame, CLAMP_M), strip) == 0
