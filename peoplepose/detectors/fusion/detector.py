@@ -207,7 +207,8 @@ class FusionDetector:
                     frame, hits[SIDE], floor.plane, p.flat_front_frac, p.side_top_min_m
                 )
         if p.seated_heads and floor.plane is not None:
-            seated = seated_found(frame, small, floor.plane, p, self._canny)
+            top_cut = domain.clamp_m - p.clamp_margin_m if p.top_cut_bodies else 0.0
+            seated = seated_found(frame, small, floor.plane, p, self._canny, top_cut)
             bodies = hits.get("ppm", []) + [
                 h for h in hits.get("tabletop", []) if human_blob(h.pose, domain, p)
             ]
