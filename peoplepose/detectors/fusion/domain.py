@@ -197,7 +197,8 @@ def domain_weight(
         shape = 1.0 if person or human_blob(pose, domain, p) else p.shape_weight
         return domain.floor_weight(p) * domain.near_weight(z, p) * shape
     if source == "side":  # tabletop's pieces: cleanly cut from the background as near
-        return domain.floor_weight(p) * domain.near_weight(z, p)
+        near = 1.0 if p.side_far_slices else domain.near_weight(z, p)
+        return domain.floor_weight(p) * near
     if source in ("ppm", "seated"):
         return domain.floor_weight(p)
     if source == "face":

@@ -62,7 +62,13 @@ def group_shape(
     verdict = limits.verdict(
         [o for o, _ in outlines if o], [o for o, cut in outlines if o and not cut]
     )
-    if poles and limits.pole([o for o, _ in outlines if o], p.pole_max_m):
+    # a blob cut by a side has its stem cut too: not measured (the group is no pole)
+    stems = [
+        replace(o, stem_m=np.nan) if p.side_cut_stems and domain.cut_side(h.pose.bbox, p) else o
+        for h, (o, _) in zip(depth, outlines, strict=True)
+        if o
+    ]
+    if poles and limits.pole(stems, p.pole_max_m):
         return POLE
     # a head seen only on blobs cut at the top and a side, in a corner of the view, may be the
     # corner's: across a wall strip or a cabinet's face it leaves a head-wide top over wider

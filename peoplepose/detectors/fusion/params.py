@@ -165,6 +165,12 @@ class FusionParams(BodyBoxParams):
         0,
         1,
     )
+    side_cut_stems: bool = param(
+        True,
+        "pole_weight: a depth blob cut by the left or right side of the depth in view is not"
+        " judged by its stem: the side can cut a leg to any sliver (one leg beyond it, the"
+        " other cut lengthwise), so its narrowest layer is the cut's, not an ankle's",
+    )
     floating_m: float = param(
         0.5, "a ppm cluster whose lowest points are this high does not stand on the floor", 0, 3
     )
@@ -332,6 +338,20 @@ class FusionParams(BodyBoxParams):
         True,
         "tabletop's silence does not count on a ppm cluster cut by a side of the view: a body"
         " cut by the side leaves tabletop a blob under its min_blob_px (sides.py)",
+    )
+    side_far_slices: bool = param(
+        True,
+        "side_slices: a slice beyond tabletop_near_m keeps its weight (far_weight is for"
+        " tabletop's blobs, which far off can take in what stands behind them; a slice is"
+        " gathered from pieces under min_blob_px, each cut at the depth edges, standing on"
+        " the floor with a shoulder's top: the sensor's noise there, 1.5e-3 z^2 m, 0.03 m"
+        " at 4.5 m, moves none of that)",
+    )
+    side_ppm_stride: bool = param(
+        True,
+        "side_ppm: a ppm slice is a body's by its width across the line of sight (a limb to"
+        " half a body, LIMB_M-SLICE_M); along it a walker's slice is as thick as a stride"
+        " (legs apart, 0.5-0.8 m: up to max_thickness_m), not only a chest's depth",
     )
     desk_merges: bool = param(
         True,

@@ -136,12 +136,17 @@ def side_cut_ppm(hits: list[Hit], domain: FrameDomain, p: FusionParams) -> bool:
 
 def _ppm_slice(hit: Hit, domain: FrameDomain, p: FusionParams) -> bool:
     box = hit.pose.bbox
-    extent = max(attribute_m(hit.pose, "width_m"), attribute_m(hit.pose, "thickness_m"))
+    width, thickness = attribute_m(hit.pose, "width_m"), attribute_m(hit.pose, "thickness_m")
+    if p.side_ppm_stride:
+        slice_ok = width <= SLICE_M and thickness <= p.max_thickness_m
+    else:
+        slice_ok = max(width, thickness) <= SLICE_M
+    slice_ok = slice_ok and max(width, thickness) >= LIMB_M
     return (
         domain.cut_side(box, p)
         and box[3] >= box[2]
         and float(hit.position[2]) <= domain.clamp_m - p.clamp_margin_m
-        and LIMB_M <= extent <= SLICE_M
+        and slice_ok
     )
 
 

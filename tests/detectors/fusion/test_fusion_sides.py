@@ -169,3 +169,45 @@ def test_only_a_ppm_cluster_shaped_like_a_slice_at_the_side_drops_tabletops_veto
     assert not side_cut_ppm([_ppm((8, 180, 30, 80), 2.0, 0.45, 0.3)], domain, p)  # a body
     assert not side_cut_ppm([_ppm((8, 180, 170, 40), 2.0, 0.25, 0.1)], domain, p)  # lying
     assert not side_cut_ppm([_ppm((8, 180, 30, 80), 6.0, 0.06, 0.1)], domain, p)  # past clamp
+
+
+def test_a_walkers_slice_as_thick_as_a_stride_drops_tabletops_veto() -> None:
+    """A slice half a body wide across the line of sight and a stride thick along it (legs
+    apart) is a body's slice with side_ppm_stride; without it only a chest's depth is."""
+    domain = FrameDomain(True, 0.5, 640, 480, 5.0, np.array([0.0, 1.0, 0.0]), (8, 0, 640, 480))
+    stride = [_ppm((8, 100, 40, 270), 2.7, 0.18, 0.5)]
+    assert side_cut_ppm(stride, domain, FusionParams())
+    assert not side_cut_ppm(stride, domain, FusionParams(side_ppm_stride=False))
+    assert not side_cut_ppm([_ppm((8, 100, 40, 270), 2.7, 0.45, 0.5)], domain, FusionParams())
+
+
+def test_a_body_cut_by_the_side_on_one_leg_is_no_pole() -> None:
+    """Groups seed 20's second frame: the leftmost walker, cut by the image side (under a
+    fifth in view: an arm, the side of the torso and one leg), stands on a stem narrower than
+    a pole's in ppm's blob; the side cut that leg, so with side_cut_stems it is not a pole."""
+    frame = list(render_frames("groups", 2, 20, 10.0))[1].to_frame()
+    truth = frame_truth(frame)
+    assert truth is not None and frame.ground_truth is not None
+    seen = [float(p.attributes["visible_fraction"]) for p in frame.ground_truth.poses]
+    k = int(np.argmin(seen))
+    assert seen[k] < 0.2
+    with_cut, n_with, people = _paired(frame, FusionParams())
+    without, n_without, _ = _paired(frame, FusionParams(side_cut_stems=False))
+    assert with_cut == set(range(people)) == without | {k}
+    assert n_with == people and n_without == people - 1
+
+
+def test_a_slice_beyond_tabletops_near_range_is_a_person() -> None:
+    """Groups seed 204's first frame: six people 3.7-4.7 m away; the leftmost, cut by the
+    image side to an arm and a leg (under a sixth in view) 3.9 m away, beyond tabletop's near
+    range, is found with side_far_slices and not without; no one else is added."""
+    frame = next(iter(render_frames("groups", 1, 204, 10.0))).to_frame()
+    truth = frame_truth(frame)
+    assert truth is not None and frame.ground_truth is not None
+    seen = [float(p.attributes["visible_fraction"]) for p in frame.ground_truth.poses]
+    k = int(np.argmin(seen))
+    assert seen[k] < 0.2 and truth.positions[k][2] > FusionParams().tabletop_near_m
+    with_far, n_with, people = _paired(frame, FusionParams())
+    without, n_without, _ = _paired(frame, FusionParams(side_far_slices=False))
+    assert with_far == set(range(people)) == without | {k}
+    assert n_with == people and n_without == people - 1
