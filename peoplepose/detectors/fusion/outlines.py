@@ -62,9 +62,8 @@ def group_shape(
     verdict = limits.verdict(
         [o for o, _ in outlines if o], [o for o, cut in outlines if o and not cut]
     )
-    # a blob cut by a side has its stem cut too: not measured (the group is no pole)
     stems = [
-        replace(o, stem_m=np.nan) if p.side_cut_stems and domain.cut_side(h.pose.bbox, p) else o
+        replace(o, stem_m=np.nan) if p.side_cut_stems and _side_cut_top_in_view(h, domain, p) else o
         for h, (o, _) in zip(depth, outlines, strict=True)
         if o
     ]
@@ -168,6 +167,13 @@ def _head_at_side(
     points = geo.pixels_to_points(frame, xs + hit.pose.offset_x, ys + hit.pose.offset_y)
     points = points[np.isfinite(points).all(axis=1)]
     return len(HeadSplit().heads(*floor_coordinates(points, plane))) > 0
+
+
+def _side_cut_top_in_view(hit: Hit, domain: FrameDomain, p: FusionParams) -> bool:
+    """True when the hit's box reaches the left or right side of the depth in view but not
+    its top: the side may have cut its stem (not measured), its top is its own."""
+    box = hit.pose.bbox
+    return domain.cut_side(box, p) and not domain.cut_top(box, p)
 
 
 def _cut(hit: Hit, domain: FrameDomain, p: FusionParams) -> bool:

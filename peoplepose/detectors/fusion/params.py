@@ -167,9 +167,10 @@ class FusionParams(BodyBoxParams):
     )
     side_cut_stems: bool = param(
         True,
-        "pole_weight: a depth blob cut by the left or right side of the depth in view is not"
-        " judged by its stem: the side can cut a leg to any sliver (one leg beyond it, the"
-        " other cut lengthwise), so its narrowest layer is the cut's, not an ankle's",
+        "pole_weight: a depth blob cut by the left or right side of the depth in view, its"
+        " top in view, is not judged by its stem: the side can cut a leg to any sliver (one"
+        " leg beyond it, the other cut lengthwise), so its narrowest layer is the cut's, not"
+        " an ankle's; one cut by the top as well shows neither its width nor its height",
     )
     floating_m: float = param(
         0.5, "a ppm cluster whose lowest points are this high does not stand on the floor", 0, 3

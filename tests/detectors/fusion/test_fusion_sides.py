@@ -182,15 +182,16 @@ def test_a_walkers_slice_as_thick_as_a_stride_drops_tabletops_veto() -> None:
 
 
 def test_a_body_cut_by_the_side_on_one_leg_is_no_pole() -> None:
-    """Groups seed 20's second frame: the leftmost walker, cut by the image side (under a
-    fifth in view: an arm, the side of the torso and one leg), stands on a stem narrower than
-    a pole's in ppm's blob; the side cut that leg, so with side_cut_stems it is not a pole."""
-    frame = list(render_frames("groups", 2, 20, 10.0))[1].to_frame()
+    """Groups seed 216's second frame: the leftmost walker, 3.2 m away, cut by the image side
+    (under a third in view: an arm, the side of the torso and one leg), stands on a stem
+    narrower than a pole's in ppm's blob; the side cut that leg, so with side_cut_stems it is
+    not a pole."""
+    frame = list(render_frames("groups", 2, 216, 10.0))[1].to_frame()
     truth = frame_truth(frame)
     assert truth is not None and frame.ground_truth is not None
     seen = [float(p.attributes["visible_fraction"]) for p in frame.ground_truth.poses]
     k = int(np.argmin(seen))
-    assert seen[k] < 0.2
+    assert seen[k] < 0.3
     with_cut, n_with, people = _paired(frame, FusionParams())
     without, n_without, _ = _paired(frame, FusionParams(side_cut_stems=False))
     assert with_cut == set(range(people)) == without | {k}
