@@ -129,8 +129,9 @@ def side_slices(
 def side_cut_ppm(hits: list[Hit], domain: FrameDomain, p: FusionParams) -> bool:
     """True when one of a group's ``hits`` is a ppm cluster that is a body's slice at a side
     of the view: its box reaches the side, stands upright (taller than wide) inside tabletop's
-    clamp, and its floor extents are a limb's or a half body's (LIMB_M to SLICE_M); the blob
-    tabletop forms there is under its smallest blob."""
+    clamp, and its floor extents are a limb's or a half body's (LIMB_M to SLICE_M; with
+    ``side_ppm_stride`` its width across the line of sight, a stride's thickness along it);
+    the blob tabletop forms there is under its smallest blob."""
     return any(h.source == "ppm" and _ppm_slice(h, domain, p) for h in hits)
 
 
