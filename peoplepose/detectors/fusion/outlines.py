@@ -70,7 +70,12 @@ def group_shape(
     verdict = limits.verdict(
         [o for o, _ in outlines if o], [o for o, cut in outlines if o and not cut]
     )
-    if poles and limits.pole([o for o, _ in outlines if o], p.pole_max_m, p.pole_measured_only):
+    stems = [
+        replace(o, stem_m=np.inf) if p.side_cut_stems and _side_cut_top_in_view(h, domain, p) else o
+        for h, (o, _) in zip(depth, outlines, strict=True)
+        if o
+    ]
+    if poles and limits.pole(stems, p.pole_max_m, p.pole_measured_only):
         return POLE
     # a head seen only on blobs cut at the top and a side, in a corner of the view, may be the
     # corner's: across a wall strip or a cabinet's face it leaves a head-wide top over wider
@@ -170,6 +175,13 @@ def _head_at_side(
     points = geo.pixels_to_points(frame, xs + hit.pose.offset_x, ys + hit.pose.offset_y)
     points = points[np.isfinite(points).all(axis=1)]
     return len(HeadSplit().heads(*floor_coordinates(points, plane))) > 0
+
+
+def _side_cut_top_in_view(hit: Hit, domain: FrameDomain, p: FusionParams) -> bool:
+    """True when the hit's box reaches the left or right side of the depth in view but not
+    its top: the side may have cut its stem to a sliver (never a pole's), its top is its own."""
+    box = hit.pose.bbox
+    return domain.cut_side(box, p) and not domain.cut_top(box, p)
 
 
 def _cut(hit: Hit, domain: FrameDomain, p: FusionParams) -> bool:

@@ -129,19 +129,25 @@ def side_slices(
 def side_cut_ppm(hits: list[Hit], domain: FrameDomain, p: FusionParams) -> bool:
     """True when one of a group's ``hits`` is a ppm cluster that is a body's slice at a side
     of the view: its box reaches the side, stands upright (taller than wide) inside tabletop's
-    clamp, and its floor extents are a limb's or a half body's (LIMB_M to SLICE_M); the blob
-    tabletop forms there is under its smallest blob."""
+    clamp, and its floor extents are a limb's or a half body's (LIMB_M to SLICE_M; with
+    ``side_ppm_stride`` its width across the line of sight, a stride's thickness along it);
+    the blob tabletop forms there is under its smallest blob."""
     return any(h.source == "ppm" and _ppm_slice(h, domain, p) for h in hits)
 
 
 def _ppm_slice(hit: Hit, domain: FrameDomain, p: FusionParams) -> bool:
     box = hit.pose.bbox
-    extent = max(attribute_m(hit.pose, "width_m"), attribute_m(hit.pose, "thickness_m"))
+    width, thickness = attribute_m(hit.pose, "width_m"), attribute_m(hit.pose, "thickness_m")
+    if p.side_ppm_stride:
+        slice_ok = width <= SLICE_M and thickness <= p.max_thickness_m
+    else:
+        slice_ok = max(width, thickness) <= SLICE_M
+    slice_ok = slice_ok and max(width, thickness) >= LIMB_M
     return (
         domain.cut_side(box, p)
         and box[3] >= box[2]
         and float(hit.position[2]) <= domain.clamp_m - p.clamp_margin_m
-        and LIMB_M <= extent <= SLICE_M
+        and slice_ok
     )
 
 
