@@ -49,6 +49,24 @@ def _paired(frame: Frame, params: FusionParams) -> tuple[set[int], int, int]:
     return {int(t) for t, _ in pairs}, len(found), len(truth.positions)
 
 
+def _least_in_view(frame: Frame, below: float) -> int:
+    """The index of the frame's person least in view, asserted to show under ``below``."""
+    assert frame.ground_truth is not None
+    seen = [float(p.attributes["visible_fraction"]) for p in frame.ground_truth.poses]
+    k = int(np.argmin(seen))
+    assert seen[k] < below
+    return k
+
+
+def _found_only_with(frame: Frame, k: int, off: FusionParams) -> tuple[int, int, int]:
+    """Asserts that the defaults find everyone and ``off`` everyone but person ``k``; returns
+    the detections with the defaults, with ``off`` and the true people."""
+    found, n_with, people = _paired(frame, FusionParams())
+    without, n_without, _ = _paired(frame, off)
+    assert found == set(range(people)) == without | {k}
+    return n_with, n_without, people
+
+
 def test_the_arm_and_leg_at_the_side_are_a_person_and_nothing_else_is_added(
     arm_and_leg: Frame,
 ) -> None:
@@ -141,14 +159,8 @@ def test_ppm_cut_by_the_side_is_a_person_without_tabletop() -> None:
     """Border seed 17's first frame: a person 2 m away cut by the left image side (17 % in
     view, an arm and a leg apart) is one ppm cluster; tabletop's blobs there are too small."""
     frame = next(iter(render_frames("border", 1, 17, 10.0))).to_frame()
-    truth = frame_truth(frame)
-    assert truth is not None and frame.ground_truth is not None
-    seen = [float(p.attributes["visible_fraction"]) for p in frame.ground_truth.poses]
-    k = int(np.argmin(seen))
-    assert seen[k] < 0.2
-    with_cut, n_with, people = _paired(frame, FusionParams())
-    without, _, _ = _paired(frame, FusionParams(side_ppm=False))
-    assert with_cut == set(range(people)) == without | {k}
+    k = _least_in_view(frame, 0.2)
+    n_with, _, people = _found_only_with(frame, k, FusionParams(side_ppm=False))
     assert n_with == people
 
 
@@ -187,14 +199,8 @@ def test_a_body_cut_by_the_side_on_one_leg_is_no_pole() -> None:
     narrower than a pole's in ppm's blob; the side cut that leg, so with side_cut_stems it is
     not a pole."""
     frame = list(render_frames("groups", 2, 216, 10.0))[1].to_frame()
-    truth = frame_truth(frame)
-    assert truth is not None and frame.ground_truth is not None
-    seen = [float(p.attributes["visible_fraction"]) for p in frame.ground_truth.poses]
-    k = int(np.argmin(seen))
-    assert seen[k] < 0.3
-    with_cut, n_with, people = _paired(frame, FusionParams())
-    without, n_without, _ = _paired(frame, FusionParams(side_cut_stems=False))
-    assert with_cut == set(range(people)) == without | {k}
+    k = _least_in_view(frame, 0.3)
+    n_with, n_without, people = _found_only_with(frame, k, FusionParams(side_cut_stems=False))
     assert n_with == people and n_without == people - 1
 
 
@@ -204,11 +210,8 @@ def test_a_slice_beyond_tabletops_near_range_is_a_person() -> None:
     range, is found with side_far_slices and not without; no one else is added."""
     frame = next(iter(render_frames("groups", 1, 204, 10.0))).to_frame()
     truth = frame_truth(frame)
-    assert truth is not None and frame.ground_truth is not None
-    seen = [float(p.attributes["visible_fraction"]) for p in frame.ground_truth.poses]
-    k = int(np.argmin(seen))
-    assert seen[k] < 0.2 and truth.positions[k][2] > FusionParams().tabletop_near_m
-    with_far, n_with, people = _paired(frame, FusionParams())
-    without, n_without, _ = _paired(frame, FusionParams(side_far_slices=False))
-    assert with_far == set(range(people)) == without | {k}
+    assert truth is not None
+    k = _least_in_view(frame, 0.2)
+    assert truth.positions[k][2] > FusionParams().tabletop_near_m
+    n_with, n_without, people = _found_only_with(frame, k, FusionParams(side_far_slices=False))
     assert n_with == people and n_without == people - 1
