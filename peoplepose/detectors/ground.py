@@ -23,7 +23,7 @@ import numpy.typing as npt
 
 from peoplepose.detectors.cache import cache_of
 from peoplepose.detectors.ransac import BELOW_SIGMAS, PlaneFit, ransac_plane, wins_within
-from peoplepose.detectors.strip import strip_floor
+from peoplepose.detectors.strip import FloorSearch, strip_floor
 from peoplepose.detectors.wallfloor import wall_floor
 from peoplepose.frame import Frame
 
@@ -227,23 +227,21 @@ def _fit_numpy(pts: F64, total: int, s: FloorSettings, up: F64) -> GroundPlane |
 def _strip(pts: F64, total: int, s: FloorSettings) -> GroundPlane | None:
     """Where no floor is fitted, the floor seen only in a strip beside a wall or desk fronts
     (:func:`strip.strip_floor`), of at least ``min_level_frac`` of the lower image."""
-    found = strip_floor(_off_walls(pts, total, s, CAMERA_UP), pts, *_fallback_args(s, total))
+    found = strip_floor(_off_walls(pts, total, s, CAMERA_UP), pts, _fallback_search(s, total))
     return _found(found, total)
 
 
 def _wall(pts: F64, total: int, s: FloorSettings) -> GroundPlane | None:
     """Where neither fit finds a floor, the floor of a view filled by a wall
     (:func:`wallfloor.wall_floor`), its level reached by ``min_level_frac`` of the lower image."""
-    return _found(wall_floor(pts, *_fallback_args(s, total)), total)
+    return _found(wall_floor(pts, _fallback_search(s, total)), total)
 
 
-def _fallback_args(
-    s: FloorSettings, total: int
-) -> tuple[float, F64, float, float, float, int, int]:
-    """What the fallback floors (strip, wall) take after their points: the inlier distance,
-    the camera's up, the tilt limit, the least camera height, the support they need
-    (``min_level_frac`` of the ``total`` lower-image points), RANSAC's iterations and seed."""
-    return (
+def _fallback_search(s: FloorSettings, total: int) -> FloorSearch:
+    """What the fallback floors (strip, wall) are searched with: the settings' inlier
+    distance, tilt limit, least camera height and RANSAC's, the camera's up, and the support
+    they need (``min_level_frac`` of the ``total`` lower-image points)."""
+    return FloorSearch(
         s.distance_m,
         CAMERA_UP,
         s.max_tilt_deg,

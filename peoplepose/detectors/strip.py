@@ -12,6 +12,8 @@ enough to fix the plane's tilt across it.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 import numpy.typing as npt
 
@@ -27,33 +29,36 @@ OUTLIER_FRAC = 0.05  # nothing stands under a floor: of a strip's own points, th
 # (the sensor's stray pixels) at most; a plane tilted through patches of floor has more
 
 
-def strip_floor(
-    rest: F64,
-    pts: F64,
-    distance_m: float,
-    up: F64,
-    max_tilt_deg: float,
-    min_camera_height_m: float,
-    min_points: float,
-    iterations: int,
-    seed: int,
-) -> tuple[F64, float, int] | None:
+class FloorSearch(NamedTuple):
+    """What a fallback floor (the strip's, the wall's) is searched with."""
+
+    distance_m: float  # a floor point's distance from the floor at most
+    up: F64  # the camera's up
+    max_tilt_deg: float  # the floor's tilt from ``up`` at most
+    min_camera_height_m: float  # the camera at least this high over the floor
+    min_points: float  # the floor's least support
+    iterations: int  # RANSAC's
+    seed: int  # RANSAC's
+
+
+def strip_floor(rest: F64, pts: F64, search: FloorSearch) -> tuple[F64, float, int] | None:
     """The floor (unit normal towards the camera, offset = camera height, inliers among
     ``pts``) fitted on ``rest`` (the points off the walls) with ``STRIP_DISTANCE_M``, or None.
 
-    Taken when at least ``min_points`` of ``pts`` are within ``distance_m`` of it, at most
-    ``OUTLIER_FRAC`` as many lie ``BELOW_SIGMAS`` inlier distances below it, the camera is between
-    ``min_camera_height_m`` and ``MAX_CAMERA_HEIGHT_M`` above it, and its points are at least
-    ``MIN_WIDTH_M`` across.
+    Taken when at least ``search.min_points`` of ``pts`` are within ``search.distance_m`` of
+    it, at most ``OUTLIER_FRAC`` as many lie ``BELOW_SIGMAS`` inlier distances below it, the
+    camera is between ``search.min_camera_height_m`` and ``MAX_CAMERA_HEIGHT_M`` above it, and
+    its points are at least ``MIN_WIDTH_M`` across.
     """
+    s = search
     fit = ransac_plane(
-        rest, STRIP_DISTANCE_M, up, max_tilt_deg, min_camera_height_m, iterations, seed
+        rest, STRIP_DISTANCE_M, s.up, s.max_tilt_deg, s.min_camera_height_m, s.iterations, s.seed
     )
     if fit is None or fit.offset > MAX_CAMERA_HEIGHT_M:
         return None
-    on = floor_inliers(pts @ fit.normal + fit.offset, distance_m)
+    on = floor_inliers(pts @ fit.normal + fit.offset, s.distance_m)
     support = 0 if on is None else int(np.count_nonzero(on))
-    if on is None or support < min_points:
+    if on is None or support < s.min_points:
         return None
     if _width(pts[on], fit.normal) < MIN_WIDTH_M:
         return None

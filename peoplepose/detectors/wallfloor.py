@@ -20,7 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from peoplepose.detectors.ransac import ransac_plane
-from peoplepose.detectors.strip import MAX_CAMERA_HEIGHT_M, floor_inliers
+from peoplepose.detectors.strip import MAX_CAMERA_HEIGHT_M, FloorSearch, floor_inliers
 
 F64 = npt.NDArray[np.float64]
 
@@ -28,16 +28,7 @@ ANY_TILT_DEG = 180.0  # the wall is looked for among planes of any orientation
 MAJORITY = 0.5  # a wall fills the view: it explains at least half of the lower image's points
 
 
-def wall_floor(
-    pts: F64,
-    distance_m: float,
-    up: F64,
-    max_tilt_deg: float,
-    min_camera_height_m: float,
-    min_points: float,
-    iterations: int,
-    seed: int,
-) -> tuple[F64, float, int] | None:
+def wall_floor(pts: F64, search: FloorSearch) -> tuple[F64, float, int] | None:
     """The floor (unit normal towards the camera, offset = camera height, support) of points
     ``pts`` (N, 3) dominated by a wall, or None.
 
@@ -48,8 +39,9 @@ def wall_floor(
     (less ``distance_m``); else the wall's deepest level (the floor is out of view, no higher
     than that). Refused when points lie below it (:func:`strip.floor_inliers`: more
     than a twentieth of its support), or the camera is not
-    ``min_camera_height_m``-``MAX_CAMERA_HEIGHT_M`` above it.
+    ``min_camera_height_m``-``MAX_CAMERA_HEIGHT_M`` above it (the names are ``search``'s).
     """
+    distance_m, up, max_tilt_deg, min_camera_height_m, min_points, iterations, seed = search
     if len(pts) < max(3.0, min_points):
         return None
     up = np.asarray(up, np.float64)

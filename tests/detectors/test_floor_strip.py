@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from peoplepose.detectors.ground import CAMERA_UP, FloorSettings, ground_plane
-from peoplepose.detectors.strip import strip_floor
+from peoplepose.detectors.strip import FloorSearch, strip_floor
 from peoplepose.synth import render_frames
 from peoplepose.synth.families import FAMILIES
 
@@ -47,7 +47,9 @@ def _ahead() -> np.ndarray:
 def _strip(rest: np.ndarray, pts: np.ndarray) -> tuple[np.ndarray, float, int] | None:
     s = FloorSettings()
     return strip_floor(
-        rest, pts, s.distance_m, CAMERA_UP, s.max_tilt_deg, s.min_camera_height_m, 12, 200, 0
+        rest,
+        pts,
+        FloorSearch(s.distance_m, CAMERA_UP, s.max_tilt_deg, s.min_camera_height_m, 12, 200, 0),
     )
 
 

@@ -8,6 +8,7 @@ import pytest
 from peoplepose.assignment import match
 from peoplepose.detectors import make_detector
 from peoplepose.detectors.ground import CAMERA_UP, FloorSettings, ground_plane
+from peoplepose.detectors.strip import FloorSearch
 from peoplepose.detectors.wallfloor import wall_floor
 from peoplepose.metrics.truth import frame_truth
 from peoplepose.synth import render_frames
@@ -53,7 +54,7 @@ def _cloud(band_m: float, wall_from_m: float = 0.0, shelf: int = 0) -> np.ndarra
 def _floor(pts: np.ndarray) -> tuple[np.ndarray, float, int] | None:
     s = FloorSettings()
     return wall_floor(
-        pts, s.distance_m, CAMERA_UP, s.max_tilt_deg, s.min_camera_height_m, 12, 200, 0
+        pts, FloorSearch(s.distance_m, CAMERA_UP, s.max_tilt_deg, s.min_camera_height_m, 12, 200, 0)
     )
 
 
