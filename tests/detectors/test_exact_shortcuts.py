@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import cv2
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -74,11 +76,22 @@ def test_median_and_percentiles_tell_nan_from_infinities_and_overflow_as_numpy()
     assert tried > 50  # sets whose sum is NaN without a NaN were tried
 
 
-def test_the_near_cut_equals_the_percentile_against_the_limit() -> None:
-    p = FusionParams()
+def _near_cuts(poses: Iterator[PeoplePose], p: FusionParams) -> tuple[int, int]:
+    """Asserts that ``cut_near`` cuts each pose exactly when its nearest reading (the
+    percentile) is within the near limit; the numbers cut and kept."""
+    limit = p.near_range_m + p.near_cut_m
+    cut = kept = 0
+    for pose in poses:
+        want = nearest_m(pose) <= limit
+        assert cut_near(pose, p) == want
+        cut, kept = cut + want, kept + (not want)
+    return cut, kept
+
+
+def _crops_about_the_limit(p: FusionParams) -> Iterator[PeoplePose]:
+    """Crops whose nearest readings lie just either side of the near limit, some at it."""
     limit = p.near_range_m + p.near_cut_m
     rng = np.random.default_rng(5)
-    cut = kept = 0
     for _ in range(600):
         h, w = (int(v) for v in rng.integers(1, 40, 2))
         near = limit + rng.uniform(-0.03, 0.01)
@@ -88,11 +101,37 @@ def test_the_near_cut_equals_the_percentile_against_the_limit() -> None:
         depth[pick > 0.95] = np.nan
         depth[(pick > 0.5) & (pick < 0.52)] = 0.0
         user = (rng.random(depth.shape) < rng.uniform(0.2, 1.0)).astype(np.uint8) * 255
-        pose = PeoplePose(position=(0.0, 0.0, 1.0), depth=depth, user=user)
-        want = nearest_m(pose) <= limit
-        assert cut_near(pose, p) == want
-        cut, kept = cut + want, kept + (not want)
+        yield PeoplePose(position=(0.0, 0.0, 1.0), depth=depth, user=user)
+
+
+def test_the_near_cut_equals_the_percentile_against_the_limit() -> None:
+    cut, kept = _near_cuts(_crops_about_the_limit(FusionParams()), FusionParams())
     assert cut > 50 and kept > 50  # both sides, ties included, were tried
+
+
+def _crops_beyond_the_limit(p: FusionParams) -> Iterator[PeoplePose]:
+    """Crops whose every reading is beyond the near limit (the shortcut's), and crops with a
+    nearer reading under the mask or only outside it (counted the plain way)."""
+    limit = p.near_range_m + p.near_cut_m
+    rng = np.random.default_rng(9)
+    for k in range(300):
+        h, w = (int(v) for v in rng.integers(1, 30, 2))
+        depth = rng.uniform(limit + 0.0005, limit + 4.0, (h, w)).astype(np.float32)
+        depth[rng.random(depth.shape) < 0.2] = np.nan
+        user = (rng.random(depth.shape) < 0.6).astype(np.uint8) * 255
+        if k % 3 == 1:  # a near reading somewhere in the crop
+            depth[rng.integers(0, h), rng.integers(0, w)] = limit - 0.1
+        if k % 3 == 2:
+            depth[(rng.random(depth.shape) < 0.5)] = limit - 0.01
+        yield PeoplePose(position=(0.0, 0.0, 1.0), depth=depth, user=user)
+
+
+def test_the_near_cut_of_crops_beyond_the_limit_equals_the_percentile() -> None:
+    p = FusionParams()
+    cut, kept = _near_cuts(_crops_beyond_the_limit(p), p)
+    empty = PeoplePose(position=(0.0, 0.0, 1.0), depth=np.full((3, 3), np.nan, np.float32))
+    assert not cut_near(empty, p)
+    assert cut > 30 and kept > 100
 
 
 def test_window_labels_number_the_groups_as_scipy_does() -> None:

@@ -8,8 +8,6 @@ from detector_scenes import real
 from test_ransac import UP, floor_and_wall
 
 from peoplepose.detectors import ransac
-from peoplepose.detectors.fusion.domain import cut_near, nearest_m
-from peoplepose.detectors.fusion.params import FusionParams
 from peoplepose.detectors.geometry import pixels_to_points
 from peoplepose.detectors.ground import (
     ANY_TILT_DEG,
@@ -25,7 +23,6 @@ from peoplepose.detectors.ppm import PpmDetector, PpmParams
 from peoplepose.detectors.stats import column_counts
 from peoplepose.detectors.walls import PolarGrid, leading, without_walls
 from peoplepose.frame import CameraModel, Frame
-from peoplepose.people import PeoplePose
 from peoplepose.synth import render_frames
 
 
@@ -114,31 +111,6 @@ def test_ppm_skipping_groups_below_a_persons_height_finds_the_same_people(
     _Plain.judged = _Fast.judged = 0
     assert _poses(_Fast(params), frames) == _poses(_Plain(params), frames)
     assert _Fast.judged < _Plain.judged  # groups were skipped
-
-
-def test_the_near_cut_of_crops_beyond_the_limit_equals_the_percentile() -> None:
-    """Crops whose every reading is beyond the near limit (the shortcut) and crops with a
-    nearer reading under the mask or only outside it (counted the plain way)."""
-    p = FusionParams()
-    limit = p.near_range_m + p.near_cut_m
-    rng = np.random.default_rng(9)
-    cut = kept = 0
-    for k in range(300):
-        h, w = (int(v) for v in rng.integers(1, 30, 2))
-        depth = rng.uniform(limit + 0.0005, limit + 4.0, (h, w)).astype(np.float32)
-        depth[rng.random(depth.shape) < 0.2] = np.nan
-        user = (rng.random(depth.shape) < 0.6).astype(np.uint8) * 255
-        if k % 3 == 1:  # a near reading somewhere in the crop
-            depth[rng.integers(0, h), rng.integers(0, w)] = limit - 0.1
-        if k % 3 == 2:
-            depth[(rng.random(depth.shape) < 0.5)] = limit - 0.01
-        pose = PeoplePose(position=(0.0, 0.0, 1.0), depth=depth, user=user)
-        want = nearest_m(pose) <= limit
-        assert cut_near(pose, p) == want
-        cut, kept = cut + want, kept + (not want)
-    empty = PeoplePose(position=(0.0, 0.0, 1.0), depth=np.full((3, 3), np.nan, np.float32))
-    assert not cut_near(empty, p)
-    assert cut > 30 and kept > 100
 
 
 def test_the_floor_basis_is_the_stacked_axes_made_once() -> None:
