@@ -371,10 +371,10 @@ def _top_cut(
     if len(xs) * z * z / (cam.fx * cam.fy) < TOP_CUT_AREA_M2:
         return None
     _, heights = floor_coordinates(points, plane)
-    top = percentile(heights, 99.0)
+    bottom, top = (float(v) for v in percentiles(heights, (1.0, 99.0)))
     if not limits.top_min_m <= top <= max(limits.standing_max_m, limits.top_max_m):
         return None
-    if top - percentile(heights, 1.0) + loss_m / 2 < HEAD_SLICE_M[1]:
+    if top - bottom + loss_m / 2 < HEAD_SLICE_M[1]:
         return None  # a band under the image's top: a shelf's or a cupboard's edge
     width = float(np.ptp((xs - cam.cx) / cam.fx * z)) + loss_m
     low, high = TOP_CUT_WIDTH_M
