@@ -308,6 +308,13 @@ class FusionParams(BodyBoxParams):
         " deeper than a trunk (0.3 m) and the sensor's spread: a walker 5-7 m away under a"
         " camera pitched down over the desks",
     )
+    seated_far_heads: bool = param(
+        True,
+        "seated_heads: a layer of the head's slice needs as few pixels as a head's breadth"
+        " (0.15 m, anthropometry) leaves in a row of the sub-sampled depth at the blob's range"
+        " after the edges' loss, at least 2 (a width): beyond about 6 m (depth_step_px 2) a"
+        " head is 2 samples wide, so with 3 its layers go unmeasured and far heads have no width",
+    )
     seated_join_pieces: bool = param(
         True,
         "seated_heads: blobs whose boxes lie within a neck's length (0.15 m, and the erosion's"

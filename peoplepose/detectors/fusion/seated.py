@@ -60,6 +60,7 @@ F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
 I64 = npt.NDArray[np.intp]
 MIN_LAYER_PX = 3  # a layer (shape.LAYER_M thick) with fewer pixels has no width to measure
+HEAD_BREADTH_M = 0.15  # a head's breadth across the face (0.13-0.16 m, anthropometry)
 MIN_SLICE_PX = 8  # a shoulder slice with fewer pixels has no width to measure
 SURFACE_M = 0.15  # depth within this of the blob's is the same body (a head is 0.2 m deep)
 HEAD_SLICE_M = (0.05, 0.15)  # below the top: the head at its widest (brow to mouth)
@@ -108,6 +109,7 @@ class SeatedLimits:
     standing_shoulder_ratio: float = 0.0  # a standing top's shoulders over its head (0: the ratio)
     side_span: bool = False  # a blob cut by a side must span a head's slice down the image
     top_cut_from_m: float = 0.0  # nearest depth of a body cut by the top of the view (0: none)
+    far_heads: bool = False  # a head-slice layer needs only the pixels a far head leaves
 
 
 def seated_found(
@@ -139,6 +141,7 @@ def seated_found(
         p.standing_shoulder_ratio,
         p.seated_side_span,
         top_cut_from_m,
+        p.seated_far_heads,
     )
     found = seated_people(small, plane, geo.depth_canny(small, *canny), limits, frame.camera.fx)
     out = PeoplePoseList(SEATED, found, stamp_ns=frame.stamp_ns, frame_id=frame.frame_id)
@@ -310,7 +313,8 @@ def _seated(
     z = median(points[:, 2])
     lateral = ((xs - cam.cx) / cam.fx * z).astype(np.float64)
     below = top - heights
-    head = layered_width(lateral, below, *HEAD_SLICE_M, MIN_LAYER_PX) + loss_m
+    least = _least_layer_px(cam.fx, z, loss_m) if limits.far_heads else MIN_LAYER_PX
+    head = layered_width(lateral, below, *HEAD_SLICE_M, least) + loss_m
     if not limits.head_min_m <= head <= limits.head_max_m:
         return None
     if float(np.ptp(lateral)) + loss_m > limits.max_width_m:
@@ -349,6 +353,14 @@ def _seated(
         return top if hidden and np.mean(under == SAME) <= GOING_ON_FRAC else None
     under = _beyond(depth, ends, 1, z, reach)
     return top if np.mean(under != FARTHER) >= HIDDEN_FRAC else None
+
+
+def _least_layer_px(fx: float, z: float, loss_m: float) -> int:
+    """The pixels a layer of a head's slice needs at range ``z`` (``fx`` the sub-sampled
+    depth's focal length, ``loss_m`` the edges' loss there): as many as a head's breadth
+    (``HEAD_BREADTH_M``) leaves in a row, at least 2 (a width), at most ``MIN_LAYER_PX``."""
+    left = int((HEAD_BREADTH_M - loss_m) * fx / z)
+    return max(2, min(MIN_LAYER_PX, left))
 
 
 def _top_cut(

@@ -213,3 +213,16 @@ def test_a_seated_head_cut_by_the_side_of_an_office_frame_is_still_proposed() ->
     frame = next(iter(render_frames("office", 1, 3, 10.0))).to_frame()
     head = np.array([2.67, -0.43, 4.57])
     assert any(np.linalg.norm(np.asarray(p) - head) <= 0.3 for p in _seated(frame))
+
+
+def test_a_seated_head_far_off_in_an_office_frame_is_measured() -> None:
+    # office seed 94, frame 0: a person seated 6.7 m away, the head 2-3 samples wide on the
+    # sub-sampled depth (rows of 2 samples leave 3-pixel layers unmeasured: no head width)
+    frame = next(iter(render_frames("office", 1, 94, 10.0))).to_frame()
+    head = np.array([2.29, 0.18, 6.67])
+
+    def near(**params: object) -> int:
+        return sum(np.linalg.norm(np.asarray(p) - head) <= 0.3 for p in _seated(frame, **params))
+
+    assert near(seated_far_heads=False) == 0
+    assert near() == 1
