@@ -32,7 +32,7 @@ from peoplepose.detectors.fusion.domain import (
     human_blob,
     silence_weight,
 )
-from peoplepose.detectors.fusion.flatsides import without_faces
+from peoplepose.detectors.fusion.flatsides import without_faces, without_fragments
 from peoplepose.detectors.fusion.groups import DEPTH_SOURCES, RGB_SOURCES, Group, Hit, group_hits
 from peoplepose.detectors.fusion.outlines import as_person, group_shape, pedestal, profiled
 from peoplepose.detectors.fusion.params import FusionParams
@@ -206,6 +206,8 @@ class FusionDetector:
                 hits[SIDE] = without_faces(
                     frame, hits[SIDE], floor.plane, p.flat_front_frac, p.side_top_min_m
                 )
+            if p.side_surface_edges:
+                hits[SIDE] = without_fragments(frame, hits[SIDE], domain.view)
         if p.seated_heads and floor.plane is not None:
             top_cut = domain.clamp_m - p.clamp_margin_m if p.top_cut_bodies else 0.0
             seated = seated_found(frame, small, floor.plane, p, self._canny, top_cut)

@@ -12,6 +12,9 @@ beyond 3.5 m), the relief of an arm before the torso.
 
 from __future__ import annotations
 
+import numpy as np
+import numpy.typing as npt
+
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion.domain import attribute_m
 from peoplepose.detectors.fusion.groups import Hit
@@ -41,3 +44,66 @@ def flat_face(
         return False
     shape = outline(hit.pose, frame, plane, front=True)
     return shape is not None and bool(shape.front_frac >= min_frac)  # False for NaN
+
+
+def without_fragments(frame: Frame, side: list[Hit], view: tuple[int, int, int, int]) -> list[Hit]:
+    """The side slices without the fragments of a surface (``surface_fragment``); ``view``:
+    the depth in view (x0, y0, x1, y1), whose nearer side a slice is cut by."""
+    return [h for h in side if not surface_fragment(frame, h, view)]
+
+
+def surface_fragment(frame: Frame, hit: Hit, view: tuple[int, int, int, int]) -> bool:
+    """True when on more than half of a slice's rows the surface at its inner end (the one
+    away from the side of the view it is cut by) goes on past it: the depth ``EDGE_PX`` to
+    ``EDGE_PX + BEYOND_PX`` pixels beyond the end is within the sensor's spread of the depth
+    in its last ``OWN_PX`` (medians). A body's slice ends at its silhouette, with the
+    background or a neighbour behind it; a piece of a wall, the floor or a face that noisy
+    depth edges cut out at the side of the view has the same surface beyond its end."""
+    share = inner_continuation(frame, hit, view)
+    return bool(share > 0.5)  # False for NaN
+
+
+EDGE_PX = 3  # past a slice's end: a one-pixel depth edge and fusion's 2-px mask grid
+BEYOND_PX = 7  # pixels looked at beyond it (2.5 cm at 3.5 m: the surface just past the edge)
+OWN_PX = 4  # pixels of the slice's own depth at its end
+
+
+def inner_continuation(frame: Frame, hit: Hit, view: tuple[int, int, int, int]) -> float:
+    """The share of a slice's rows (those with depth at their end and beyond it in the image)
+    whose surface goes on past the slice's inner end (``surface_fragment``); NaN when none."""
+    pose = hit.pose
+    if pose.user is None or pose.mask_pixels == 0:
+        return float("nan")
+    mask = pose.user > 0
+    rows = np.flatnonzero(mask.any(axis=1))
+    x, _, w, _ = pose.bbox
+    left = x - view[0] <= view[2] - (x + w)  # cut by the left side: its inner end is its right
+    width = mask.shape[1]
+    if left:
+        ends = width - 1 - np.argmax(mask[rows, ::-1], axis=1)
+    else:
+        ends = np.argmax(mask[rows], axis=1)
+    sign = 1 if left else -1
+    depth = geo.depth_of(frame)
+    image_w = depth.shape[1]
+    columns = ends + pose.offset_x
+    inside = columns[:, None] - sign * np.arange(OWN_PX)[None, :]
+    beyond = columns[:, None] + sign * np.arange(EDGE_PX, EDGE_PX + BEYOND_PX)[None, :]
+    in_image = (beyond >= 0).all(axis=1) & (beyond < image_w).all(axis=1)
+    image_rows = (rows + pose.offset_y)[in_image, None]
+    own = _row_medians(depth[image_rows, np.clip(inside[in_image], 0, image_w - 1)])
+    past = _row_medians(depth[image_rows, beyond[in_image]])
+    counted = np.isfinite(own)
+    if not counted.any():
+        return float("nan")
+    band = DEPTH_SPREAD_PER_M2 * float(hit.position[2]) ** 2
+    goes_on = np.abs(past[counted] - own[counted]) < band  # False where nothing lies beyond
+    return float(np.count_nonzero(goes_on)) / int(np.count_nonzero(counted))
+
+
+def _row_medians(values: npt.NDArray[np.floating]) -> npt.NDArray[np.float64]:
+    """Each row's lower median of its finite values (NaN for a row without any)."""
+    ordered = np.sort(values.astype(np.float64), axis=1)  # NaN sorts last
+    valid = np.count_nonzero(np.isfinite(ordered), axis=1)
+    picked = ordered[np.arange(len(ordered)), np.maximum(valid - 1, 0) // 2]
+    return np.where(valid > 0, picked, np.nan)

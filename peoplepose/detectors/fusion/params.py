@@ -388,6 +388,14 @@ class FusionParams(BodyBoxParams):
         " an arm beside a cut torso, with a body's relief; judged only where the sensor's"
         " spread is under an arm's thickness (0.08 m: within 3.5 m; flatsides.py)",
     )
+    side_surface_edges: bool = param(
+        True,
+        "side_slices: a slice whose inner end (away from the side of the view it is cut by)"
+        " has, on more than half its rows, the depth a few pixels past it within the sensor's"
+        " spread (walls.DEPTH_SPREAD_PER_M2 x z^2) of its own is a piece of a wall, the floor"
+        " or a face that noisy depth edges cut out at the side: a body's slice ends at its"
+        " silhouette, with the background or a neighbour behind it (flatsides.py)",
+    )
     side_ppm: bool = param(
         True,
         "tabletop's silence does not count on a ppm cluster cut by a side of the view: a body"
