@@ -8,6 +8,11 @@ sensor's depth spread. A lower slice, a leg alone, is not judged: a narrow strip
 lies on a plane along the line of sight whatever its shape (a leg in a stride slants away).
 Nor is a slice where that spread is as wide as an arm is thick (``sides.LIMB_M``, 0.08 m:
 beyond 3.5 m), the relief of an arm before the torso.
+
+A slice can also be a fragment of a surface: noisy depth edges (the spread grows as z^2) cut
+pieces out of a wall, the floor or a cupboard's face where it meets the side of the view. A
+body's slice ends, away from that side, at its silhouette, with the background or a
+neighbour behind it; a fragment's end is an edge within its surface, which goes on past it.
 """
 
 from __future__ import annotations
@@ -22,6 +27,10 @@ from peoplepose.detectors.fusion.shape import outline
 from peoplepose.detectors.fusion.sides import LIMB_M
 from peoplepose.detectors.walls import DEPTH_SPREAD_PER_M2
 from peoplepose.frame import Frame
+
+EDGE_PX = 3  # past a slice's end: a one-pixel depth edge and fusion's 2-px mask grid
+BEYOND_PX = 7  # pixels looked at beyond it: 3-5 cm at 2.5-3.5 m, the surface just past the edge
+OWN_PX = 4  # pixels of the slice's own depth at its end
 
 
 def without_faces(
@@ -61,11 +70,6 @@ def surface_fragment(frame: Frame, hit: Hit, view: tuple[int, int, int, int]) ->
     depth edges cut out at the side of the view has the same surface beyond its end."""
     share = inner_continuation(frame, hit, view)
     return bool(share > 0.5)  # False for NaN
-
-
-EDGE_PX = 3  # past a slice's end: a one-pixel depth edge and fusion's 2-px mask grid
-BEYOND_PX = 7  # pixels looked at beyond it (2.5 cm at 3.5 m: the surface just past the edge)
-OWN_PX = 4  # pixels of the slice's own depth at its end
 
 
 def inner_continuation(frame: Frame, hit: Hit, view: tuple[int, int, int, int]) -> float:

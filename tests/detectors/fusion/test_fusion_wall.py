@@ -1,5 +1,6 @@
 """Fusion at the wall: a person ppm cuts from the wall on a head-and-shoulders profile is not
-dropped by tabletop's silence; a cupboard's face cut by the image side is not a body's slice."""
+dropped by tabletop's silence; a cupboard's face cut by the image side, or a piece of the wall
+cut out there by noisy depth edges, is not a body's slice."""
 
 from __future__ import annotations
 
@@ -70,3 +71,26 @@ def test_body_slices_at_the_side_are_kept() -> None:
         assert outer in paired
         without = _positions(frame, FusionParams(side_flat_faces=False))
         assert paired == [k for k, t in enumerate(truth) if _near(without, t)]
+
+
+def test_a_wall_fragment_cut_out_at_the_image_side_is_not_a_body_slice() -> None:
+    # wall tuning seed 224 frame 0, no cupboard: noisy depth edges cut a piece of the back
+    # wall and floor 3.7 m away out at each side of the view; each gave a side slice 1.2-1.9 m
+    # from the two people standing at the wall, with the wall going on past its inner end
+    frame = _frame("wall", 224)
+    alarms = _false_alarms(frame, FusionParams(side_surface_edges=False))
+    assert len(alarms) == 2 and sorted(np.sign(alarms[:, 0])) == [-1.0, 1.0]
+    assert len(_false_alarms(frame, FusionParams())) == 0
+
+
+def test_body_slices_end_at_their_silhouette() -> None:
+    # groups tuning seeds 11 (an arm and cut torso at the right side), 20 (a leg alone at the
+    # left) and 55 (slices at both sides): the background lies past each slice's inner end
+    for seed in (11, 20, 55):
+        frame = _frame("groups", seed)
+        truth = frame_truth(frame).positions
+        found = _positions(frame, FusionParams())
+        without = _positions(frame, FusionParams(side_surface_edges=False))
+        paired = [k for k, t in enumerate(truth) if _near(found, t)]
+        assert paired == [k for k, t in enumerate(truth) if _near(without, t)]
+        assert len(found) == len(without)
