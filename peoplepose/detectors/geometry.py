@@ -10,6 +10,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import numpy.typing as npt
+from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
@@ -182,6 +183,37 @@ def components(
         _, labels, stats, _ = cv2.connectedComponentsWithStats(image, connectivity=connectivity)
     kept = [int(i) for i in np.flatnonzero(stats[:, cv2.CC_STAT_AREA] >= min_px) if i != 0]
     return np.asarray(labels, np.int32), kept, np.asarray(stats, np.int32)
+
+
+def kept_components(
+    mask: npt.NDArray[np.uint8] | Mask, min_px: int = 1
+) -> tuple[I32, list[int], I32]:
+    """``components(mask, min_px)`` (8-connected) with the stats of the kept labels only: the
+    same labels and kept ids, their stats rows OpenCV's, every other row zeros. OpenCV's
+    stats pass costs several times its labelling on these images; here each label's box
+    comes from ``scipy.ndimage.find_objects`` (one pass over the labels) and only a label
+    whose box holds ``min_px`` pixels has its pixels counted, within its box."""
+    image = mask.view(np.uint8) if mask.dtype == np.bool_ else np.asarray(mask, np.uint8)
+    count, found = cv2.connectedComponentsWithAlgorithm(image, 8, cv2.CV_32S, cv2.CCL_GRANA)
+    labels = np.asarray(found, np.int32)
+    stats = np.zeros((count, 5), np.int32)
+    kept = []
+    for label, (rows, cols) in enumerate(ndimage.find_objects(labels, count - 1), 1):
+        w, h = cols.stop - cols.start, rows.stop - rows.start
+        if w * h < min_px:
+            continue
+        area = int(np.count_nonzero(labels[rows, cols] == label))
+        if area >= min_px:
+            stats[label] = cols.start, rows.start, w, h, area
+            kept.append(label)
+    return labels, kept, stats
+
+
+def labelled(mask: npt.NDArray[np.uint8] | Mask) -> tuple[I32, list[int]]:
+    """``components(mask)``'s labels and ids (8-connected, every label), without its stats."""
+    image = mask.view(np.uint8) if mask.dtype == np.bool_ else np.asarray(mask, np.uint8)
+    count, found = cv2.connectedComponentsWithAlgorithm(image, 8, cv2.CV_32S, cv2.CCL_GRANA)
+    return np.asarray(found, np.int32), list(range(1, count))
 
 
 def euclidean_clusters(points: npt.ArrayLike, tolerance_m: float = 0.10) -> npt.NDArray[np.intp]:

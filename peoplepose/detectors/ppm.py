@@ -204,7 +204,7 @@ class PpmDetector(FloorHoldingDetector):
             )
             counts = np.bincount(cells[keep], minlength=p.range_bins * p.angle_bins)
             occupied = counts > threshold
-        labels, kept, _ = geo.components(self.grid.dilated(occupied))
+        labels, kept = geo.labelled(self.grid.dilated(occupied))
         # reverse map: every sampled pixel takes the component of its (undilated) cell
         cell_label = np.where(occupied, labels.reshape(-1), 0)
         cut = set(np.unique(cell_label[walls & occupied]).tolist())

@@ -105,7 +105,7 @@ class TabletopDetector(FloorHoldingDetector):
         scale = depth.size / REFERENCE_PIXELS
         if self._cut(plane):  # a blob keeps the body above the cut, not a whole body
             scale *= max(0.0, 1.0 - p.table_cut_m / STATURE_M)
-        labels, kept, stats = geo.components(keep, max(1, round(p.min_blob_px * scale)))
+        labels, kept, stats = geo.kept_components(keep, max(1, round(p.min_blob_px * scale)))
         people = []
         for label in kept:
             x, y, w, h = (int(v) for v in stats[label, :4])

@@ -166,7 +166,7 @@ def seated_people(
     heights = plane.height_image(frame)
     with np.errstate(invalid="ignore"):
         band = (free > 0) & (heights > limits.desk_m) & (depth <= limits.max_depth_m)
-    labels, kept, stats = geo.components(band, MIN_SLICE_PX)
+    labels, kept, stats = geo.kept_components(band, MIN_SLICE_PX)
     view = (_first_row_with_depth(depth), *_columns_with_depth(depth))
     if limits.join_pieces:  # the joined blobs; a joined blob that fails, piece by piece
         root = _joined(labels, stats, kept, depth, frame.camera.fy)

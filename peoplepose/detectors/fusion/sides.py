@@ -99,7 +99,7 @@ def side_slices(
         keep = (depth >= table.min_depth_m) & (depth <= table.max_depth_m)
         keep &= heights > table.floor_margin_m
     keep &= geo.depth_canny(frame, table.canny_low, table.canny_high) > 0
-    labels, kept, stats = geo.components(keep, max(1, round(min_piece_px)))
+    labels, kept, stats = geo.kept_components(keep, max(1, round(min_piece_px)))
     largest = table.min_blob_px * depth.size / REFERENCE_PIXELS  # tabletop's own blobs
     pieces = [
         _piece(frame, plane, labels, label, stats[label], (int(seen[0]), int(seen[-1])))
