@@ -38,3 +38,16 @@ def test_labelled_equals_components_labels_and_ids() -> None:
         labels, kept, _ = geo.components(mask)
         fast_labels, fast_kept = geo.labelled(mask.view(np.uint8))
         assert np.array_equal(fast_labels, labels) and fast_kept == kept
+
+
+def test_ppms_points_of_every_pixel_at_once_equal_each_groups_own() -> None:
+    rng = np.random.default_rng(5)
+    coeff = [rng.normal(size=(12, 16)).astype(np.float32) for _ in range(3)]
+    z = rng.uniform(0.5, 9.0, (12, 16)).astype(np.float32)
+    z[rng.random(z.shape) < 0.1] = np.nan
+    flat_local = np.stack([c.reshape(-1) for c in coeff], 1) * z.reshape(-1, 1).astype(np.float64)
+    for _ in range(50):
+        members = np.sort(rng.choice(z.size, int(rng.integers(3, 60)), replace=False))
+        zm = z.reshape(-1)[members].astype(np.float64)
+        own = np.stack([c.reshape(-1)[members] * zm for c in coeff], 1)  # ppm's way before
+        assert np.array_equal(flat_local[members], own, equal_nan=True)
