@@ -210,18 +210,16 @@ class PpmDetector(FloorHoldingDetector):
         cut = set(np.unique(cell_label[walls & occupied]).tolist())
         groups = members_by_label(pixels, np.where(keep, cell_label[cells], 0))
         seen = cache(lambda: column_range(pixels, z.shape[1]))  # worked out once, if asked
-        # every sampled pixel's floor-frame point (right, up, forward) at once: the float64
-        # products of its float32 coefficients and depth that a group's own would give
-        flat_local = np.stack([c.reshape(-1) for c in coeff], 1) * z.reshape(-1, 1).astype(
-            np.float64
-        )
+        flat_z = z.reshape(-1)
+        flat_coeff = [c.reshape(-1) for c in coeff]
         lowest_top = self._lowest_top(seated) if plane.found else -np.inf
         people = []
         for label in kept:
             members = groups.get(label)
             if members is None or len(members) < 3:
                 continue
-            local = flat_local[members]  # right, up, forward
+            zm = flat_z[members].astype(np.float64)
+            local = np.stack([c[members] * zm for c in flat_coeff], 1)  # right, up, forward
             if float(local[:, 1].max()) + plane.offset < lowest_top:
                 continue  # no part of it reaches a person's height: none would be accepted
             for part, part_local in self._parts(members, local, plane):

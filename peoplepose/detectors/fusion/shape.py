@@ -187,14 +187,15 @@ def stem_width(lateral: F64, heights: F64, top: float, layers: int = 0) -> float
     # the first at or over its end
     order = np.argsort(heights, kind="stable")
     lateral, heights = lateral[order], heights[order]
-    ends = np.searchsorted(heights, starts + LAYER_M)
-    widths = [
-        float(np.ptp(lateral[lo:hi]))
-        for lo, hi in zip(np.searchsorted(heights, starts), ends, strict=True)
-        if hi - lo >= MIN_LAYER_POINTS
-    ]
-    if len(widths) < max(MIN_STEM_LAYERS, layers):
+    lows, ends = np.searchsorted(heights, starts), np.searchsorted(heights, starts + LAYER_M)
+    full = ends - lows >= MIN_LAYER_POINTS
+    if np.count_nonzero(full) < max(MIN_STEM_LAYERS, layers):
         return float("nan")
+    # each layer's max - min (np.ptp's) in one reduceat: its run [low, end) at the even
+    # indexes (an end may be the last point's index + 1: one point more, never reduced)
+    runs = np.column_stack([lows[full], ends[full]]).ravel()
+    padded = np.append(lateral, 0.0)
+    widths = (np.maximum.reduceat(padded, runs) - np.minimum.reduceat(padded, runs))[::2]
     if layers > 0:
         return float(np.partition(widths, layers - 1)[layers - 1])
     return percentile(np.array(widths), STEM_QUANTILE)
@@ -334,11 +335,14 @@ def _mask_row_ends(
     """The first and the last image column of ``pose``'s mask on each of ``rows`` (image rows
     the mask holds pixels on)."""
     assert pose.user is not None
-    held = pose.user.astype(np.bool_)
+    inside = rows - pose.offset_y
+    if len(inside) == 0:
+        return np.zeros(0, np.intp), np.zeros(0, np.intp)
+    low = int(inside.min())  # only the mask's rows from the first asked to the last
+    held = pose.user[low : int(inside.max()) + 1] != 0
     first = np.argmax(held, axis=1)
     last = held.shape[1] - 1 - np.argmax(held[:, ::-1], axis=1)
-    inside = rows - pose.offset_y
-    return first[inside] + pose.offset_x, last[inside] + pose.offset_x
+    return first[inside - low] + pose.offset_x, last[inside - low] + pose.offset_x
 
 
 def _against_background(
