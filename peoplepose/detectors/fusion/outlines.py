@@ -134,10 +134,19 @@ def pedestal(
     view tops out no higher than a seated head (``seated_top_max_m``), with a top wider than
     any head (``head_max_m``) and a trunk narrower than ``trunk_ratio`` x its shoulders: a
     person that low (seated, crouching) has a trunk, with the arms beside it, about as wide as
-    the shoulders; the small robot's column under its 0.4 m head box is 0.24 m."""
+    the shoulders; the small robot's column under its 0.4 m head box is 0.24 m. With
+    ``side_cut_pedestals`` a blob cut by the left or right side with its top in view is judged
+    too (``_side_cut_top_in_view``)."""
     if p.pedestal_weight >= 1 or plane is None:
         return False
-    whole = [h for h in group.hits if h.source in DEPTH_SOURCES and not _cut(h, domain, p)]
+    whole = [
+        h
+        for h in group.hits
+        if h.source in DEPTH_SOURCES
+        and (
+            not _cut(h, domain, p) or (p.side_cut_pedestals and _side_cut_top_in_view(h, domain, p))
+        )
+    ]
     if not whole or any(attribute_m(h.pose, "height_m") > p.seated_top_max_m for h in whole):
         return False
     shapes = [outline(h.pose, frame, plane) for h in whole]

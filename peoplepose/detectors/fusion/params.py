@@ -95,6 +95,13 @@ class FusionParams(BodyBoxParams):
         0,
         1,
     )
+    side_cut_pedestals: bool = param(
+        True,
+        "pedestal_weight also judges depth blobs cut by the left or right side of the depth in"
+        " view with their top in view: the side takes the same columns off every slice that"
+        " reaches it, so a top slice still wider than any head has none, and a trunk with the"
+        " arms beside it stays as wide as the shoulders (a robot's column does not)",
+    )
     trunk_ratio: float = param(
         2 / 3,
         "a person's trunk 0.5-0.7 m under the top, with the arms beside it, is at least this x"

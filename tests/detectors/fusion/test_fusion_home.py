@@ -1,0 +1,48 @@
+"""fusion on the home family's distractors cut by the image side: the small robot's pedestal
+judged on a blob cut by the left or right side (``side_cut_pedestals``)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from peoplepose.detectors.fusion import FusionDetector
+from peoplepose.detectors.fusion.params import FusionParams
+from peoplepose.frame import Frame
+from peoplepose.metrics.truth import frame_truth
+from peoplepose.synth import render_frames
+
+
+def _reported(frame: Frame, params: FusionParams) -> np.ndarray:
+    """fusion's positions (N, 3) on one frame, a new recording."""
+    frame.cache.clear()
+    return FusionDetector(params).detect(frame).positions().reshape(-1, 3)
+
+
+def _near(positions: np.ndarray, where: np.ndarray) -> bool:
+    return len(positions) > 0 and bool(np.linalg.norm(positions - where, axis=1).min() < 0.5)
+
+
+@pytest.mark.parametrize(
+    ("seed", "robot"),
+    [(204, (0.81, 0.39, 1.68)), (215, (1.56, -0.26, 3.39))],
+    ids=["seed 204, 1.7 m", "seed 215, 3.4 m"],
+)
+def test_a_robot_cut_by_the_image_side_is_a_pedestal(
+    seed: int, robot: tuple[float, float, float]
+) -> None:
+    """Home seeds 204 and 215, first frame: the small robot stands at the right side of the
+    view, its blob cut by it with its top in view, seen by tabletop alone; its top slice is
+    wider than a head over a column narrower than its head box. Reported without
+    side_cut_pedestals, not with it; the people in the room are found either way."""
+    frame = next(iter(render_frames("home", 1, seed, 10.0))).to_frame()
+    where = np.array(robot)
+    off = _reported(frame, FusionParams(side_cut_pedestals=False))
+    on = _reported(frame, FusionParams())
+    assert _near(off, where) and not _near(on, where)
+    truth = frame_truth(frame)
+    assert truth is not None and len(truth.positions) > 0
+    for person in truth.positions:
+        assert _near(on, person) == _near(off, person)
+        assert np.linalg.norm(person - where) > 0.5
+    assert any(_near(on, person) for person in truth.positions)
