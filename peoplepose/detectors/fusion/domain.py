@@ -189,7 +189,8 @@ def domain_weight(
     """How much ``source`` is in its domain for this detection, 0..1; ``person``: the blob
     has a person's outline (shape.py), a finer check than its box's size."""
     z = pose.position[2]
-    if source in ("tabletop", "ppm") and cut_near(pose, p):
+    near_cut = source in ("tabletop", "ppm") or (source == "side" and p.side_near_cut)
+    if near_cut and cut_near(pose, p):
         return 0.0
     if source == "tabletop":
         if z > domain.clamp_m - p.clamp_margin_m:

@@ -351,6 +351,13 @@ class FusionParams(BodyBoxParams):
         " and ppm's silence does not count on them (out of domain)",
     )
     rel_side: float = param(0.75, "precision of a body's slice at a side of the view", 0.0, 1.0)
+    side_near_cut: bool = param(
+        True,
+        "a side slice whose nearest points reach the sensor's nearest reading (near_range_m +"
+        " near_cut_m) is out of domain, as tabletop's and ppm's blobs are: it goes on nearer,"
+        " unseen (a sofa's arm or a table by the camera), so neither its size nor its shape"
+        " is known",
+    )
     side_reach_m: float = param(
         0.5,
         "side_slices: pieces of one slice are this close over the floor: a body's width at"

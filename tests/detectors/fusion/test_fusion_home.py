@@ -1,5 +1,6 @@
-"""fusion on the home family's distractors cut by the image side: the small robot's pedestal
-judged on a blob cut by the left or right side (``side_cut_pedestals``)."""
+"""fusion on the home family's blobs cut by the image side: the small robot's pedestal judged
+on a blob cut by the left or right side (``side_cut_pedestals``), a side slice of the furniture
+by the camera out of domain (``side_near_cut``)."""
 
 from __future__ import annotations
 
@@ -46,3 +47,18 @@ def test_a_robot_cut_by_the_image_side_is_a_pedestal(
         assert _near(on, person) == _near(off, person)
         assert np.linalg.norm(person - where) > 0.5
     assert any(_near(on, person) for person in truth.positions)
+
+
+def test_a_side_slice_reaching_the_sensors_nearest_reading_is_out_of_domain() -> None:
+    """Home seed 392, first frame: the sofa by the camera, cut by the left side of the view,
+    gives a side slice 0.52 m away, its nearest points at the sensor's nearest reading.
+    Reported without side_near_cut, not with it; the person 3.7 m away is found either way."""
+    frame = next(iter(render_frames("home", 1, 392, 10.0))).to_frame()
+    off = _reported(frame, FusionParams(side_near_cut=False))
+    on = _reported(frame, FusionParams())
+    near = off[off[:, 2] < FusionParams().near_range_m + 0.1]
+    assert len(near) == 1 and not len(on[on[:, 2] < FusionParams().near_range_m + 0.1])
+    truth = frame_truth(frame)
+    assert truth is not None and len(truth.positions) == 1
+    assert _near(on, truth.positions[0]) and _near(off, truth.positions[0])
+    assert len(on) == len(off) - 1
