@@ -71,7 +71,7 @@ def group_shape(
         [o for o, _ in outlines if o], [o for o, cut in outlines if o and not cut]
     )
     stems = [
-        replace(o, stem_m=np.inf) if p.side_cut_stems and _side_cut_top_in_view(h, domain, p) else o
+        replace(o, stem_m=np.inf) if _side_cut_stem(h, o, domain, p) else o
         for h, (o, _) in zip(depth, outlines, strict=True)
         if o
     ]
@@ -191,6 +191,15 @@ def _side_cut_top_in_view(hit: Hit, domain: FrameDomain, p: FusionParams) -> boo
     its top: the side may have cut its stem to a sliver (never a pole's), its top is its own."""
     box = hit.pose.bbox
     return domain.cut_side(box, p) and not domain.cut_top(box, p)
+
+
+def _side_cut_stem(hit: Hit, shape: Outline, domain: FrameDomain, p: FusionParams) -> bool:
+    """True when ``side_cut_stems`` takes the hit's stem for the side's cut: its box reaches
+    the left or right side with its top in view, and (``side_cut_shoulders``) its shoulders in
+    view are narrower than ``min_width_m`` (False for NaN: none measured)."""
+    if not (p.side_cut_stems and _side_cut_top_in_view(hit, domain, p)):
+        return False
+    return not (p.side_cut_shoulders and shape.shoulders_m >= p.min_width_m)
 
 
 def _cut(hit: Hit, domain: FrameDomain, p: FusionParams) -> bool:

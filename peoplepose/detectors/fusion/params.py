@@ -213,6 +213,13 @@ class FusionParams(BodyBoxParams):
         " leg beyond it, the other cut lengthwise), so its narrowest layer is the cut's, not"
         " an ankle's; one cut by the top as well shows neither its width nor its height",
     )
+    side_cut_shoulders: bool = param(
+        True,
+        "side_cut_stems holds only for a blob whose shoulders in view are narrower than the"
+        " narrowest shoulders (min_width_m): one that shows that much of them has its hips,"
+        " narrower and under them, in view, so a leg whose rows are clear of the side is whole"
+        " and its stem is its own (a coat stand at the side under its coat)",
+    )
     floating_m: float = param(
         0.5, "a ppm cluster whose lowest points are this high does not stand on the floor", 0, 3
     )

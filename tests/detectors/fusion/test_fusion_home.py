@@ -1,6 +1,7 @@
 """fusion on the home family's blobs cut by the image side: the small robot's pedestal judged
 on a blob cut by the left or right side (``side_cut_pedestals``), a side slice of the furniture
-by the camera out of domain (``side_near_cut``)."""
+by the camera out of domain (``side_near_cut``), a coat rack's pole measured at the side under
+a coat as wide as shoulders (``side_cut_shoulders``)."""
 
 from __future__ import annotations
 
@@ -62,3 +63,21 @@ def test_a_side_slice_reaching_the_sensors_nearest_reading_is_out_of_domain() ->
     assert truth is not None and len(truth.positions) == 1
     assert _near(on, truth.positions[0]) and _near(off, truth.positions[0])
     assert len(on) == len(off) - 1
+
+
+def test_a_coat_rack_at_the_image_side_under_a_wide_coat_stands_on_its_pole() -> None:
+    """Home seed 306, first frame: a coat rack 4.4 m away at the right side of the view, its
+    blob (ppm's) cut by the side with its top in view, the coat showing shoulders at least
+    min_width_m wide over the pole. side_cut_stems alone takes its pole for the side's cut and
+    reports it; with side_cut_shoulders the pole is measured and the rack dropped; the people
+    in the room are found either way."""
+    frame = next(iter(render_frames("home", 1, 306, 10.0))).to_frame()
+    where = np.array((2.42, -0.81, 4.43))
+    off = _reported(frame, FusionParams(side_cut_shoulders=False))
+    on = _reported(frame, FusionParams())
+    assert _near(off, where) and not _near(on, where)
+    truth = frame_truth(frame)
+    assert truth is not None and len(truth.positions) > 0
+    for person in truth.positions:
+        assert _near(on, person) == _near(off, person)
+    assert any(_near(on, person) for person in truth.positions)
