@@ -95,6 +95,13 @@ class FusionParams(BodyBoxParams):
         0,
         1,
     )
+    side_cut_pedestals: bool = param(
+        True,
+        "pedestal_weight also judges depth blobs cut by the left or right side of the depth in"
+        " view with their top in view: the side takes the same columns off every slice that"
+        " reaches it, so a top slice still wider than any head has none, and a trunk with the"
+        " arms beside it stays as wide as the shoulders (a robot's column does not)",
+    )
     trunk_ratio: float = param(
         2 / 3,
         "a person's trunk 0.5-0.7 m under the top, with the arms beside it, is at least this x"
@@ -205,6 +212,13 @@ class FusionParams(BodyBoxParams):
         " either, so the group is no pole): the side can cut a leg to any sliver (one"
         " leg beyond it, the other cut lengthwise), so its narrowest layer is the cut's, not"
         " an ankle's; one cut by the top as well shows neither its width nor its height",
+    )
+    side_cut_shoulders: bool = param(
+        True,
+        "side_cut_stems holds only for a blob whose shoulders in view are narrower than the"
+        " narrowest shoulders (min_width_m): one that shows that much of them has its hips,"
+        " narrower and under them, in view, so a leg whose rows are clear of the side is whole"
+        " and its stem is its own (a coat stand at the side under its coat)",
     )
     floating_m: float = param(
         0.5, "a ppm cluster whose lowest points are this high does not stand on the floor", 0, 3
@@ -351,6 +365,13 @@ class FusionParams(BodyBoxParams):
         " and ppm's silence does not count on them (out of domain)",
     )
     rel_side: float = param(0.75, "precision of a body's slice at a side of the view", 0.0, 1.0)
+    side_near_cut: bool = param(
+        True,
+        "a side slice whose nearest points reach the sensor's nearest reading (near_range_m +"
+        " near_cut_m) is out of domain, as tabletop's and ppm's blobs are: it goes on nearer,"
+        " unseen (a sofa's arm or a table by the camera), so neither its size nor its shape"
+        " is known",
+    )
     side_reach_m: float = param(
         0.5,
         "side_slices: pieces of one slice are this close over the floor: a body's width at"
