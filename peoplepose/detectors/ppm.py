@@ -40,6 +40,8 @@ SIDE_ON_WIDTH_M = 0.15
 HIDDEN_ROWS = 0.8  # of a shoulder band's rows ending on something nearer: that side is hidden
 NEAREST_M = 0.5  # a PrimeSense sensor's nearest reading (sensor)
 SENSOR_BASELINE_M = 0.075  # projector to camera: the shadow a nearer edge casts (sensor)
+CHEST_DEPTH_M = 0.28  # a chest's front-to-back depth at most (anthropometry): a reading nearer
+# or farther than a band row's end by more than this is off the body (an arm, the torso are not)
 
 
 @dataclass(frozen=True)
@@ -120,6 +122,14 @@ class PpmParams(BodyBoxParams):
         "with cut_walls, a group cut from a wall whose shoulder band ends on something nearer"
         " at one side (a shoulder behind a nearer person) is judged on its other side: a head's"
         " width, the other shoulder reaching half a shoulder width out; off: both shoulders",
+    )
+    occluded_width: bool = param(
+        True,
+        "a box narrower than min_width_m (and no thicker) whose shoulder band ends at one side"
+        " on something nearer or on no reading (a surface nearer than the sensor's nearest"
+        " reading), and at the other on what is behind, is a body half hidden by it: its width"
+        " is not checked against min_width_m, a head and the open side's shoulder are"
+        " (HeadAndShoulders.fits_one_side); off: the paper's",
     )
 
 
@@ -269,12 +279,19 @@ class PpmDetector(FloorHoldingDetector):
         height = top if plane.found else float(dims[1])
         width, narrow = float(dims[0]), self.params.min_width_m
         slim = width < narrow and float(dims[2]) <= narrow
+        occluded = False
         if self.params.border_width and slim and at_side(members, seen(), shape[1]):
             width = narrow  # a body cut by the image side: only part of its width is seen
+        elif self.params.occluded_width and slim and check == "box":
+            hidden = occluded_side(frame, members, local, self.params.step_px)
+            occluded = hidden is not None and HeadAndShoulders().fits_one_side(local, hidden)
+            width = narrow if occluded else width  # a body half hidden by something nearer
         side = cache(lambda: hidden_side(frame, members, local, self.params.step_px))
         accepted = self._accepted(check, (width, height, float(dims[2])), local, side)
         if accepted is None:
             return None
+        if occluded:
+            accepted = PROFILE_ONE_SIDE
         mask, box = self._mask(frame, members, shape)
         attributes = {"height_m": fmt(height), "floor_found": str(plane.found).lower()}
         if accepted:  # the profile it was accepted on
@@ -349,13 +366,13 @@ class PpmDetector(FloorHoldingDetector):
         return mask[top:bottom, left:right], box
 
 
-def hidden_side(frame: Frame, members: npt.NDArray[np.intp], local: F64, step: int) -> bool | None:
-    """True when the right end of a group's shoulder band is hidden, False the left, None when
-    neither or both: at that end, ``HIDDEN_ROWS`` of the band's sampled rows (every ``step``-th
-    pixel) end where the first reading past them is nearer than the row's end by more than
-    the sensor's depth spread. Readings are looked for past the sensor's shadow a nearer
-    edge casts on what is behind it (no reading: no sign either way), no wider than the
-    shadow of an edge at the sensor's nearest range."""
+def band_ends_past(
+    frame: Frame, members: npt.NDArray[np.intp], local: F64, step: int
+) -> tuple[tuple[F64, F64], tuple[F64, F64]] | None:
+    """Per side (left, right) of a group's shoulder band, per sampled row (every ``step``-th
+    pixel): the depth of the row's end and the first reading past it (NaN: none), looked for
+    past the sensor's shadow a nearer edge casts on what is behind it, no wider than the
+    shadow of an edge at the sensor's nearest range; None when the band has no pixels."""
     profile = HeadAndShoulders()
     z = geo.depth_of(frame)[::step, ::step]
     band = members[profile.in_band(local, profile.shoulder_band_m)]
@@ -370,7 +387,7 @@ def hidden_side(frame: Frame, members: npt.NDArray[np.intp], local: F64, step: i
     own_far = float(np.nanmax(z[line, cols[starts]]))
     shadow_px = frame.camera.fx * SENSOR_BASELINE_M * (1 / NEAREST_M - 1 / own_far)
     reach = np.arange(1, int(np.ceil(shadow_px / step)) + 2)
-    hidden = []
+    out = []
     for end, sign in ((cols[starts], -1), (cols[ends], 1)):
         own = z[line, end].astype(np.float64)
         past = end[:, None] + sign * reach[None, :]
@@ -378,10 +395,44 @@ def hidden_side(frame: Frame, members: npt.NDArray[np.intp], local: F64, step: i
         seen = np.where(inside, z[line[:, None], np.clip(past, 0, z.shape[1] - 1)], np.nan)
         finite = np.isfinite(seen)
         first = np.where(
-            finite.any(axis=1), seen[np.arange(len(line)), finite.argmax(axis=1)], np.inf
+            finite.any(axis=1), seen[np.arange(len(line)), finite.argmax(axis=1)], np.nan
         )
-        nearer = first < own - DEPTH_SPREAD_PER_M2 * own**2
-        hidden.append(bool(np.count_nonzero(nearer) >= HIDDEN_ROWS * len(line)))
+        out.append((own, first.astype(np.float64)))
+    return out[0], out[1]
+
+
+def hidden_side(frame: Frame, members: npt.NDArray[np.intp], local: F64, step: int) -> bool | None:
+    """True when the right end of a group's shoulder band is hidden, False the left, None when
+    neither or both: at that end, ``HIDDEN_ROWS`` of the band's sampled rows end where the
+    first reading past them (``band_ends_past``; no reading: no sign either way) is nearer
+    than the row's end by more than the sensor's depth spread."""
+    sides = band_ends_past(frame, members, local, step)
+    if sides is None:
+        return None
+    hidden = []
+    for own, first in sides:
+        nearer = np.nan_to_num(first, nan=np.inf) < own - DEPTH_SPREAD_PER_M2 * own**2
+        hidden.append(bool(np.count_nonzero(nearer) >= HIDDEN_ROWS * len(own)))
+    left, right = hidden
+    return None if left == right else right
+
+
+def occluded_side(
+    frame: Frame, members: npt.NDArray[np.intp], local: F64, step: int
+) -> bool | None:
+    """True when the right end of a group's shoulder band is hidden, False the left, None when
+    neither or both: of the band's sampled rows whose first reading past that end
+    (``band_ends_past``) is off the body (nearer or farther than the row's end by more than
+    ``CHEST_DEPTH_M``) or missing, ``HIDDEN_ROWS`` are nearer or missing."""
+    sides = band_ends_past(frame, members, local, step)
+    if sides is None:
+        return None
+    hidden = []
+    for own, first in sides:
+        first = np.nan_to_num(first, nan=-np.inf)  # no reading: a surface nearer than any
+        covered = first < own - CHEST_DEPTH_M
+        signed = np.count_nonzero(covered | (first > own + CHEST_DEPTH_M))
+        hidden.append(bool(signed > 0 and np.count_nonzero(covered) >= HIDDEN_ROWS * signed))
     left, right = hidden
     return None if left == right else right
 
