@@ -25,6 +25,21 @@ def _near(positions: np.ndarray, where: np.ndarray) -> bool:
     return len(positions) > 0 and bool(np.linalg.norm(positions - where, axis=1).min() < 0.5)
 
 
+def _dropped_only_by_option(frame: Frame, where: np.ndarray, off: FusionParams) -> None:
+    """The object at ``where`` is reported with the option off (``off``), not with the
+    defaults; every person, none of them at the object, is found the same either way, and at
+    least one is found."""
+    without = _reported(frame, off)
+    on = _reported(frame, FusionParams())
+    assert _near(without, where) and not _near(on, where)
+    truth = frame_truth(frame)
+    assert truth is not None and len(truth.positions) > 0
+    for person in truth.positions:
+        assert _near(on, person) == _near(without, person)
+        assert np.linalg.norm(person - where) > 0.5
+    assert any(_near(on, person) for person in truth.positions)
+
+
 @pytest.mark.parametrize(
     ("seed", "robot"),
     [(204, (0.81, 0.39, 1.68)), (215, (1.56, -0.26, 3.39))],
@@ -38,16 +53,7 @@ def test_a_robot_cut_by_the_image_side_is_a_pedestal(
     wider than a head over a column narrower than its head box. Reported without
     side_cut_pedestals, not with it; the people in the room are found either way."""
     frame = next(iter(render_frames("home", 1, seed, 10.0))).to_frame()
-    where = np.array(robot)
-    off = _reported(frame, FusionParams(side_cut_pedestals=False))
-    on = _reported(frame, FusionParams())
-    assert _near(off, where) and not _near(on, where)
-    truth = frame_truth(frame)
-    assert truth is not None and len(truth.positions) > 0
-    for person in truth.positions:
-        assert _near(on, person) == _near(off, person)
-        assert np.linalg.norm(person - where) > 0.5
-    assert any(_near(on, person) for person in truth.positions)
+    _dropped_only_by_option(frame, np.array(robot), FusionParams(side_cut_pedestals=False))
 
 
 def test_a_side_slice_reaching_the_sensors_nearest_reading_is_out_of_domain() -> None:
@@ -72,12 +78,5 @@ def test_a_coat_rack_at_the_image_side_under_a_wide_coat_stands_on_its_pole() ->
     reports it; with side_cut_shoulders the pole is measured and the rack dropped; the people
     in the room are found either way."""
     frame = next(iter(render_frames("home", 1, 306, 10.0))).to_frame()
-    where = np.array((2.42, -0.81, 4.43))
-    off = _reported(frame, FusionParams(side_cut_shoulders=False))
-    on = _reported(frame, FusionParams())
-    assert _near(off, where) and not _near(on, where)
-    truth = frame_truth(frame)
-    assert truth is not None and len(truth.positions) > 0
-    for person in truth.positions:
-        assert _near(on, person) == _near(off, person)
-    assert any(_near(on, person) for person in truth.positions)
+    rack = np.array((2.42, -0.81, 4.43))
+    _dropped_only_by_option(frame, rack, FusionParams(side_cut_shoulders=False))
