@@ -13,7 +13,7 @@ from peoplepose.detectors.fusion.shape import (
     MIN_STEM_LAYERS,
     STEM_FLOOR_M,
     STEM_QUANTILE,
-    _mask_row_ends,
+    mask_row_ends,
     stem_width,
 )
 from peoplepose.detectors.poses import pose_from_mask
@@ -102,7 +102,7 @@ def test_mask_row_ends_on_the_asked_rows_equal_the_whole_masks() -> None:
         last = held.shape[1] - 1 - np.argmax(held[:, ::-1], axis=1) + pose.offset_x
         rows = np.flatnonzero(held.any(axis=1))
         asked = np.sort(rng.choice(rows, int(rng.integers(0, 3 * len(rows) + 1)))) + pose.offset_y
-        left, right = _mask_row_ends(pose, asked)
+        left, right = mask_row_ends(pose, asked)
         assert left.dtype == right.dtype == np.intp
         assert np.array_equal(left, first[asked - pose.offset_y])
         assert np.array_equal(right, last[asked - pose.offset_y])

@@ -23,7 +23,7 @@ import numpy.typing as npt
 from peoplepose.detectors import geometry as geo
 from peoplepose.detectors.fusion.domain import attribute_m
 from peoplepose.detectors.fusion.groups import Hit
-from peoplepose.detectors.fusion.shape import outline
+from peoplepose.detectors.fusion.shape import mask_row_ends, outline
 from peoplepose.detectors.fusion.sides import LIMB_M
 from peoplepose.detectors.walls import DEPTH_SPREAD_PER_M2
 from peoplepose.frame import Frame
@@ -78,23 +78,18 @@ def inner_continuation(frame: Frame, hit: Hit, view: tuple[int, int, int, int]) 
     pose = hit.pose
     if pose.user is None or pose.mask_pixels == 0:
         return float("nan")
-    mask = pose.user > 0
-    rows = np.flatnonzero(mask.any(axis=1))
+    rows = np.flatnonzero((pose.user != 0).any(axis=1)) + pose.offset_y
     x, _, w, _ = pose.bbox
     left = x - view[0] <= view[2] - (x + w)  # cut by the left side: its inner end is its right
-    width = mask.shape[1]
-    if left:
-        ends = width - 1 - np.argmax(mask[rows, ::-1], axis=1)
-    else:
-        ends = np.argmax(mask[rows], axis=1)
+    first, last = mask_row_ends(pose, rows)
+    columns = last if left else first
     sign = 1 if left else -1
     depth = geo.depth_of(frame)
     image_w = depth.shape[1]
-    columns = ends + pose.offset_x
     inside = columns[:, None] - sign * np.arange(OWN_PX)[None, :]
     beyond = columns[:, None] + sign * np.arange(EDGE_PX, EDGE_PX + BEYOND_PX)[None, :]
     in_image = (beyond >= 0).all(axis=1) & (beyond < image_w).all(axis=1)
-    image_rows = (rows + pose.offset_y)[in_image, None]
+    image_rows = rows[in_image, None]
     own = _row_medians(depth[image_rows, np.clip(inside[in_image], 0, image_w - 1)])
     past = _row_medians(depth[image_rows, beyond[in_image]])
     counted = np.isfinite(own)

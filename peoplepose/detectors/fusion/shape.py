@@ -255,7 +255,7 @@ def outline(
     ``shoulders_m``: the slice that holds the shoulders; ``trunk_m``: the slice under them
     (chest to waist standing, the trunk seated), with the arms hanging beside it; ``front``,
     ``stem``: also measure ``front_frac`` and ``stem_m`` (NaN otherwise); ``stem_ends``: judge
-    the stem's rows clear past the ends of the mask's own rows (``_mask_row_ends``), not of
+    the stem's rows clear past the ends of the mask's own rows (``mask_row_ends``), not of
     its sampled points'; ``stem_layers``: the stem's width as ``stem_width``'s ``layers``.
     Measured once per frame for a pose, plane and slices (memoised for the last frame
     outlined), front and stem when first asked.
@@ -282,7 +282,7 @@ def outline(
         # rows with the background beside both their ends tell a stem's width
         legs = np.flatnonzero((blob.heights >= STEM_FLOOR_M) & (blob.below >= HIPS_M))
         rows = blob.rows[legs]
-        ends = _mask_row_ends(pose, rows) if stem_ends else None
+        ends = mask_row_ends(pose, rows) if stem_ends else None
         clear = legs[_against_background(frame, rows, blob.columns[legs], z, ends)]
         blob.stems[how] = stem_width(
             blob.lateral[clear], blob.heights[clear], blob.shape.top_m, stem_layers
@@ -329,7 +329,7 @@ def _measured(pose: PeoplePose, frame: Frame, plane: GroundPlane, slices: Slices
     return _Blob(shape, z, ground, heights, below, lateral, rows, columns)
 
 
-def _mask_row_ends(
+def mask_row_ends(
     pose: PeoplePose, rows: npt.NDArray[np.intp]
 ) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
     """The first and the last image column of ``pose``'s mask on each of ``rows`` (image rows

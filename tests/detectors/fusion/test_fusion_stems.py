@@ -18,7 +18,7 @@ from peoplepose.detectors.fusion.shape import (
     LAYER_M,
     MAX_POINTS,
     Outline,
-    _mask_row_ends,
+    mask_row_ends,
     outline,
     stem_width,
 )
@@ -47,7 +47,7 @@ def test_mask_row_ends_are_the_masks_outermost_pixels() -> None:
     mask[100, 60:70] = True  # two legs: the row ends at the outer edges of both
     mask[101, 50] = True
     pose = pose_from_mask(frame, mask, (0.0, 0.0, 3.0), 1.0)
-    left, right = _mask_row_ends(pose, np.array([100, 101, 100]))
+    left, right = mask_row_ends(pose, np.array([100, 101, 100]))
     assert left.tolist() == [40, 50, 40]
     assert right.tolist() == [69, 50, 69]
 
