@@ -193,9 +193,7 @@ def kept_components(
     stats pass costs several times its labelling on these images; here each label's box
     comes from ``scipy.ndimage.find_objects`` (one pass over the labels) and only a label
     whose box holds ``min_px`` pixels has its pixels counted, within its box."""
-    image = mask.view(np.uint8) if mask.dtype == np.bool_ else np.asarray(mask, np.uint8)
-    count, found = cv2.connectedComponentsWithAlgorithm(image, 8, cv2.CV_32S, cv2.CCL_GRANA)
-    labels = np.asarray(found, np.int32)
+    count, labels = _labels_8(mask)
     stats = np.zeros((count, 5), np.int32)
     kept = []
     for label, (rows, cols) in enumerate(ndimage.find_objects(labels, count - 1), 1):
@@ -211,9 +209,15 @@ def kept_components(
 
 def labelled(mask: npt.NDArray[np.uint8] | Mask) -> tuple[I32, list[int]]:
     """``components(mask)``'s labels and ids (8-connected, every label), without its stats."""
+    count, labels = _labels_8(mask)
+    return labels, list(range(1, count))
+
+
+def _labels_8(mask: npt.NDArray[np.uint8] | Mask) -> tuple[int, I32]:
+    """The label count (background included) and the 8-connected labels by BBDT (Grana)."""
     image = mask.view(np.uint8) if mask.dtype == np.bool_ else np.asarray(mask, np.uint8)
     count, found = cv2.connectedComponentsWithAlgorithm(image, 8, cv2.CV_32S, cv2.CCL_GRANA)
-    return np.asarray(found, np.int32), list(range(1, count))
+    return int(count), np.asarray(found, np.int32)
 
 
 def euclidean_clusters(points: npt.ArrayLike, tolerance_m: float = 0.10) -> npt.NDArray[np.intp]:
