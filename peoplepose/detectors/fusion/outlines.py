@@ -110,11 +110,16 @@ def group_shape(
 
 
 def profiled(group: Group, profile: str) -> bool:
-    """True when one of the group's ppm hits was accepted on ``profile`` (the ``profile``
-    attribute of ppm's ``HeadAndShoulders`` checks: a blob cut from a wall, a seated top)."""
-    return any(
-        h.source == "ppm" and h.pose.attributes.get("profile") == profile for h in group.hits
-    )
+    """True when one of the group's ppm hits was accepted on ``profile`` (``profiled_hits``)."""
+    return bool(profiled_hits(group, profile))
+
+
+def profiled_hits(group: Group, profile: str) -> list[Hit]:
+    """The group's ppm hits accepted on ``profile`` (the ``profile`` attribute of ppm's
+    ``HeadAndShoulders`` checks: a blob cut from a wall, a seated top)."""
+    return [
+        h for h in group.hits if h.source == "ppm" and h.pose.attributes.get("profile") == profile
+    ]
 
 
 def _front(hit: Hit, frame: Frame, plane: geo.GroundPlane, p: FusionParams) -> Outline | None:

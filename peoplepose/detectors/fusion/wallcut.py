@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from peoplepose.detectors.fusion.domain import attribute_m
 from peoplepose.detectors.fusion.groups import Group
+from peoplepose.detectors.fusion.outlines import profiled_hits
 from peoplepose.detectors.profile import PROFILE_CHECKED
 
 
@@ -19,8 +20,5 @@ def standing_wall_cut(group: Group, min_top_m: float) -> bool:
     both shoulders (its ``profile``) with its top at a standing head's height, ``min_top_m``
     or more over the floor (a strip of wall cut lower has no standing person's height)."""
     return any(
-        h.source == "ppm"
-        and h.pose.attributes.get("profile") == PROFILE_CHECKED
-        and attribute_m(h.pose, "height_m") >= min_top_m
-        for h in group.hits
+        attribute_m(h.pose, "height_m") >= min_top_m for h in profiled_hits(group, PROFILE_CHECKED)
     )
